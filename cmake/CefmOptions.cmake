@@ -1,0 +1,27 @@
+# Compiler options shared by every cefm target, carried by INTERFACE targets so that no
+# global flag is set.
+
+add_library(cefm_warnings INTERFACE)
+target_compile_options(cefm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+                       -Wno-unused-parameter)
+if(CEFM_WERROR)
+  target_compile_options(cefm_warnings INTERFACE -Werror)
+endif()
+
+add_library(cefm_sanitize INTERFACE)
+if(CEFM_SANITIZE)
+  target_compile_options(cefm_sanitize INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(cefm_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_library(cefm_options INTERFACE)
+target_link_libraries(cefm_options INTERFACE cefm_warnings cefm_sanitize)
+if(CEFM_SERIAL)
+  target_compile_definitions(cefm_options INTERFACE CEFM_SERIAL=1)
+endif()
+
+# The data folder beside the project (../shared/data): tests and benchmarks skip when absent.
+set(CEFM_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder holding psb/ and gltf/ test data")
+get_filename_component(CEFM_DATA_DIR "${CEFM_DATA_DIR}" ABSOLUTE)

@@ -1,0 +1,94 @@
+// Every constant that changes cefm's output, grouped by stage of the method.
+//
+// Defaults are the paper's values (Zhang, Lian, Liu, Xiao, "CEFM", GRAPP 2015), or, where the
+// paper is silent, the source named beside the member. Members marked "cefm's own" are
+// guards or choices this project added; their defaults were chosen by PSB score.
+#pragma once
+
+#include <cstdint>
+
+namespace cefm {
+
+// Shape diameter function (paper Sec. 3.1; Shapira, Shamir, Cohen-Or 2008).
+struct SdfParams {
+  int rays = 25;                    // rays per face (Shapira: 30; CGAL: 25)
+  double cone_angle_deg = 120.0;    // apex angle of the ray cone (Shapira 2008, Sec. 3)
+  enum class Outliers { kMedianAbsDeviation, kStdDev, kNone };
+  Outliers outliers = Outliers::kMedianAbsDeviation;  // CGAL's rejection rule
+  double outlier_mad = 1.5;         // keep |len - median| <= 1.5 MAD (CGAL)
+  double outlier_stddev = 1.0;      // keep |len - mean| <= 1 sigma (Shapira 2008)
+  bool inverse_angle_weights = true;  // weight rays by 1 / angle to the axis (Shapira 2008)
+  double normalize_alpha = 4.0;     // nsdf = log(x * alpha + 1) / log(alpha + 1) (Shapira 2008)
+  int smoothing_rings = 0;          // bilateral smoothing of raw SDF over k rings; 0 = off (cefm's own)
+  double smoothing_range_sigma = 0.1;  // bilateral range sigma, relative to the SDF range
+  double smoothing_spatial_sigma = 0.5;  // x rings x mean edge length (cefm's own)
+  bool morton_order = true;         // cast faces in Morton order (speed only; output unchanged)
+};
+
+// Gaussian mixture fitted by EM to the normalised SDF (paper Sec. 3.1; Bilmes 1997).
+struct GmmParams {
+  int clusters = 3;                 // k (paper: 3, or 2 for simple shapes); 0 = automatic (BIC)
+  int auto_min_clusters = 2;        // range searched when clusters == 0 (cefm's own)
+  int auto_max_clusters = 4;
+  int max_iterations = 200;
+  double tolerance = 1e-7;          // stop when the relative log-likelihood change is below
+  double variance_floor = 1e-6;     // no component's variance falls below this (cefm's own)
+  uint64_t seed = 0x5eed;           // k-means++ initialisation seed
+};
+
+// Alpha-expansion graph cut (paper Eqs. 1-4; Boykov, Veksler, Zabih 2001).
+struct GraphCutParams {
+  double lambda = 1.0;              // weight of e2, the normal-angle term (Eq. 1)
+  double mu = 0.8;                  // weight of e3, the SDF-difference term (Eq. 1)
+  double eps = 1e-3;                // epsilon in e1, e2, e3 (Eqs. 2-4)
+  double convex_edge_factor = 1.0;  // theta multiplier on convex edges (CGAL: 0.08); 1 = paper
+  bool normalize_edge_lengths = true;  // l_fg / mean edge length (METHOD.md step 3)
+  int max_cycles = 10;              // expansion sweeps over all labels at most
+};
+
+// Connected parts after the cut (paper Sec. 3.1, last paragraph).
+struct PartsParams {
+  int min_faces = 0;                // parts smaller than this merge into a neighbour (cefm's own)
+  double min_area_fraction = 0.0;   // ...or with less than this fraction of the area (cefm's own)
+};
+
+// Convexity criterion (paper Eq. 5).
+struct ConvexityParams {
+  double threshold = 0.85;          // a part with C(P) < threshold is split again (Sec. 3.2.1)
+  double degenerate_hull_ratio = 1e-12;  // hull volume <= this * bbox_diag^3: flat part, C = 1
+                                         // and never split (cefm's own)
+};
+
+// Local depth (paper Eq. 7; Lin et al. 2010).
+struct LocalDepthParams {
+  int rings = 3;                    // neighbourhood N3(v) (Sec. 3.2.2)
+};
+
+// Fast-marching split of one part (paper Sec. 3.2.3).
+struct SplitParams {
+  int samples = 20;                 // uniformly sampled vertices (Sec. 3.2.3)
+  int top_pairs = 10;               // pairs by GD, descending, among which max r wins (Eq. 8)
+  bool clamp_negative_depth = false;  // sum max(LD, 0) instead of LD (METHOD.md step 7)
+  double mu = 0.8;                  // weight of e3 in the smoothing cut (Eq. 1, e2 dropped)
+  double eps = 1e-3;                // as in Eqs. 2-4
+};
+
+// The loop of Sec. 3.2: split until no part changes, with cefm's own guards (METHOD.md step 8).
+struct IterationParams {
+  int max_depth = 6;                // a part is split at most this many times (cefm's own)
+  int min_part_faces = 50;          // both halves of a split need this many faces (cefm's own)
+  double min_part_area_fraction = 0.01;  // ... and this fraction of the mesh area (cefm's own)
+};
+
+struct Params {
+  SdfParams sdf;
+  GmmParams gmm;
+  GraphCutParams graph_cut;
+  PartsParams parts;
+  ConvexityParams convexity;
+  LocalDepthParams local_depth;
+  SplitParams split;
+  IterationParams iteration;
+};
+
+}  // namespace cefm

@@ -1,0 +1,18 @@
+// The `cefm` command line: subcommands, their options, and the exit codes shared by all.
+#pragma once
+
+namespace cefm {
+
+// Exit codes, the same for every subcommand (documented in README.md).
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitSomeFailed = 1,  // a batch finished with some inputs failed
+  kExitUsage = 2,
+  kExitInvalidInput = 3,
+  kExitIo = 4,
+  kExitInternal = 5,
+};
+
+int run_cli(int argc, char** argv);
+
+}  // namespace cefm

@@ -1,0 +1,29 @@
+include(GoogleTest)
+
+# cefm_add_test(NAME SOURCES... LABELS label... [LIBS lib...]): one GoogleTest executable
+# linked to cefm_kernels (plus LIBS, e.g. cefm_io or cefm_pipeline), every case registered
+# with CTest under the given labels.
+function(cefm_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LABELS;LIBS" ${ARGN})
+  foreach(src ${T_SOURCES})
+    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})  # DEVTOLERANT
+      message(WARNING "test ${name}: ${src} missing, skipped")  # DEVTOLERANT
+      return()  # DEVTOLERANT
+    endif()  # DEVTOLERANT
+  endforeach()
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE cefm_kernels GTest::gtest_main
+                        cefm_options ${T_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE CEFM_DATA_DIR="${CEFM_DATA_DIR}"
+                             CEFM_BINARY_DIR="${CMAKE_BINARY_DIR}"
+                             CEFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+cefm_add_test(test_mesh SOURCES test_mesh.cpp LABELS unit)
+cefm_add_test(test_fast_marching SOURCES test_fast_marching.cpp LABELS unit)
+cefm_add_test(test_metrics SOURCES test_metrics.cpp LABELS unit)
+cefm_add_test(test_metrics_psb SOURCES test_metrics_psb.cpp LABELS psb LIBS cefm_io)
+cefm_add_test(test_sdf SOURCES test_sdf.cpp LABELS unit)
+cefm_add_test(test_stage2_geom SOURCES test_convexity.cpp test_local_depth.cpp LABELS unit)
