@@ -18,6 +18,7 @@ struct SdfParams {
   double outlier_mad = 1.5;         // keep |len - median| <= 1.5 MAD (CGAL)
   double outlier_stddev = 1.0;      // keep |len - mean| <= 1 sigma (Shapira 2008)
   bool inverse_angle_weights = true;  // weight rays by 1 / angle to the axis (Shapira 2008)
+  double weight_angle_floor_deg = 10.0;  // weights are 1 / max(angle, this) (cefm's own)
   double normalize_alpha = 4.0;     // nsdf = log(x * alpha + 1) / log(alpha + 1) (Shapira 2008)
   int smoothing_rings = 0;          // bilateral smoothing of raw SDF over k rings; 0 = off (cefm's own)
   double smoothing_range_sigma = 0.1;  // bilateral range sigma, relative to the SDF range
@@ -71,6 +72,13 @@ struct SplitParams {
   bool clamp_negative_depth = false;  // sum max(LD, 0) instead of LD (METHOD.md step 7)
   double mu = 0.8;                  // weight of e3 in the smoothing cut (Eq. 1, e2 dropped)
   double eps = 1e-3;                // as in Eqs. 2-4
+  bool normalize_edge_lengths = true;  // l_fg / mean edge length in e3 (METHOD.md step 3)
+  int max_cycles = 10;              // expansion sweeps of the smoothing cut at most
+  // Local solver of the fast marching: the plane wave of Kimmel and Sethian 1998 (the paper's
+  // citation) or the circular front of a virtual point source (Novotni and Klein 2002;
+  // exact on flat meshes, choose by score).
+  enum class GeodesicUpdate { kPlaneWave, kPointSource };
+  GeodesicUpdate geodesic_update = GeodesicUpdate::kPlaneWave;
 };
 
 // The loop of Sec. 3.2: split until no part changes, with cefm's own guards (METHOD.md step 8).
