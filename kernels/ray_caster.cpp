@@ -1,0 +1,323 @@
+#include "kernels/ray_caster.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cefm {
+
+namespace {
+
+// The intersection context every query passes to Embree; the filter reads it back.
+struct FilterContext {
+  RTCIntersectContext base;  // must stay first: Embree hands the filter a pointer to it
+  Facing facing;
+  const float* normals;      // 3 per face, unnormalised (the sign is all that matters)
+};
+
+// Rejects the ray's own face (its `id` carries the face to skip) and, for kInsideOnly, faces
+// not seen from inside. Embree then keeps looking for the next closest candidate.
+void hit_filter(const RTCFilterFunctionNArguments* args) {
+  const auto* context = reinterpret_cast<const FilterContext*>(args->context);
+  const unsigned n = args->N;
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, n, i);
+    if (prim == RTCRayN_id(args->ray, n, i)) {
+      args->valid[i] = 0;
+      continue;
+    }
+    if (context->facing == Facing::kInsideOnly) {
+      const float* nrm = context->normals + 3 * static_cast<size_t>(prim);
+      const float dot = nrm[0] * RTCRayN_dir_x(args->ray, n, i) +
+                        nrm[1] * RTCRayN_dir_y(args->ray, n, i) +
+                        nrm[2] * RTCRayN_dir_z(args->ray, n, i);
+      if (!(dot > 0.0f)) args->valid[i] = 0;
+    }
+  }
+}
+
+float to_float_tfar(double tfar) {
+  if (!(tfar > 0.0)) return 0.0f;
+  return tfar >= static_cast<double>(FLT_MAX) ? FLT_MAX : static_cast<float>(tfar);
+}
+
+unsigned skip_id(int32_t skip_face) {
+  return skip_face < 0 ? RTC_INVALID_GEOMETRY_ID : static_cast<unsigned>(skip_face);
+}
+
+}  // namespace
+
+struct RayCaster::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<float> normals;
+  Vec3 offset = Vec3::Zero();
+  int32_t faces = 0;
+  RayCasterOptions options;
+  std::mutex error_mutex;
+  std::string error;
+
+  ~Impl() {
+    if (scene != nullptr) rtcReleaseScene(scene);
+    if (device != nullptr) rtcReleaseDevice(device);
+  }
+
+  static void on_error(void* user, RTCError code, const char* message) {
+    auto* self = static_cast<Impl*>(user);
+    std::lock_guard<std::mutex> lock(self->error_mutex);
+    if (self->error.empty()) {
+      self->error = "Embree error " + std::to_string(static_cast<int>(code)) + ": " +
+                    (message != nullptr ? message : "");
+    }
+  }
+
+  void check(const char* what) {
+    const RTCError code = rtcGetDeviceError(device);
+    std::lock_guard<std::mutex> lock(error_mutex);
+    if (code != RTC_ERROR_NONE || !error.empty()) {
+      throw std::runtime_error(std::string("RayCaster: ") + what + " failed: " +
+                               (error.empty() ? "Embree error " + std::to_string(code) : error));
+    }
+  }
+
+  // Converts one ray into the float frame of the scene.
+  void load(const CasterRay& r, float org[3], float dir[3], float& tfar) const {
+    const Vec3 o = r.origin - offset;
+    for (int k = 0; k < 3; ++k) {
+      org[k] = static_cast<float>(o[k]);
+      dir[k] = static_cast<float>(r.direction[k]);
+    }
+    tfar = to_float_tfar(r.tfar);
+  }
+
+  // Turns Embree's answer for one ray into a CasterHit.
+  CasterHit finish(unsigned geom_id, unsigned prim, float tfar, const float dir[3],
+                   Facing facing) const {
+    CasterHit hit;
+    if (geom_id == RTC_INVALID_GEOMETRY_ID) {
+      hit.t = std::numeric_limits<double>::infinity();
+      return hit;
+    }
+    if (facing == Facing::kFirstHitInside) {
+      const float* nrm = normals.data() + 3 * static_cast<size_t>(prim);
+      const float dot = nrm[0] * dir[0] + nrm[1] * dir[1] + nrm[2] * dir[2];
+      if (!(dot > 0.0f)) {
+        hit.t = std::numeric_limits<double>::infinity();
+        return hit;
+      }
+    }
+    hit.t = static_cast<double>(tfar);
+    hit.face = static_cast<int32_t>(prim);
+    return hit;
+  }
+
+  void init_context(FilterContext& context, Facing facing) const {
+    rtcInitIntersectContext(&context.base);
+    context.base.flags = options.coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                          : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    context.facing = facing;
+    context.normals = normals.data();
+  }
+
+  void cast_single(const CasterRay* rays, size_t n, CasterHit* hits, Facing facing) const {
+    FilterContext context;
+    init_context(context, facing);
+    for (size_t i = 0; i < n; ++i) {
+      RTCRayHit rh;
+      float org[3], dir[3], tfar;
+      load(rays[i], org, dir, tfar);
+      rh.ray.org_x = org[0];
+      rh.ray.org_y = org[1];
+      rh.ray.org_z = org[2];
+      rh.ray.dir_x = dir[0];
+      rh.ray.dir_y = dir[1];
+      rh.ray.dir_z = dir[2];
+      rh.ray.tnear = 0.0f;
+      rh.ray.tfar = tfar;
+      rh.ray.time = 0.0f;
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.ray.id = skip_id(rays[i].skip_face);
+      rh.ray.flags = 0;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &context.base, &rh);
+      hits[i] = finish(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, dir, facing);
+    }
+  }
+
+  void cast_stream(const CasterRay* rays, size_t n, CasterHit* hits, Facing facing) const {
+    constexpr size_t kChunk = 64;
+    FilterContext context;
+    init_context(context, facing);
+    RTCRayHit buffer[kChunk];
+    for (size_t start = 0; start < n; start += kChunk) {
+      const size_t m = std::min(kChunk, n - start);
+      for (size_t j = 0; j < m; ++j) {
+        RTCRayHit& rh = buffer[j];
+        float org[3], dir[3], tfar;
+        load(rays[start + j], org, dir, tfar);
+        rh.ray.org_x = org[0];
+        rh.ray.org_y = org[1];
+        rh.ray.org_z = org[2];
+        rh.ray.dir_x = dir[0];
+        rh.ray.dir_y = dir[1];
+        rh.ray.dir_z = dir[2];
+        rh.ray.tnear = 0.0f;
+        rh.ray.tfar = tfar;
+        rh.ray.time = 0.0f;
+        rh.ray.mask = 0xFFFFFFFFu;
+        rh.ray.id = skip_id(rays[start + j].skip_face);
+        rh.ray.flags = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect1M(scene, &context.base, buffer, static_cast<unsigned>(m), sizeof(RTCRayHit));
+      for (size_t j = 0; j < m; ++j) {
+        const RTCRayHit& rh = buffer[j];
+        const float dir[3] = {rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z};
+        hits[start + j] = finish(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, dir, facing);
+      }
+    }
+  }
+
+  // One packet type: RTCRayHit4, RTCRayHit8 or RTCRayHit16 and its rtcIntersect function.
+  template <int W, typename RayHitW, typename IntersectW>
+  void cast_packets(const CasterRay* rays, size_t n, CasterHit* hits, Facing facing,
+                    IntersectW intersect_w) const {
+    FilterContext context;
+    init_context(context, facing);
+    alignas(64) RayHitW rh;
+    alignas(64) int valid[W];
+    for (size_t start = 0; start < n; start += W) {
+      const size_t m = std::min(static_cast<size_t>(W), n - start);
+      for (int j = 0; j < W; ++j) {
+        const bool on = static_cast<size_t>(j) < m;
+        valid[j] = on ? -1 : 0;
+        float org[3] = {0, 0, 0}, dir[3] = {0, 0, 1}, tfar = 0.0f;
+        if (on) load(rays[start + j], org, dir, tfar);
+        rh.ray.org_x[j] = org[0];
+        rh.ray.org_y[j] = org[1];
+        rh.ray.org_z[j] = org[2];
+        rh.ray.dir_x[j] = dir[0];
+        rh.ray.dir_y[j] = dir[1];
+        rh.ray.dir_z[j] = dir[2];
+        rh.ray.tnear[j] = 0.0f;
+        rh.ray.tfar[j] = tfar;
+        rh.ray.time[j] = 0.0f;
+        rh.ray.mask[j] = 0xFFFFFFFFu;
+        rh.ray.id[j] = on ? skip_id(rays[start + j].skip_face) : RTC_INVALID_GEOMETRY_ID;
+        rh.ray.flags[j] = 0;
+        rh.hit.geomID[j] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][j] = RTC_INVALID_GEOMETRY_ID;
+      }
+      intersect_w(valid, scene, &context.base, &rh);
+      for (size_t j = 0; j < m; ++j) {
+        const float dir[3] = {rh.ray.dir_x[j], rh.ray.dir_y[j], rh.ray.dir_z[j]};
+        hits[start + j] =
+            finish(rh.hit.geomID[j], rh.hit.primID[j], rh.ray.tfar[j], dir, facing);
+      }
+    }
+  }
+};
+
+RayCaster::RayCaster(const Mesh& mesh, RayCasterOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.options = options;
+  s.faces = mesh.num_faces();
+  s.device = rtcNewDevice(nullptr);
+  if (s.device == nullptr) {
+    throw std::runtime_error("RayCaster: rtcNewDevice failed (error " +
+                             std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  }
+  rtcSetDeviceErrorFunction(s.device, &Impl::on_error, &s);
+  if (rtcGetDeviceProperty(s.device, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED) == 0) {
+    throw std::runtime_error("RayCaster: this Embree build has no filter-function support");
+  }
+
+  const MeshCheck& chk = mesh.check();
+  s.offset = 0.5 * (chk.bbox.min + chk.bbox.max);
+  const auto& pos = mesh.positions();
+  const auto& tris = mesh.triangles();
+
+  s.scene = rtcNewScene(s.device);
+  rtcSetSceneBuildQuality(s.scene, options.high_quality_build ? RTC_BUILD_QUALITY_HIGH
+                                                              : RTC_BUILD_QUALITY_MEDIUM);
+  s.normals.assign(3 * tris.size(), 0.0f);
+  if (!tris.empty()) {
+    RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), pos.size()));
+    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris.size()));
+    if (vb == nullptr || ib == nullptr) {
+      rtcReleaseGeometry(geom);
+      s.check("allocating geometry buffers");
+      throw std::runtime_error("RayCaster: allocating geometry buffers failed");
+    }
+    for (size_t v = 0; v < pos.size(); ++v) {
+      const Vec3 p = pos[v] - s.offset;
+      for (int k = 0; k < 3; ++k) vb[3 * v + k] = static_cast<float>(p[k]);
+    }
+    for (size_t f = 0; f < tris.size(); ++f) {
+      const Tri& t = tris[f];
+      for (int k = 0; k < 3; ++k) ib[3 * f + k] = static_cast<unsigned>(t[k]);
+      const Vec3 nrm = (pos[t[1]] - pos[t[0]]).cross(pos[t[2]] - pos[t[0]]);
+      const double len = nrm.norm();
+      if (len > 0.0 && std::isfinite(len)) {
+        for (int k = 0; k < 3; ++k) s.normals[3 * f + k] = static_cast<float>(nrm[k] / len);
+      }
+    }
+    rtcSetGeometryIntersectFilterFunction(geom, &hit_filter);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(s.scene, geom);
+    rtcReleaseGeometry(geom);
+  }
+  rtcCommitScene(s.scene);
+  s.check("building the scene");
+}
+
+RayCaster::~RayCaster() = default;
+RayCaster::RayCaster(RayCaster&&) noexcept = default;
+RayCaster& RayCaster::operator=(RayCaster&&) noexcept = default;
+
+int32_t RayCaster::num_faces() const { return impl_->faces; }
+const RayCasterOptions& RayCaster::options() const { return impl_->options; }
+
+void RayCaster::intersect(const CasterRay* rays, std::size_t n, CasterHit* hits,
+                          Facing facing) const {
+  intersect(rays, n, hits, facing, impl_->options.packet);
+}
+
+void RayCaster::intersect(const CasterRay* rays, std::size_t n, CasterHit* hits, Facing facing,
+                          RayPacket packet) const {
+  const Impl& s = *impl_;
+  switch (packet) {
+    case RayPacket::kSingle:
+      s.cast_single(rays, n, hits, facing);
+      break;
+    case RayPacket::kStream:
+      s.cast_stream(rays, n, hits, facing);
+      break;
+    case RayPacket::k4:
+      s.cast_packets<4, RTCRayHit4>(rays, n, hits, facing, &rtcIntersect4);
+      break;
+    case RayPacket::k8:
+      s.cast_packets<8, RTCRayHit8>(rays, n, hits, facing, &rtcIntersect8);
+      break;
+    case RayPacket::k16:
+      s.cast_packets<16, RTCRayHit16>(rays, n, hits, facing, &rtcIntersect16);
+      break;
+  }
+}
+
+}  // namespace cefm

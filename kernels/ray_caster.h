@@ -1,0 +1,76 @@
+// Closest-hit ray queries against one triangle mesh, on Embree 3.
+//
+// A `RayCaster` builds one Embree scene for a mesh (once, in its constructor) and answers
+// batches of rays: for each ray, the closest face hit within (0, tfar] and its distance t
+// (in units of the ray's direction length), or face -1 and t = +inf on a miss. Per ray, one
+// face can be skipped (the face a ray starts on), and hits can be restricted to faces seen
+// from inside; both are done by an Embree intersection filter, never by a tnear offset.
+// Coordinates are shifted to the mesh's bounding-box centre before conversion to float, so
+// precision does not depend on where the mesh sits. Queries are thread-safe.
+#pragma once
+
+#include "kernels/mesh.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+namespace cefm {
+
+struct CasterRay {
+  Vec3 origin = Vec3::Zero();
+  Vec3 direction = Vec3::UnitZ();  // need not be unit; t is in units of its length
+  double tfar = 1e300;             // hits beyond this are misses
+  int32_t skip_face = -1;          // this face is never hit; -1 = none
+};
+
+struct CasterHit {
+  double t = 0.0;      // +inf on a miss
+  int32_t face = -1;   // -1 on a miss
+};
+
+// Which hits count. "Seen from inside": the hit face's normal (right-hand rule on its
+// vertex order) makes an acute angle with the ray direction.
+enum class Facing {
+  kAny,              // the closest hit, whatever its orientation
+  kInsideOnly,       // the closest hit among faces seen from inside (others are passed through)
+  kFirstHitInside,   // the closest hit; a miss when that face is not seen from inside (CGAL, SDF)
+};
+
+// How rays reach Embree. All give the same hits up to float rounding; speed differs.
+enum class RayPacket { kSingle, k4, k8, k16, kStream };
+
+struct RayCasterOptions {
+  RayPacket packet = RayPacket::kSingle;  // fastest for SDF cones here (bench/bench_sdf.cpp)
+  bool high_quality_build = true;    // RTC_BUILD_QUALITY_HIGH: slower build, faster queries
+  bool coherent = true;              // hint that the rays of one batch are coherent
+};
+
+class RayCaster {
+ public:
+  // Builds the scene. Throws std::runtime_error when Embree fails (the device's error message
+  // is included) or lacks filter-function support.
+  explicit RayCaster(const Mesh& mesh, RayCasterOptions options = {});
+  ~RayCaster();
+  RayCaster(RayCaster&&) noexcept;
+  RayCaster& operator=(RayCaster&&) noexcept;
+  RayCaster(const RayCaster&) = delete;
+  RayCaster& operator=(const RayCaster&) = delete;
+
+  // Writes hits[i] for rays[i], i < n. Safe to call from many threads at once.
+  void intersect(const CasterRay* rays, std::size_t n, CasterHit* hits,
+                 Facing facing = Facing::kAny) const;
+
+  // Same query with another packet path (for measuring; the options' path is the default).
+  void intersect(const CasterRay* rays, std::size_t n, CasterHit* hits, Facing facing,
+                 RayPacket packet) const;
+
+  int32_t num_faces() const;
+  const RayCasterOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cefm

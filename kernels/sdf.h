@@ -1,0 +1,63 @@
+// Shape diameter function per face (paper Sec. 3.1; Shapira, Shamir, Cohen-Or 2008).
+//
+// For each face, `SdfParams::rays` rays leave its centroid inside a cone around the inward
+// normal; a ray's length is its distance to the first face it hits, counted only when that
+// face is seen from inside and nearer than the bounding-box diagonal. Lengths far from the
+// median are dropped, the rest averaged with weights 1 / max(angle to the axis, floor). Output:
+// #F raw values (mesh units) and #F values normalised to [0,1] (Shapira's log map). A face
+// whose rays all miss takes the mean of its valued neighbours (repeatedly), else the
+// minimum raw value of the mesh, else 0; no value is ever NaN.
+#pragma once
+
+#include "kernels/mesh.h"
+#include "kernels/params.h"
+#include "kernels/ray_caster.h"
+#include "kernels/topology.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace cefm {
+
+struct SdfResult {
+  std::vector<double> raw;         // per face, mesh units, after filling (and smoothing)
+  std::vector<double> normalized;  // per face, in [0,1]: normalize_sdf(raw, alpha)
+  int64_t faces_without_hits = 0;  // faces whose own rays gave no value (filled)
+  int64_t rays = 0;                // rays cast
+};
+
+// One ray of the cone, in the face's frame: `angle` to the axis (radians, > 0), `azimuth`
+// around it, and the ray's weight in the mean. The pattern is the same for every face:
+// stratified in angle (angle_i = half (i + 1/2) / n), azimuth i times the golden angle from
+// the direction centroid -> the face's first vertex. No ray lies on the axis; weights are
+// 1 / max(angle, weight_angle_floor_deg), so the rays of the inner half of the default cone
+// weigh alike and no near-axis ray dominates the mean. (Equal solid angle per ray would put
+// a sphere's chord lengths exactly on the 1.5-MAD threshold; this pattern keeps them 6% of a
+// MAD away from it.)
+struct ConeSample {
+  double angle = 0.0;
+  double azimuth = 0.0;
+  double weight = 1.0;
+};
+std::vector<ConeSample> sdf_cone_pattern(const SdfParams& params);
+
+// Rays -> hits for one face's rays (all from its centroid, skip_face = the face). A hit
+// counts only when face >= 0; the Embree overload uses Facing::kFirstHitInside. Called
+// concurrently from many threads.
+using SdfRayFunction = std::function<void(const CasterRay* rays, std::size_t n, CasterHit* hits)>;
+
+// Throws std::invalid_argument when topology does not match the mesh or params are out of
+// range (rays < 1, cone angle outside (0, 180) degrees, alpha <= 0, negative rings).
+SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& params);
+SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& params,
+                      const RayCaster& caster);
+SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& params,
+                      const SdfRayFunction& cast);
+
+// nsdf = log((sdf - min) / (max - min) * alpha + 1) / log(alpha + 1) (Shapira 2008).
+// When max == min (or the input is empty) every value is 0. alpha must be > 0.
+std::vector<double> normalize_sdf(const std::vector<double>& raw, double alpha);
+
+}  // namespace cefm

@@ -1,0 +1,344 @@
+#include "kernels/sdf.h"
+
+#include "kernels/ray_caster.h"
+#include "kernels/shapes.h"
+#include "kernels/topology.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <vector>
+
+namespace cefm {
+namespace {
+
+double mean_of(const std::vector<double>& v) {
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t h = v.size() / 2;
+  return v.size() % 2 == 1 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+// What the pattern gives on a sphere of diameter d: chord d cos(angle) per ray, then the same
+// 1.5-MAD rejection and inverse-angle weighting, computed here independently.
+double sphere_expectation(const SdfParams& p, double d) {
+  const std::vector<ConeSample> pattern = sdf_cone_pattern(p);
+  std::vector<double> len;
+  for (const ConeSample& s : pattern) len.push_back(d * std::cos(s.angle));
+  const double med = median_of(len);
+  std::vector<double> dev;
+  for (double l : len) dev.push_back(std::abs(l - med));
+  const double mad = median_of(dev);
+  double sum = 0.0, w = 0.0;
+  for (size_t i = 0; i < len.size(); ++i) {
+    if (std::abs(len[i] - med) > p.outlier_mad * mad) continue;
+    const double weight = 1.0 / std::max(pattern[i].angle, p.weight_angle_floor_deg * M_PI / 180);
+    sum += len[i] * weight;
+    w += weight;
+  }
+  return sum / w;
+}
+
+void expect_finite(const SdfResult& r) {
+  for (size_t f = 0; f < r.raw.size(); ++f) {
+    ASSERT_TRUE(std::isfinite(r.raw[f])) << "face " << f;
+    ASSERT_TRUE(std::isfinite(r.normalized[f])) << "face " << f;
+    ASSERT_GE(r.normalized[f], 0.0);
+    ASSERT_LE(r.normalized[f], 1.0);
+  }
+}
+
+TEST(SdfPattern, ConeAnglesAndWeights) {
+  SdfParams p;
+  const auto pattern = sdf_cone_pattern(p);
+  ASSERT_EQ(pattern.size(), 25u);
+  const double half = 60.0 * M_PI / 180.0;
+  for (size_t i = 0; i < pattern.size(); ++i) {
+    EXPECT_GT(pattern[i].angle, 0.0);
+    EXPECT_LT(pattern[i].angle, half);
+    EXPECT_NEAR(pattern[i].weight, 1.0 / std::max(pattern[i].angle, M_PI / 6), 1e-12);
+    if (i > 0) {
+      EXPECT_GT(pattern[i].angle, pattern[i - 1].angle);
+    }
+  }
+  p.inverse_angle_weights = false;
+  for (const auto& s : sdf_cone_pattern(p)) EXPECT_EQ(s.weight, 1.0);
+}
+
+TEST(Sdf, IcosphereMatchesAnalyticChordMean) {
+  const double radius = 1.0;
+  const Mesh mesh = icosphere(4, radius);
+  const Topology topo = build_topology(mesh);
+  const SdfParams p;
+  const SdfResult r = compute_sdf(mesh, topo, p);
+  expect_finite(r);
+  EXPECT_EQ(r.faces_without_hits, 0);
+  EXPECT_EQ(r.rays, 25 * static_cast<int64_t>(mesh.num_faces()));
+  const double expected = sphere_expectation(p, 2.0 * radius);
+  const auto [lo, hi] = std::minmax_element(r.raw.begin(), r.raw.end());
+  EXPECT_LT((*hi - *lo) / *lo, 0.01);
+  for (size_t f = 0; f < r.raw.size(); ++f) {
+    ASSERT_NEAR(r.raw[f], expected, 0.01 * expected) << "face " << f;
+  }
+}
+
+TEST(Sdf, IcosphereOtherOutlierRules) {
+  const Mesh mesh = icosphere(3, 2.0);
+  const Topology topo = build_topology(mesh);
+  for (auto rule : {SdfParams::Outliers::kStdDev, SdfParams::Outliers::kNone}) {
+    SdfParams p;
+    p.outliers = rule;
+    p.inverse_angle_weights = false;
+    const SdfResult r = compute_sdf(mesh, topo, p);
+    expect_finite(r);
+    // Without weights and outlier rejection, the mean chord is the mean of d cos(angle).
+    if (rule == SdfParams::Outliers::kNone) {
+      double expected = 0.0;
+      for (const auto& s : sdf_cone_pattern(p)) expected += 4.0 * std::cos(s.angle);
+      expected /= p.rays;
+      for (double v : r.raw) ASSERT_NEAR(v, expected, 0.015 * expected);
+    }
+    const auto [lo, hi] = std::minmax_element(r.raw.begin(), r.raw.end());
+    EXPECT_LT((*hi - *lo) / *lo, 0.02);
+  }
+}
+
+// Side faces far enough from the caps that no ray can reach them.
+std::vector<double> cylinder_middle(double radius, double height) {
+  const Mesh mesh = cylinder(radius, height, 48, 80);
+  const Topology topo = build_topology(mesh);
+  const SdfResult r = compute_sdf(mesh, topo, SdfParams{});
+  expect_finite(r);
+  std::vector<double> out;
+  for (int32_t f = 0; f < mesh.num_faces(); ++f) {
+    const Vec3& c = topo.face_centroids[f];
+    if (std::abs(topo.face_normals[f].z()) > 1e-6) continue;  // caps
+    if (c.z() < 0.3 * height || c.z() > 0.7 * height) continue;
+    out.push_back(r.raw[f]);
+  }
+  return out;
+}
+
+TEST(Sdf, LongCylinderConstantAndLinearInRadius) {
+  const std::vector<double> thin = cylinder_middle(1.0, 40.0);
+  const std::vector<double> thick = cylinder_middle(2.0, 40.0);
+  ASSERT_FALSE(thin.empty());
+  ASSERT_EQ(thin.size(), thick.size());
+  const double m1 = mean_of(thin), m2 = mean_of(thick);
+  for (double v : thin) ASSERT_NEAR(v, m1, 0.02 * m1);
+  for (double v : thick) ASSERT_NEAR(v, m2, 0.02 * m2);
+  EXPECT_NEAR(m2 / m1, 2.0, 0.04);
+  // A cylinder's diameter bounds the chord from below: every ray is at least 2r cos(angle).
+  EXPECT_GT(m1, 2.0 * std::cos(M_PI / 3.0));
+}
+
+TEST(Sdf, ScalesLinearlyAndIgnoresRigidMotion) {
+  const Mesh base = torus(1.0, 0.35, 48, 24);
+  const Topology topo = build_topology(base);
+  const SdfResult r0 = compute_sdf(base, topo, SdfParams{});
+  expect_finite(r0);
+  const Eigen::Matrix3d rot =
+      Eigen::AngleAxisd(0.7, Vec3(1.0, 2.0, -0.5).normalized()).toRotationMatrix();
+  const Mesh moved = transformed(base, rot, 3.0, Vec3(100.0, -40.0, 7.5));
+  const SdfResult r1 = compute_sdf(moved, build_topology(moved), SdfParams{});
+  const double scale = mean_of(r0.raw);
+  int differ = 0;
+  for (size_t f = 0; f < r0.raw.size(); ++f) {
+    if (std::abs(r1.raw[f] - 3.0 * r0.raw[f]) > 1e-4 * 3.0 * scale) ++differ;
+    ASSERT_NEAR(r1.raw[f], 3.0 * r0.raw[f], 0.01 * 3.0 * scale) << "face " << f;
+    ASSERT_NEAR(r1.normalized[f], r0.normalized[f], 0.01) << "face " << f;
+  }
+  // Float rounding may move a length across the outlier threshold on a few faces only.
+  EXPECT_LT(differ, static_cast<int>(r0.raw.size() / 100));
+}
+
+TEST(Sdf, OpenSheetTakesMinimumOfValuedFaces) {
+  // A sphere with a distant open sheet: the sheet's rays all escape, and its component has no
+  // valued neighbour, so every sheet face takes the minimum raw value of the mesh.
+  const Mesh sphere = icosphere(2, 1.0);
+  const Mesh sheet = transformed(grid(2.0, 2.0, 6, 6), Eigen::Matrix3d::Identity(), 1.0,
+                                 Vec3(5.0, 0.0, 0.0));
+  const Mesh mesh = concatenate({sphere, sheet});
+  const Topology topo = build_topology(mesh);
+  const SdfResult r = compute_sdf(mesh, topo, SdfParams{});
+  expect_finite(r);
+  EXPECT_EQ(r.faces_without_hits, sheet.num_faces());
+  const double lowest = *std::min_element(r.raw.begin(), r.raw.begin() + sphere.num_faces());
+  for (int32_t f = sphere.num_faces(); f < mesh.num_faces(); ++f) {
+    EXPECT_EQ(r.raw[f], lowest);
+  }
+}
+
+TEST(Sdf, SheetAloneIsZeroNotNaN) {
+  const Mesh mesh = grid(1.0, 1.0, 4, 4);
+  const SdfResult r = compute_sdf(mesh, build_topology(mesh), SdfParams{});
+  expect_finite(r);
+  EXPECT_EQ(r.faces_without_hits, mesh.num_faces());
+  for (double v : r.raw) EXPECT_EQ(v, 0.0);
+  for (double v : r.normalized) EXPECT_EQ(v, 0.0);
+}
+
+TEST(Sdf, FaceWithoutHitsTakesMeanOfNeighbours) {
+  // An injected caster that answers the Embree caster's hits, except that face 7's rays miss.
+  const Mesh mesh = icosphere(2, 1.0);
+  const Topology topo = build_topology(mesh);
+  const RayCaster caster(mesh);
+  const int32_t blind = 7;
+  const SdfRayFunction fake = [&](const CasterRay* rays, std::size_t n, CasterHit* hits) {
+    caster.intersect(rays, n, hits, Facing::kFirstHitInside);
+    if (rays[0].skip_face == blind) {
+      for (std::size_t i = 0; i < n; ++i) hits[i] = CasterHit{};
+    }
+  };
+  const SdfResult r = compute_sdf(mesh, topo, SdfParams{}, fake);
+  const SdfResult full = compute_sdf(mesh, topo, SdfParams{}, caster);
+  EXPECT_EQ(r.faces_without_hits, 1);
+  double sum = 0.0;
+  for (int32_t g : topo.face_neighbors[blind]) sum += full.raw[g];
+  EXPECT_DOUBLE_EQ(r.raw[blind], sum / 3.0);
+  for (int32_t f = 0; f < mesh.num_faces(); ++f) {
+    if (f != blind) {
+      EXPECT_EQ(r.raw[f], full.raw[f]);
+    }
+  }
+}
+
+TEST(Sdf, ThreadCountDoesNotChangeResults) {
+  const Mesh mesh = torus(1.0, 0.3, 64, 32);
+  const Topology topo = build_topology(mesh);
+  SdfParams p;
+  p.smoothing_rings = 2;
+  SdfResult one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = compute_sdf(mesh, topo, p);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = compute_sdf(mesh, topo, p);
+  }
+  ASSERT_EQ(one.raw.size(), two.raw.size());
+  for (size_t f = 0; f < one.raw.size(); ++f) {
+    ASSERT_EQ(one.raw[f], two.raw[f]) << "face " << f;
+    ASSERT_EQ(one.normalized[f], two.normalized[f]) << "face " << f;
+  }
+  p.morton_order = false;
+  const SdfResult unordered = compute_sdf(mesh, topo, p);
+  for (size_t f = 0; f < one.raw.size(); ++f) ASSERT_EQ(one.raw[f], unordered.raw[f]);
+}
+
+TEST(Sdf, SmoothingKeepsRangeAndReducesNoise) {
+  const Mesh mesh = torus(1.0, 0.3, 48, 24);
+  const Topology topo = build_topology(mesh);
+  SdfParams p;
+  const SdfResult raw = compute_sdf(mesh, topo, p);
+  p.smoothing_rings = 2;
+  const SdfResult smooth = compute_sdf(mesh, topo, p);
+  expect_finite(smooth);
+  const auto [lo, hi] = std::minmax_element(raw.raw.begin(), raw.raw.end());
+  double rough_raw = 0.0, rough_smooth = 0.0;
+  for (int32_t f = 0; f < mesh.num_faces(); ++f) {
+    EXPECT_GE(smooth.raw[f], *lo - 1e-12);
+    EXPECT_LE(smooth.raw[f], *hi + 1e-12);
+    for (int32_t g : topo.face_neighbors[f]) {
+      rough_raw += std::abs(raw.raw[f] - raw.raw[g]);
+      rough_smooth += std::abs(smooth.raw[f] - smooth.raw[g]);
+    }
+  }
+  EXPECT_LT(rough_smooth, rough_raw);
+}
+
+TEST(Sdf, NormalizeMapsToUnitInterval) {
+  const std::vector<double> raw = {2.0, 3.0, 4.0};
+  const std::vector<double> n = normalize_sdf(raw, 4.0);
+  EXPECT_DOUBLE_EQ(n[0], 0.0);
+  EXPECT_DOUBLE_EQ(n[1], std::log(3.0) / std::log(5.0));
+  EXPECT_DOUBLE_EQ(n[2], 1.0);
+  for (double v : normalize_sdf({1.5, 1.5}, 4.0)) EXPECT_EQ(v, 0.0);
+  EXPECT_TRUE(normalize_sdf({}, 4.0).empty());
+  EXPECT_THROW(normalize_sdf(raw, 0.0), std::invalid_argument);
+}
+
+TEST(Sdf, RejectsBadParameters) {
+  const Mesh mesh = tetrahedron();
+  const Topology topo = build_topology(mesh);
+  SdfParams p;
+  p.rays = 0;
+  EXPECT_THROW(compute_sdf(mesh, topo, p), std::invalid_argument);
+  p = SdfParams{};
+  p.cone_angle_deg = 180.0;
+  EXPECT_THROW(compute_sdf(mesh, topo, p), std::invalid_argument);
+  const Topology other = build_topology(icosphere(1));
+  EXPECT_THROW(compute_sdf(mesh, other, SdfParams{}), std::invalid_argument);
+}
+
+TEST(RayCaster, SkipsSourceFaceAndHonoursFacing) {
+  // From the centre of a box, each ray hits a face seen from inside; from outside, the first
+  // hit faces the ray, so kFirstHitInside misses and kInsideOnly goes on to the far wall.
+  const Mesh mesh = box(2.0, 2.0, 2.0, 2);
+  const RayCaster caster(mesh);
+  CasterRay ray;
+  ray.origin = Vec3(1.0, 1.1, 1.2);
+  ray.direction = Vec3(1.0, 0.0, 0.0);
+  CasterHit hit;
+  caster.intersect(&ray, 1, &hit, Facing::kFirstHitInside);
+  EXPECT_GE(hit.face, 0);
+  EXPECT_NEAR(hit.t, 1.0, 1e-6);
+
+  ray.origin = Vec3(-1.0, 1.1, 1.2);
+  caster.intersect(&ray, 1, &hit, Facing::kAny);
+  EXPECT_NEAR(hit.t, 1.0, 1e-6);
+  const int32_t near_face = hit.face;
+  caster.intersect(&ray, 1, &hit, Facing::kFirstHitInside);
+  EXPECT_EQ(hit.face, -1);
+  EXPECT_TRUE(std::isinf(hit.t));
+  caster.intersect(&ray, 1, &hit, Facing::kInsideOnly);
+  EXPECT_NEAR(hit.t, 3.0, 1e-6);
+  // Skipping the near face lets the ray reach the far wall even with kAny.
+  ray.skip_face = near_face;
+  caster.intersect(&ray, 1, &hit, Facing::kAny);
+  EXPECT_NEAR(hit.t, 3.0, 1e-6);
+  ray.tfar = 2.5;
+  caster.intersect(&ray, 1, &hit, Facing::kAny);
+  EXPECT_EQ(hit.face, -1);
+}
+
+TEST(RayCaster, PacketPathsAgree) {
+  const Mesh mesh = torus(1.0, 0.4, 32, 16);
+  const Topology topo = build_topology(mesh);
+  const RayCaster caster(mesh);
+  std::vector<CasterRay> rays;
+  for (int32_t f = 0; f < mesh.num_faces(); f += 7) {
+    for (int k = 0; k < 5; ++k) {
+      CasterRay r;
+      r.origin = topo.face_centroids[f];
+      r.direction = -topo.face_normals[f] + 0.2 * k * Vec3(0.3, -0.2, 0.1);
+      r.skip_face = f;
+      rays.push_back(r);
+    }
+  }
+  std::vector<CasterHit> ref(rays.size()), got(rays.size());
+  caster.intersect(rays.data(), rays.size(), ref.data(), Facing::kFirstHitInside,
+                   RayPacket::kSingle);
+  for (RayPacket p : {RayPacket::k4, RayPacket::k8, RayPacket::k16, RayPacket::kStream}) {
+    caster.intersect(rays.data(), rays.size(), got.data(), Facing::kFirstHitInside, p);
+    for (size_t i = 0; i < rays.size(); ++i) {
+      ASSERT_EQ(got[i].face, ref[i].face) << "ray " << i;
+      if (ref[i].face >= 0) {
+        ASSERT_NEAR(got[i].t, ref[i].t, 1e-5 * (1.0 + ref[i].t));
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cefm
