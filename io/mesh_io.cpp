@@ -1,0 +1,1031 @@
+// Readers for OFF, OBJ, PLY (ascii and binary) and PSB `.seg` files.
+//
+// Every reader walks a byte buffer with explicit bounds, checks each count against what the
+// remaining bytes could hold before reserving memory, and reports the first problem with its
+// position ("line N" for text, "byte N" for binary data). Polygons are fan-triangulated
+// (v0, vi, vi+1); `face_origin` keeps the input face of every triangle.
+#include "io/mesh_io.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <system_error>
+
+namespace cefm::io {
+namespace {
+
+constexpr int64_t kMaxIndex = std::numeric_limits<int32_t>::max();
+
+std::string line_at(int64_t line) { return "line " + std::to_string(line); }
+std::string byte_at(size_t byte) { return "byte " + std::to_string(byte); }
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+// Walks a buffer line by line; `line` is the 1-based number of the line last returned.
+class LineCursor {
+ public:
+  explicit LineCursor(std::string_view data) : data_(data) {}
+  // The next line without its terminator; false at the end of the buffer.
+  bool next(std::string_view* out) {
+    if (pos_ >= data_.size()) return false;
+    size_t end = data_.find('\n', pos_);
+    if (end == std::string_view::npos) end = data_.size();
+    *out = data_.substr(pos_, end - pos_);
+    pos_ = end < data_.size() ? end + 1 : end;
+    ++line_;
+    return true;
+  }
+  int64_t line() const { return line_; }
+  size_t remaining() const { return data_.size() - pos_; }
+
+ private:
+  std::string_view data_;
+  size_t pos_ = 0;
+  int64_t line_ = 0;
+};
+
+// Splits on blanks into `tokens` (cleared first); text after `comment` (if non-zero) is dropped.
+void split(std::string_view line, char comment, std::vector<std::string_view>* tokens) {
+  tokens->clear();
+  if (comment != 0) {
+    size_t c = line.find(comment);
+    if (c != std::string_view::npos) line = line.substr(0, c);
+  }
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && is_space(line[i])) ++i;
+    size_t start = i;
+    while (i < line.size() && !is_space(line[i])) ++i;
+    if (i > start) tokens->push_back(line.substr(start, i - start));
+  }
+}
+
+// A token for an error message: at most 40 characters, non-printable bytes as \xNN.
+std::string quoted(std::string_view token) {
+  constexpr size_t kShown = 40;
+  static const char* const kHex = "0123456789abcdef";
+  std::string s = "'";
+  for (char c : token.substr(0, kShown)) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7f) {
+      s += c;
+    } else {
+      s += "\\x";
+      s += kHex[u >> 4];
+      s += kHex[u & 15];
+    }
+  }
+  if (token.size() > kShown) s += "...";
+  return s + "'";
+}
+
+// Text formats refuse UTF-16 and binary data up front (a NUL byte in the first 4 KiB).
+std::string not_text(std::string_view bytes) {
+  if (bytes.size() >= 2 &&
+      ((bytes[0] == '\xfe' && bytes[1] == '\xff') || (bytes[0] == '\xff' && bytes[1] == '\xfe'))) {
+    return "UTF-16 text is not supported (save the file as ASCII or UTF-8)";
+  }
+  if (bytes.substr(0, 4096).find('\0') != std::string_view::npos) {
+    return "binary data where text was expected (NUL byte in the first 4 KiB)";
+  }
+  return {};
+}
+
+// Whole-token number parsing. A leading '+' is accepted.
+enum class NumberStatus { kOk, kNotANumber, kOutOfRange };
+
+NumberStatus parse_double(std::string_view token, double* out) {
+  if (!token.empty() && token[0] == '+') token.remove_prefix(1);
+  if (token.empty()) return NumberStatus::kNotANumber;
+  auto r = std::from_chars(token.data(), token.data() + token.size(), *out);
+  if (r.ec == std::errc::result_out_of_range) return NumberStatus::kOutOfRange;
+  if (r.ec != std::errc() || r.ptr != token.data() + token.size()) return NumberStatus::kNotANumber;
+  return NumberStatus::kOk;
+}
+
+NumberStatus parse_int(std::string_view token, int64_t* out) {
+  if (!token.empty() && token[0] == '+') token.remove_prefix(1);
+  if (token.empty()) return NumberStatus::kNotANumber;
+  auto r = std::from_chars(token.data(), token.data() + token.size(), *out);
+  if (r.ec == std::errc::result_out_of_range) return NumberStatus::kOutOfRange;
+  if (r.ec != std::errc() || r.ptr != token.data() + token.size()) return NumberStatus::kNotANumber;
+  return NumberStatus::kOk;
+}
+
+// Parses a coordinate; on failure returns the reason ("" when fine).
+std::string coordinate(std::string_view token, double* out) {
+  switch (parse_double(token, out)) {
+    case NumberStatus::kNotANumber: return "expected a coordinate, found " + quoted(token);
+    case NumberStatus::kOutOfRange:
+      return "coordinate " + quoted(token) + " is out of the range of double";
+    case NumberStatus::kOk: break;
+  }
+  if (!std::isfinite(*out)) return "non-finite coordinate " + quoted(token);
+  return {};
+}
+
+std::string integer(std::string_view token, const char* what, int64_t* out) {
+  switch (parse_int(token, out)) {
+    case NumberStatus::kNotANumber:
+      return std::string("expected an integer ") + what + ", found " + quoted(token);
+    case NumberStatus::kOutOfRange:
+      return std::string(what) + " " + quoted(token) + " is out of range";
+    case NumberStatus::kOk: break;
+  }
+  return {};
+}
+
+// Appends the fan triangulation of `poly` (already validated indices).
+void add_polygon(const std::vector<int32_t>& poly, int32_t origin, LoadedMesh* mesh) {
+  for (size_t i = 1; i + 1 < poly.size(); ++i) {
+    mesh->triangles.push_back(Tri{poly[0], poly[i], poly[i + 1]});
+    mesh->face_origin.push_back(origin);
+  }
+}
+
+// Checks shared by every reader once faces are in; adds the triangulation warning.
+Result<LoadedMesh> finish(LoadedMesh mesh, int64_t polygons, const std::string& name) {
+  if (mesh.triangles.empty()) {
+    return invalid_input(name, "",
+                         "the file has no faces (" + std::to_string(mesh.positions.size()) +
+                             " vertices): nothing to segment");
+  }
+  if (static_cast<int64_t>(mesh.triangles.size()) > kMaxIndex) {
+    return invalid_input(name, "", "more than 2^31-1 triangles after triangulation");
+  }
+  if (polygons > 0) {
+    mesh.warnings.push_back(std::to_string(polygons) + " polygons fan-triangulated");
+  }
+  return mesh;
+}
+
+// ------------------------------------------------------------------------------------------
+// OFF
+
+bool is_off_keyword(std::string_view t) {
+  if (t.size() < 3 || t.substr(t.size() - 3) != "OFF") return false;
+  for (char c : t.substr(0, t.size() - 3)) {
+    if (c != 'S' && c != 'T' && c != 'C' && c != 'N' && c != '4' && c != 'n') return false;
+  }
+  return true;
+}
+
+// Next line holding something other than blanks and comments.
+bool next_content(LineCursor* cur, std::vector<std::string_view>* tokens) {
+  std::string_view line;
+  while (cur->next(&line)) {
+    split(line, '#', tokens);
+    if (!tokens->empty()) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Result<LoadedMesh> parse_off(std::string_view bytes, const std::string& name) {
+  LineCursor cur(bytes);
+  std::vector<std::string_view> tok;
+  LoadedMesh mesh;
+  if (auto e = not_text(bytes); !e.empty()) return invalid_input(name, "", e);
+  if (!next_content(&cur, &tok)) return invalid_input(name, "", "empty file (no OFF header)");
+
+  // Header: "[ST][C][N][4]OFF" optionally followed by the counts, or the counts alone.
+  size_t first = 0;
+  if (is_off_keyword(tok[0])) {
+    if (tok[0].find('n') != std::string_view::npos) {
+      return invalid_input(name, line_at(cur.line()), "n-dimensional OFF is not supported");
+    }
+    if (tok[0].find('4') != std::string_view::npos) {
+      return invalid_input(name, line_at(cur.line()), "4D OFF is not supported");
+    }
+    first = 1;
+  } else if (tok[0].size() > 3 && tok[0].substr(0, 3) == "OFF" &&  // "OFF12 34 0"
+             std::isdigit(static_cast<unsigned char>(tok[0][3]))) {
+    tok[0].remove_prefix(3);
+    mesh.warnings.push_back("counts glued to the OFF keyword");
+  } else {
+    int64_t probe = 0;
+    if (parse_int(tok[0], &probe) != NumberStatus::kOk) {
+      return invalid_input(name, line_at(cur.line()),
+                           "not an OFF file: expected 'OFF', found " + quoted(tok[0]));
+    }
+    mesh.warnings.push_back("no OFF keyword before the counts");
+  }
+  if (first < tok.size() && tok[first] == "BINARY") {
+    return invalid_input(name, line_at(cur.line()), "binary OFF is not supported");
+  }
+  if (first == tok.size()) {
+    if (!next_content(&cur, &tok)) {
+      return invalid_input(name, line_at(cur.line()),
+                           "file ends before the vertex and face counts");
+    }
+    first = 0;
+  }
+  if (tok.size() - first < 2) {
+    return invalid_input(name, line_at(cur.line()),
+                         "expected vertex, face and edge counts, found one number");
+  }
+  int64_t nv = 0;
+  int64_t nf = 0;
+  if (auto e = integer(tok[first], "vertex count", &nv); !e.empty()) {
+    return invalid_input(name, line_at(cur.line()), e);
+  }
+  if (auto e = integer(tok[first + 1], "face count", &nf); !e.empty()) {
+    return invalid_input(name, line_at(cur.line()), e);
+  }
+  if (nv < 0) {
+    return invalid_input(name, line_at(cur.line()), "negative vertex count " + std::to_string(nv));
+  }
+  if (nf < 0) {
+    return invalid_input(name, line_at(cur.line()), "negative face count " + std::to_string(nf));
+  }
+  // Every record takes at least one character and a line end, so counts beyond half the
+  // remaining bytes cannot be true: refused before anything is allocated. Reservations
+  // assume the smallest valid records, "0 0 0\n" (6 bytes) and "3 0 1 2\n" (8 bytes).
+  const int64_t rem = static_cast<int64_t>(cur.remaining());
+  if (nv > rem || nf > rem || 2 * (nv + nf) > rem + 1) {
+    return invalid_input(name, line_at(cur.line()),
+                         "header claims " + std::to_string(nv) + " vertices and " +
+                             std::to_string(nf) + " faces, but only " + std::to_string(rem) +
+                             " bytes follow (file truncated or counts wrong)");
+  }
+  if (nv > kMaxIndex) return invalid_input(name, line_at(cur.line()), "more than 2^31-1 vertices");
+  if (nf > kMaxIndex) return invalid_input(name, line_at(cur.line()), "more than 2^31-1 faces");
+  mesh.positions.reserve(static_cast<size_t>(std::min(nv, (rem + 1) / 6)));
+  mesh.triangles.reserve(static_cast<size_t>(std::min(nf, (rem + 1) / 8)));
+  mesh.face_origin.reserve(mesh.triangles.capacity());
+  mesh.input_faces = nf;
+
+  for (int64_t v = 0; v < nv; ++v) {
+    if (!next_content(&cur, &tok)) {
+      return invalid_input(
+          name, line_at(cur.line()),
+          "file ends after " + std::to_string(v) + " of " + std::to_string(nv) + " vertices");
+    }
+    if (tok.size() < 3) {
+      return invalid_input(name, line_at(cur.line()),
+                           "vertex " + std::to_string(v) + " has " + std::to_string(tok.size()) +
+                               " coordinates, expected 3");
+    }
+    Vec3 p;
+    for (int k = 0; k < 3; ++k) {
+      if (auto e = coordinate(tok[static_cast<size_t>(k)], &p[k]); !e.empty()) {
+        return invalid_input(name, line_at(cur.line()), "vertex " + std::to_string(v) + ": " + e);
+      }
+    }
+    mesh.positions.push_back(p);
+  }
+
+  int64_t polygons = 0;
+  int64_t coloured = 0;
+  std::vector<int32_t> poly;
+  for (int64_t f = 0; f < nf; ++f) {
+    if (!next_content(&cur, &tok)) {
+      return invalid_input(
+          name, line_at(cur.line()),
+          "file ends after " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
+    }
+    const std::string fname = "face " + std::to_string(f);
+    int64_t n = 0;
+    if (auto e = integer(tok[0], "vertex count", &n); !e.empty()) {
+      return invalid_input(name, line_at(cur.line()), fname + ": " + e);
+    }
+    if (n < 3) {
+      return invalid_input(name, line_at(cur.line()),
+                           fname + " has " + std::to_string(n) + " vertices (at least 3 needed)");
+    }
+    if (static_cast<int64_t>(tok.size()) - 1 < n) {
+      return invalid_input(name, line_at(cur.line()),
+                           fname + " lists " + std::to_string(tok.size() - 1) + " of " +
+                               std::to_string(n) + " vertex indices");
+    }
+    if (static_cast<int64_t>(tok.size()) - 1 > n) ++coloured;
+    poly.clear();
+    for (int64_t k = 0; k < n; ++k) {
+      int64_t idx = 0;
+      if (auto e = integer(tok[static_cast<size_t>(k + 1)], "vertex index", &idx); !e.empty()) {
+        return invalid_input(name, line_at(cur.line()), fname + ": " + e);
+      }
+      if (idx < 0 || idx >= nv) {
+        return invalid_input(name, line_at(cur.line()),
+                             fname + ": vertex index " + std::to_string(idx) + " out of range (" +
+                                 std::to_string(nv) + " vertices)");
+      }
+      poly.push_back(static_cast<int32_t>(idx));
+    }
+    if (n > 3) ++polygons;
+    add_polygon(poly, static_cast<int32_t>(f), &mesh);
+  }
+  if (coloured > 0) {
+    mesh.warnings.push_back(std::to_string(coloured) +
+                            " faces carry values after their indices (colours), ignored");
+  }
+  if (next_content(&cur, &tok)) {
+    mesh.warnings.push_back("content after the last face ignored (from " + line_at(cur.line()) +
+                            ")");
+  }
+  return finish(std::move(mesh), polygons, name);
+}
+
+// ------------------------------------------------------------------------------------------
+// OBJ
+
+Result<LoadedMesh> parse_obj(std::string_view bytes, const std::string& name) {
+  LineCursor cur(bytes);
+  std::vector<std::string_view> tok;
+  LoadedMesh mesh;
+  std::vector<int32_t> poly;
+  int64_t polygons = 0;
+  int64_t max_index = -1;  // largest absolute index used, checked once all vertices are in
+  int64_t max_index_line = 0;
+  int64_t skipped_elements = 0;  // l, p, curv, surf
+  int64_t unknown = 0;
+  if (auto e = not_text(bytes); !e.empty()) return invalid_input(name, "", e);
+  std::string_view line;
+  while (cur.next(&line)) {
+    split(line, '#', &tok);
+    if (tok.empty()) continue;
+    const std::string_view kw = tok[0];
+    if (kw == "v") {
+      if (tok.size() < 4) {
+        return invalid_input(
+            name, line_at(cur.line()),
+            "vertex has " + std::to_string(tok.size() - 1) + " coordinates, expected 3");
+      }
+      Vec3 p;
+      for (int k = 0; k < 3; ++k) {
+        if (auto e = coordinate(tok[static_cast<size_t>(k + 1)], &p[k]); !e.empty()) {
+          return invalid_input(name, line_at(cur.line()), e);
+        }
+      }
+      if (static_cast<int64_t>(mesh.positions.size()) >= kMaxIndex) {
+        return invalid_input(name, line_at(cur.line()), "more than 2^31-1 vertices");
+      }
+      mesh.positions.push_back(p);
+    } else if (kw == "f" || kw == "fo") {
+      if (tok.size() < 4) {
+        return invalid_input(
+            name, line_at(cur.line()),
+            "face has " + std::to_string(tok.size() - 1) + " vertices (at least 3 needed)");
+      }
+      const int64_t nv = static_cast<int64_t>(mesh.positions.size());
+      poly.clear();
+      for (size_t k = 1; k < tok.size(); ++k) {
+        std::string_view ref = tok[k].substr(0, tok[k].find('/'));
+        int64_t idx = 0;
+        if (auto e = integer(ref, "vertex index", &idx); !e.empty()) {
+          return invalid_input(name, line_at(cur.line()), e);
+        }
+        if (idx == 0) {
+          return invalid_input(name, line_at(cur.line()), "vertex index 0 (OBJ counts from 1)");
+        }
+        if (idx < 0) {
+          if (-idx > nv) {
+            return invalid_input(name, line_at(cur.line()),
+                                 "relative vertex index " + std::to_string(idx) +
+                                     " reaches before " + "the first vertex (" +
+                                     std::to_string(nv) + " vertices so far)");
+          }
+          idx = nv + idx;
+        } else {
+          idx -= 1;
+          if (idx >= kMaxIndex) {
+            return invalid_input(name, line_at(cur.line()),
+                                 "vertex index " + std::to_string(idx + 1) + " out of range");
+          }
+          if (idx > max_index) {
+            max_index = idx;
+            max_index_line = cur.line();
+          }
+        }
+        poly.push_back(static_cast<int32_t>(idx));
+      }
+      if (mesh.input_faces >= kMaxIndex) {
+        return invalid_input(name, line_at(cur.line()), "more than 2^31-1 faces");
+      }
+      if (poly.size() > 3) ++polygons;
+      add_polygon(poly, static_cast<int32_t>(mesh.input_faces), &mesh);
+      ++mesh.input_faces;
+    } else if (kw == "l" || kw == "p" || kw == "curv" || kw == "curv2" || kw == "surf") {
+      ++skipped_elements;
+    } else if (kw == "vt" || kw == "vn" || kw == "vp" || kw == "g" || kw == "o" || kw == "s" ||
+               kw == "usemtl" || kw == "mtllib" || kw == "usemap" || kw == "maplib" || kw == "mg" ||
+               kw == "lod" || kw == "bevel" || kw == "c_interp" || kw == "d_interp" ||
+               kw == "shadow_obj" || kw == "trace_obj" || kw == "cstype" || kw == "deg" ||
+               kw == "bmat" || kw == "step" || kw == "parm" || kw == "trim" || kw == "hole" ||
+               kw == "scrv" || kw == "sp" || kw == "end" || kw == "con" || kw == "ctech" ||
+               kw == "stech") {
+      // Attributes and grouping that do not change the geometry.
+    } else {
+      ++unknown;
+    }
+  }
+  if (max_index >= static_cast<int64_t>(mesh.positions.size())) {
+    return invalid_input(name, line_at(max_index_line),
+                         "vertex index " + std::to_string(max_index + 1) + " out of range (" +
+                             std::to_string(mesh.positions.size()) + " vertices)");
+  }
+  if (skipped_elements > 0) {
+    mesh.warnings.push_back(std::to_string(skipped_elements) +
+                            " line, point or free-form elements skipped");
+  }
+  if (unknown > 0) {
+    mesh.warnings.push_back(std::to_string(unknown) + " lines with unknown statements skipped");
+  }
+  return finish(std::move(mesh), polygons, name);
+}
+
+// ------------------------------------------------------------------------------------------
+// PLY
+
+namespace {
+
+enum class PlyType { kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kFloat32, kFloat64 };
+
+// PLY type names, with the sized aliases some writers use.
+bool ply_type(std::string_view s, PlyType* t) {
+  struct Name {
+    const char* classic;
+    const char* sized;
+    PlyType type;
+  };
+  static constexpr Name kNames[] = {
+      {"char", "int8", PlyType::kInt8},        {"uchar", "uint8", PlyType::kUInt8},
+      {"short", "int16", PlyType::kInt16},     {"ushort", "uint16", PlyType::kUInt16},
+      {"int", "int32", PlyType::kInt32},       {"uint", "uint32", PlyType::kUInt32},
+      {"float", "float32", PlyType::kFloat32}, {"double", "float64", PlyType::kFloat64},
+  };
+  for (const Name& n : kNames) {
+    if (s == n.classic || s == n.sized) {
+      *t = n.type;
+      return true;
+    }
+  }
+  return false;
+}
+
+size_t ply_size(PlyType t) {
+  switch (t) {
+    case PlyType::kInt8:
+    case PlyType::kUInt8: return 1;
+    case PlyType::kInt16:
+    case PlyType::kUInt16: return 2;
+    case PlyType::kInt32:
+    case PlyType::kUInt32:
+    case PlyType::kFloat32: return 4;
+    case PlyType::kFloat64: return 8;
+  }
+  return 1;
+}
+
+bool ply_integral(PlyType t) { return t != PlyType::kFloat32 && t != PlyType::kFloat64; }
+
+struct PlyProperty {
+  std::string name;
+  PlyType type = PlyType::kFloat32;  // item type for lists
+  bool is_list = false;
+  PlyType count_type = PlyType::kUInt8;
+};
+
+struct PlyElement {
+  std::string name;
+  int64_t count = 0;
+  int64_t header_line = 0;
+  std::vector<PlyProperty> properties;
+};
+
+enum class PlyFormat { kAscii, kLittle, kBig };
+
+bool host_is_little() {
+  const uint16_t one = 1;
+  unsigned char b = 0;
+  std::memcpy(&b, &one, 1);
+  return b == 1;
+}
+
+// Reads binary PLY scalars with bounds checks; `pos` is the offset in the whole file.
+template <typename T>
+double load(const unsigned char* bytes) {
+  T v;
+  std::memcpy(&v, bytes, sizeof(T));
+  return static_cast<double>(v);
+}
+
+class BinaryReader {
+ public:
+  BinaryReader(std::string_view data, size_t pos, bool swap)
+      : data_(data), pos_(pos), swap_(swap) {}
+  size_t pos() const { return pos_; }
+  size_t remaining() const { return data_.size() - pos_; }
+  bool skip(size_t n) {
+    if (n > remaining()) return false;
+    pos_ += n;
+    return true;
+  }
+  // false when the buffer ends first.
+  bool read(PlyType t, double* out) {
+    const size_t n = ply_size(t);
+    if (n > remaining()) return false;
+    unsigned char b[8];
+    std::memcpy(b, data_.data() + pos_, n);
+    if (swap_) std::reverse(b, b + n);
+    pos_ += n;
+    switch (t) {
+      case PlyType::kInt8: *out = load<int8_t>(b); break;
+      case PlyType::kUInt8: *out = load<uint8_t>(b); break;
+      case PlyType::kInt16: *out = load<int16_t>(b); break;
+      case PlyType::kUInt16: *out = load<uint16_t>(b); break;
+      case PlyType::kInt32: *out = load<int32_t>(b); break;
+      case PlyType::kUInt32: *out = load<uint32_t>(b); break;
+      case PlyType::kFloat32: *out = load<float>(b); break;
+      case PlyType::kFloat64: *out = load<double>(b); break;
+    }
+    return true;
+  }
+
+ private:
+  std::string_view data_;
+  size_t pos_;
+  bool swap_;
+};
+
+// Whitespace-separated tokens of an ascii PLY body, with the line of the last token.
+class TokenReader {
+ public:
+  TokenReader(std::string_view data, size_t pos, int64_t line)
+      : data_(data), pos_(pos), line_(line) {}
+  bool next(std::string_view* tok) {
+    while (pos_ < data_.size() && (is_space(data_[pos_]) || data_[pos_] == '\n')) {
+      if (data_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+    if (pos_ >= data_.size()) return false;
+    const size_t start = pos_;
+    while (pos_ < data_.size() && !is_space(data_[pos_]) && data_[pos_] != '\n') ++pos_;
+    *tok = data_.substr(start, pos_ - start);
+    return true;
+  }
+  int64_t line() const { return line_; }
+  size_t remaining() const { return data_.size() - pos_; }
+
+ private:
+  std::string_view data_;
+  size_t pos_;
+  int64_t line_;
+};
+
+// Reads the values of a PLY body, binary or ascii. A failed read returns false and keeps the
+// reason; `error(what)` then names the value that failed. Nothing is formatted on success.
+class PlyBody {
+ public:
+  PlyBody(std::string_view data, size_t pos, int64_t line, PlyFormat format)
+      : format_(format),
+        bin_(data, pos,
+             format != PlyFormat::kAscii && (format == PlyFormat::kLittle) != host_is_little()),
+        txt_(data, pos, line) {}
+
+  bool ascii() const { return format_ == PlyFormat::kAscii; }
+  size_t remaining() const { return ascii() ? txt_.remaining() : bin_.remaining(); }
+
+  // Where the value read last started ("byte N" or "line N").
+  std::string last_where() const { return ascii() ? line_at(last_line_) : byte_at(last_pos_); }
+
+  // The failure of the last read, as an error about `what`.
+  IoError error(const std::string& file, const std::string& what) const {
+    return invalid_input(file, last_where(), what + ": " + reason_);
+  }
+
+  bool value(PlyType t, double* out) {
+    if (!ascii()) {
+      last_pos_ = bin_.pos();
+      if (!bin_.read(t, out)) return fail("the file ends here");
+      return true;
+    }
+    std::string_view tok;
+    if (!txt_.next(&tok)) {
+      last_line_ = txt_.line();
+      return fail("the file ends here");
+    }
+    last_line_ = txt_.line();
+    if (ply_integral(t)) {
+      int64_t v = 0;
+      if (auto e = integer(tok, "value", &v); !e.empty()) return fail(e);
+      *out = static_cast<double>(v);
+      return true;
+    }
+    if (parse_double(tok, out) != NumberStatus::kOk) {
+      return fail("expected a number, found " + quoted(tok));
+    }
+    return true;
+  }
+
+  // Skips `n` items of type t (a list's payload) after checking the bytes can hold them.
+  bool skip(PlyType t, int64_t n) {
+    if (!ascii()) {
+      last_pos_ = bin_.pos();
+      if (static_cast<uint64_t>(n) > bin_.remaining() / ply_size(t) ||
+          !bin_.skip(static_cast<size_t>(n) * ply_size(t))) {
+        return fail("the file ends inside the list");
+      }
+      return true;
+    }
+    double ignored = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      if (!value(t, &ignored)) return false;
+    }
+    return true;
+  }
+
+  // Reads a list count; refuses negative ones and ones the remaining bytes cannot hold.
+  bool list_count(const PlyProperty& p, int64_t* count) {
+    double n = 0;
+    if (!value(p.count_type, &n)) return false;
+    if (n < 0) return fail("negative count " + std::to_string(static_cast<int64_t>(n)));
+    const double per_item = ascii() ? 1.0 : static_cast<double>(ply_size(p.type));
+    if (n * per_item > static_cast<double>(remaining()) + (ascii() ? 1.0 : 0.0)) {
+      return fail("count " + std::to_string(static_cast<int64_t>(n)) +
+                  " is more than the remaining " + std::to_string(remaining()) + " bytes can hold");
+    }
+    *count = static_cast<int64_t>(n);
+    return true;
+  }
+
+ private:
+  bool fail(std::string reason) {
+    reason_ = std::move(reason);
+    return false;
+  }
+
+  PlyFormat format_;
+  BinaryReader bin_;
+  TokenReader txt_;
+  size_t last_pos_ = 0;
+  int64_t last_line_ = 0;
+  std::string reason_;
+};
+
+}  // namespace
+
+Result<LoadedMesh> parse_ply(std::string_view bytes, const std::string& name) {
+  LineCursor cur(bytes);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  if (!cur.next(&line)) return invalid_input(name, "", "empty file (no PLY header)");
+  split(line, 0, &tok);
+  if (tok.size() != 1 || tok[0] != "ply") {
+    return invalid_input(name, line_at(1), "not a PLY file: the first line must be 'ply'");
+  }
+  PlyFormat format = PlyFormat::kAscii;
+  bool have_format = false;
+  bool ended = false;
+  std::vector<PlyElement> elements;
+  int64_t unknown_header_lines = 0;
+  while (cur.next(&line)) {
+    split(line, 0, &tok);
+    const std::string where = line_at(cur.line());
+    if (tok.empty()) continue;
+    if (tok[0] == "end_header") {
+      ended = true;
+      break;
+    }
+    if (tok[0] == "comment" || tok[0] == "obj_info") continue;
+    if (tok[0] == "format") {
+      if (tok.size() < 2) return invalid_input(name, where, "format line without a format");
+      if (tok[1] == "ascii") {
+        format = PlyFormat::kAscii;
+      } else if (tok[1] == "binary_little_endian") {
+        format = PlyFormat::kLittle;
+      } else if (tok[1] == "binary_big_endian") {
+        format = PlyFormat::kBig;
+      } else {
+        return invalid_input(name, where, "unknown PLY format " + quoted(tok[1]));
+      }
+      have_format = true;
+    } else if (tok[0] == "element") {
+      if (tok.size() != 3) return invalid_input(name, where, "expected 'element <name> <count>'");
+      PlyElement el;
+      el.name = std::string(tok[1]);
+      el.header_line = cur.line();
+      if (auto e = integer(tok[2], "element count", &el.count); !e.empty()) {
+        return invalid_input(name, where, e);
+      }
+      if (el.count < 0) {
+        return invalid_input(
+            name, where,
+            "negative count " + std::to_string(el.count) + " for element '" + el.name + "'");
+      }
+      elements.push_back(std::move(el));
+    } else if (tok[0] == "property") {
+      if (elements.empty()) return invalid_input(name, where, "property before any element");
+      PlyProperty p;
+      if (tok.size() >= 2 && tok[1] == "list") {
+        if (tok.size() != 5) {
+          return invalid_input(name, where,
+                               "expected 'property list <count type> <item type> <name>'");
+        }
+        p.is_list = true;
+        if (!ply_type(tok[2], &p.count_type) || !ply_type(tok[3], &p.type)) {
+          return invalid_input(name, where, "unknown property type in " + quoted(line));
+        }
+        if (!ply_integral(p.count_type)) {
+          return invalid_input(name, where, "list count type must be an integer type");
+        }
+        p.name = std::string(tok[4]);
+      } else {
+        if (tok.size() != 3) return invalid_input(name, where, "expected 'property <type> <name>'");
+        if (!ply_type(tok[1], &p.type)) {
+          return invalid_input(name, where, "unknown property type " + quoted(tok[1]));
+        }
+        p.name = std::string(tok[2]);
+      }
+      elements.back().properties.push_back(std::move(p));
+    } else {
+      ++unknown_header_lines;
+    }
+  }
+  if (!ended) return invalid_input(name, line_at(cur.line()), "header has no 'end_header' line");
+  if (!have_format) return invalid_input(name, "", "header has no 'format' line");
+
+  // The header's last newline ends it; the body starts right after.
+  const size_t body = bytes.size() - cur.remaining();
+  const int64_t body_line = cur.line() + 1;
+  const size_t body_bytes = bytes.size() - body;
+
+  // Locate vertex coordinates and face indices.
+  int vertex_el = -1;
+  int face_el = -1;
+  int px = -1, py = -1, pz = -1, pf = -1;
+  for (size_t e = 0; e < elements.size(); ++e) {
+    const PlyElement& el = elements[e];
+    if (el.name == "vertex" && vertex_el < 0) {
+      vertex_el = static_cast<int>(e);
+      for (size_t k = 0; k < el.properties.size(); ++k) {
+        const PlyProperty& p = el.properties[k];
+        if (p.is_list) continue;
+        if (p.name == "x") px = static_cast<int>(k);
+        if (p.name == "y") py = static_cast<int>(k);
+        if (p.name == "z") pz = static_cast<int>(k);
+      }
+    } else if (el.name == "face" && face_el < 0) {
+      face_el = static_cast<int>(e);
+      for (size_t k = 0; k < el.properties.size(); ++k) {
+        const PlyProperty& p = el.properties[k];
+        if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index") && pf < 0) {
+          pf = static_cast<int>(k);
+        }
+      }
+    }
+  }
+  if (vertex_el < 0) return invalid_input(name, "", "no 'vertex' element");
+  if (px < 0 || py < 0 || pz < 0) {
+    return invalid_input(name, line_at(elements[size_t(vertex_el)].header_line),
+                         "the vertex element lacks x, y or z");
+  }
+  if (face_el < 0) return invalid_input(name, "", "no 'face' element: nothing to segment");
+  if (pf < 0) {
+    return invalid_input(name, line_at(elements[size_t(face_el)].header_line),
+                         "the face element has no 'vertex_indices' list");
+  }
+  if (!ply_integral(elements[size_t(face_el)].properties[size_t(pf)].type)) {
+    return invalid_input(name, line_at(elements[size_t(face_el)].header_line),
+                         "face vertex indices must have an integer type");
+  }
+  const int64_t nv = elements[size_t(vertex_el)].count;
+  const int64_t nf = elements[size_t(face_el)].count;
+
+  // Every element's smallest encoding must fit in the body before anything is reserved.
+  {
+    double need = 0;
+    for (const PlyElement& el : elements) {
+      double per = 0;
+      for (const PlyProperty& p : el.properties) {
+        // Ascii: a digit and a separator; binary: the scalar or the list count.
+        per += format == PlyFormat::kAscii
+                   ? 2.0
+                   : static_cast<double>(ply_size(p.is_list ? p.count_type : p.type));
+      }
+      need += per * static_cast<double>(el.count);
+    }
+    const double avail = static_cast<double>(body_bytes) + (format == PlyFormat::kAscii ? 1 : 0);
+    if (need > avail) {
+      std::string counts;
+      for (const PlyElement& el : elements) {
+        counts += (counts.empty() ? "" : ", ") + std::to_string(el.count) + " " + el.name;
+      }
+      return invalid_input(name, line_at(body_line - 1),
+                           "header claims " + counts + ", but only " + std::to_string(body_bytes) +
+                               " bytes follow the header (file truncated or counts wrong)");
+    }
+  }
+
+  if (nv > kMaxIndex) return invalid_input(name, "", "more than 2^31-1 vertices");
+  if (nf > kMaxIndex) return invalid_input(name, "", "more than 2^31-1 faces");
+
+  LoadedMesh mesh;
+  if (unknown_header_lines > 0) {
+    mesh.warnings.push_back(std::to_string(unknown_header_lines) +
+                            " header lines not understood, ignored");
+  }
+  mesh.positions.resize(static_cast<size_t>(nv), Vec3::Zero());
+  mesh.triangles.reserve(static_cast<size_t>(nf));
+  mesh.face_origin.reserve(static_cast<size_t>(nf));
+  mesh.input_faces = nf;
+  int64_t polygons = 0;
+  int64_t max_index = -1;
+  std::string max_index_where;
+  std::vector<int32_t> poly;
+  std::vector<std::string> skipped;
+
+  PlyBody in(bytes, body, body_line, format);
+  for (size_t e = 0; e < elements.size(); ++e) {
+    const PlyElement& el = elements[e];
+    const bool is_vertex = static_cast<int>(e) == vertex_el;
+    const bool is_face = static_cast<int>(e) == face_el;
+    if (!is_vertex && !is_face && el.count > 0) {
+      skipped.push_back("'" + el.name + "' (" + std::to_string(el.count) + ")");
+    }
+    if (el.properties.empty()) continue;
+    for (int64_t i = 0; i < el.count; ++i) {
+      for (size_t k = 0; k < el.properties.size(); ++k) {
+        const PlyProperty& p = el.properties[k];
+        const int ki = static_cast<int>(k);
+        auto what = [&]() {
+          return el.name + " " + std::to_string(i) + (p.is_list ? " list '" : " property '") +
+                 p.name + "'";
+        };
+        if (!p.is_list) {
+          double c = 0;
+          if (!in.value(p.type, &c)) return in.error(name, what());
+          if (is_vertex && (ki == px || ki == py || ki == pz)) {
+            if (!std::isfinite(c)) {
+              return invalid_input(name, in.last_where(),
+                                   "vertex " + std::to_string(i) + ": non-finite coordinate " +
+                                       p.name + " = " + std::to_string(c));
+            }
+            mesh.positions[static_cast<size_t>(i)][ki == px ? 0 : ki == py ? 1 : 2] = c;
+          }
+          continue;
+        }
+        int64_t n = 0;
+        if (!in.list_count(p, &n)) return in.error(name, what());
+        if (!(is_face && ki == pf)) {
+          if (!in.skip(p.type, n)) return in.error(name, what());
+          continue;
+        }
+        if (n < 3) {
+          return invalid_input(name, in.last_where(),
+                               "face " + std::to_string(i) + " has " + std::to_string(n) +
+                                   " vertices (at least 3 needed)");
+        }
+        poly.clear();
+        for (int64_t j = 0; j < n; ++j) {
+          double idx = 0;
+          if (!in.value(p.type, &idx)) {
+            return in.error(name, "face " + std::to_string(i) + " vertex index");
+          }
+          if (idx < 0 || idx >= static_cast<double>(kMaxIndex)) {
+            return invalid_input(name, in.last_where(),
+                                 "face " + std::to_string(i) + ": vertex index " +
+                                     std::to_string(static_cast<int64_t>(idx)) + " out of range (" +
+                                     std::to_string(nv) + " vertices)");
+          }
+          if (idx > static_cast<double>(max_index)) {
+            max_index = static_cast<int64_t>(idx);
+            max_index_where = in.last_where();
+          }
+          poly.push_back(static_cast<int32_t>(idx));
+        }
+        if (poly.size() > 3) ++polygons;
+        add_polygon(poly, static_cast<int32_t>(i), &mesh);
+      }
+    }
+  }
+  if (max_index >= nv) {
+    return invalid_input(name, max_index_where,
+                         "vertex index " + std::to_string(max_index) + " out of range (" +
+                             std::to_string(nv) + " vertices)");
+  }
+  if (!skipped.empty()) {
+    std::string s = "elements skipped:";
+    for (const auto& k : skipped) s += " " + k;
+    mesh.warnings.push_back(s);
+  }
+  return finish(std::move(mesh), polygons, name);
+}
+
+// ------------------------------------------------------------------------------------------
+// .seg
+
+Result<std::vector<int32_t>> parse_seg(std::string_view bytes, const std::string& name,
+                                       int64_t expected_faces) {
+  LineCursor cur(bytes);
+  std::vector<std::string_view> tok;
+  std::vector<int32_t> labels;
+  // One label takes at least two bytes ("0\n"); reserve what the file can justify.
+  size_t justified = bytes.size() / 2 + 1;
+  if (expected_faces >= 0) justified = std::min(justified, static_cast<size_t>(expected_faces));
+  labels.reserve(justified);
+  int64_t blank_since = 0;  // first line of a run of blank lines, 0 when none
+  std::string_view line;
+  while (cur.next(&line)) {
+    split(line, 0, &tok);
+    if (tok.empty()) {
+      if (blank_since == 0) blank_since = cur.line();
+      continue;
+    }
+    if (blank_since != 0) {
+      return invalid_input(name, line_at(blank_since), "blank line between labels");
+    }
+    if (tok.size() != 1) {
+      return invalid_input(
+          name, line_at(cur.line()),
+          "expected one integer label per line, found " + std::to_string(tok.size()) + " values");
+    }
+    int64_t v = 0;
+    if (auto e = integer(tok[0], "label", &v); !e.empty()) {
+      return invalid_input(name, line_at(cur.line()), e);
+    }
+    if (v < 0) {
+      return invalid_input(name, line_at(cur.line()), "negative label " + std::to_string(v));
+    }
+    if (v > kMaxIndex) {
+      return invalid_input(name, line_at(cur.line()), "label " + std::to_string(v) + " too large");
+    }
+    labels.push_back(static_cast<int32_t>(v));
+  }
+  if (expected_faces >= 0 && static_cast<int64_t>(labels.size()) != expected_faces) {
+    return invalid_input(name, "",
+                         std::to_string(labels.size()) + " labels for a mesh of " +
+                             std::to_string(expected_faces) + " faces");
+  }
+  return labels;
+}
+
+Result<std::vector<int32_t>> read_seg(const std::string& path, int64_t expected_faces) {
+  auto bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  return parse_seg(bytes.value(), path, expected_faces);
+}
+
+// ------------------------------------------------------------------------------------------
+// Files
+
+Result<std::string> read_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return io_failure(path, std::string("cannot open: ") + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    ::close(fd);
+    return io_failure(path, std::string("cannot stat: ") + std::strerror(err));
+  }
+  if (S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    return io_failure(path, "cannot read: is a directory");
+  }
+  std::string out;
+  if (S_ISREG(st.st_mode) && st.st_size > 0) out.reserve(static_cast<size_t>(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      return io_failure(path, std::string("cannot read: ") + std::strerror(err));
+    }
+    if (n == 0) break;
+    out.append(buf, static_cast<size_t>(n));
+  }
+  ::close(fd);
+  return out;
+}
+
+Result<LoadedMesh> read_mesh(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const size_t dot = path.find_last_of('.');
+  std::string ext;
+  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) {
+    ext = path.substr(dot + 1);
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  if (ext != "off" && ext != "obj" && ext != "ply") {
+    return invalid_input(path, "",
+                         "unknown mesh format '." + ext + "' (expected .off, .obj or .ply)");
+  }
+  auto bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  if (ext == "off") return parse_off(bytes.value(), path);
+  if (ext == "obj") return parse_obj(bytes.value(), path);
+  return parse_ply(bytes.value(), path);
+}
+
+}  // namespace cefm::io
