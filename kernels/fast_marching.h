@@ -1,0 +1,130 @@
+// Geodesic distance on a triangle mesh by fast marching (Kimmel and Sethian 1998, "Computing
+// geodesic paths on manifolds"), with their unfolding step for obtuse triangles (Sec. 4).
+//
+// Input: a mesh, its topology, an optional region (a set of faces; default all faces) and one
+// or more source vertices in the region. Output: per mesh vertex (#V) the distance to the
+// nearest source measured inside the region, the upwind vertex each value came from and
+// the order vertices were accepted in. Vertices outside the region, or not reachable from a
+// source inside it, keep +infinity and upwind -1.
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "kernels/mesh.h"
+#include "kernels/params.h"
+#include "kernels/topology.h"
+
+namespace cefm {
+
+// A reusable solver: buffers are allocated once per mesh and reused by every run, so many
+// runs on one region (farthest-point sampling, one run per seed) allocate nothing.
+//
+// Update rule. When a vertex u is accepted, every not yet accepted vertex v of every region
+// face around u is updated from that face, using accepted values only:
+//  - edge (Dijkstra-like) updates T(a) + |va| from each accepted corner a;
+//  - the triangle update from the two other corners when both are accepted and the angle at
+//    v is not obtuse, valid only when the characteristic arrives from inside the triangle
+//    (else the edge updates stand). The front through the two corners is a plane wave
+//    (Kimmel-Sethian, the default) or a circle around a virtual point source (Novotni-Klein
+//    2002, exact on flat meshes);
+//  - at an obtuse corner, the region faces beyond the opposite edge are unfolded into the
+//    triangle's plane until a vertex w lies in the section where both angles (a v w) and
+//    (w v b) are at most 90 degrees; the triangle update then runs on the two virtual acute
+//    triangles (v, a, w) and (v, w, b), plus an edge update along the segment v-w'
+//    (accepting w revisits v). If no such vertex is found within a few unfoldings, only the
+//    edge updates are used.
+// Upwind. For an edge update the upwind vertex is the other end of the edge. For a triangle
+// update it is the one of the two supporting vertices whose direction from v makes the
+// smaller angle with the characteristic (the direction the front arrived from). After an
+// unfolding the virtual vertex w can be upwind: it is no neighbour of v but a vertex of the
+// unfolded strip beyond the opposite edge, reached by a straight segment across it. Either
+// way the upwind vertex was accepted before v with a value no larger, so following it from
+// any vertex reaches a source along a polyline close to the geodesic.
+// Several sources. A triangle update needs both supporting vertices reached from the same
+// source; where two fronts meet only edge updates apply, so two adjacent sources are never
+// taken for a line source (which would give values below the straight-line distance).
+class FastMarching {
+ public:
+  using Update = SplitParams::GeodesicUpdate;
+  FastMarching(const Mesh& mesh, const Topology& topo, Update update = Update::kPlaneWave);
+
+  // The local solver used by later runs (see SplitParams::geodesic_update).
+  void set_update(Update update) { update_ = update; }
+  Update update() const { return update_; }
+
+  // Restricts later runs to these faces (any order, duplicates ignored; a face with a
+  // repeated vertex index carries no distance and is left out). Throws
+  // std::invalid_argument on an index out of range.
+  void set_region(const std::vector<int32_t>& faces);
+  // Same, from a per-face mask (#F, nonzero = in the region).
+  void set_region_mask(const std::vector<uint8_t>& face_mask);
+  // The whole mesh (the state after construction).
+  void set_whole_mesh();
+
+  // Distances from the nearest of `sources` (vertices of the region; throws
+  // std::invalid_argument otherwise or when empty). The reference stays valid until the next
+  // run or region change.
+  const std::vector<double>& run(const std::vector<int32_t>& sources);
+
+  // Results of the last run, indexed by mesh vertex (#V).
+  const std::vector<double>& distances() const { return dist_; }
+  const std::vector<int32_t>& upwind() const { return upwind_; }  // -1: source or unreached
+  // Index into `sources` of the source each vertex's value came from; -1 where unreached.
+  const std::vector<int32_t>& nearest_source() const { return source_; }
+  // Vertices in the order they were accepted (non-decreasing distance); unreached omitted.
+  const std::vector<int32_t>& accepted_order() const { return order_; }
+
+  // The current region.
+  const std::vector<int32_t>& region_faces() const { return region_faces_; }
+  const std::vector<int32_t>& region_vertices() const { return region_vertices_; }  // ascending
+  bool face_in_region(int32_t f) const { return face_in_[static_cast<size_t>(f)] != 0; }
+  bool vertex_in_region(int32_t v) const { return vertex_in_[static_cast<size_t>(v)] != 0; }
+
+  const Mesh& mesh() const { return mesh_; }
+  const Topology& topology() const { return topo_; }
+
+ private:
+  // Precomputed geometry of one face corner (vertex v = corner i, a = corner i+1,
+  // b = corner i+2), in the Gram form the update needs.
+  struct Corner {
+    double la = 0.0, lb = 0.0;            // |va|, |vb|
+    double aa = 0.0, ab = 0.0, bb = 0.0;  // Gram entries of (a - v, b - v)
+    int32_t w = -1;                       // virtual vertex of the unfolding; -1 if none
+    double ww = 0.0, aw = 0.0, wb = 0.0;  // |vw'|^2, (a-v).(w'-v), (w'-v).(b-v)
+    bool obtuse = false;
+  };
+
+  void finish_region();
+  void unfold_corner(int32_t f, int i, Corner& c) const;
+  void update_from_face(int32_t f, int32_t v_corner);
+  void push(int32_t v, double d);
+
+  const Mesh& mesh_;
+  const Topology& topo_;
+  Update update_;
+  std::vector<uint8_t> face_in_;
+  std::vector<uint8_t> vertex_in_;
+  std::vector<int32_t> region_faces_;
+  std::vector<int32_t> region_vertices_;
+  std::vector<Corner> corners_;  // 3 per mesh face; valid for region faces
+  // For each vertex w, the corners (3 * face + corner) whose unfolding found w: accepting w
+  // must revisit them, since w is no corner of their face.
+  std::vector<int32_t> virtual_offsets_;
+  std::vector<int32_t> virtual_corners_;
+  std::vector<int32_t> heap_fill_;  // scratch for building the map
+
+  std::vector<double> dist_;
+  std::vector<int32_t> upwind_;
+  std::vector<int32_t> source_;
+  std::vector<uint8_t> accepted_;
+  std::vector<int32_t> order_;
+  std::vector<std::pair<double, int32_t>> heap_;  // min-heap with lazy deletion
+};
+
+// One-off convenience: distances from `sources` over the whole mesh.
+std::vector<double> geodesic_distance(const Mesh& mesh, const Topology& topo,
+                                      const std::vector<int32_t>& sources);
+
+}  // namespace cefm
