@@ -1,0 +1,109 @@
+#include "kernels/segment_mesh.h"
+
+#include "kernels/gmm.h"
+#include "kernels/graph_cut.h"
+#include "kernels/heuristic.h"
+#include "kernels/mesh_energy.h"
+#include "kernels/sdf.h"
+#include "kernels/segments.h"
+#include "kernels/topology.h"
+
+#include <chrono>
+
+namespace cefm {
+namespace {
+
+class Stopwatch {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+std::vector<PartSummary> summarize_parts(const Topology& topo, const std::vector<int32_t>& labels,
+                                         int32_t num_parts) {
+  std::vector<PartSummary> parts(static_cast<size_t>(num_parts));
+  for (int32_t f = 0; f < topo.num_faces(); ++f) {
+    PartSummary& p = parts[static_cast<size_t>(labels[f])];
+    ++p.faces;
+    p.area += topo.face_areas[f];
+  }
+  return parts;
+}
+
+InitialLabels initial_labels_from_sdf(const Topology& topo, const std::vector<double>& nsdf,
+                                      const Params& params, StageSeconds* seconds) {
+  Stopwatch clock;
+  InitialLabels out;
+  // Gaussian mixture over the normalised SDF: the data term's probabilities.
+  out.clusters = resolve_clusters(nsdf, params.gmm);
+  const Gmm gmm = fit_gmm(nsdf, out.clusters, params.gmm);
+  const std::vector<double> posteriors = gmm_posteriors(gmm, nsdf);
+  if (seconds) seconds->gmm = clock.lap();
+
+  // Alpha-expansion over faces with the energy of Eqs. 1-4.
+  const LabelingProblem problem =
+      initial_cut_problem(topo, nsdf, posteriors, out.clusters, params.graph_cut);
+  const std::vector<int32_t> cut =
+      alpha_expansion(problem, argmin_labels(problem), params.graph_cut.max_cycles);
+  if (seconds) seconds->graph_cut = clock.lap();
+
+  // Faces of one label that are not connected become separate parts.
+  out.parts = renumber_labels(merge_small_parts(topo, connected_parts(topo, cut), params.parts));
+  out.num_parts = count_labels(out.parts);
+  if (seconds) seconds->parts = clock.lap();
+  return out;
+}
+
+Segmentation segment_mesh(const Mesh& mesh, const Params& params, Stage stage) {
+  Segmentation out;
+  if (mesh.num_faces() == 0) throw std::invalid_argument("segment_mesh: the mesh has no faces");
+  Stopwatch clock;
+
+  // Geometry and connectivity shared by every stage.
+  const Topology topo = build_topology(mesh);
+  out.seconds.topology = clock.lap();
+
+  // Sec. 3.1: shape diameter function, raw and normalised.
+  SdfResult sdf = compute_sdf(mesh, topo, params.sdf);
+  if (sdf.faces_without_hits == mesh.num_faces()) out.warnings.push_back(kNoSdfWarning);
+  out.seconds.sdf = clock.lap();
+
+  // GMM, graph cut, connected parts.
+  InitialLabels initial = initial_labels_from_sdf(topo, sdf.normalized, params, &out.seconds);
+  out.clusters = initial.clusters;
+  out.initial_parts = initial.num_parts;
+  out.initial_labels = std::move(initial.parts);
+  clock.lap();
+
+  if (stage == Stage::kInitial) {
+    out.labels = out.initial_labels;
+    out.num_parts = out.initial_parts;
+    out.parts = summarize_parts(topo, out.labels, out.num_parts);
+  } else {
+    // Sec. 3.2: convexity test per part, fast-marching split where C(P) < threshold, until
+    // no part changes.
+    HeuristicLog log;
+    out.labels =
+        heuristic_segmentation(mesh, topo, out.initial_labels, sdf.normalized, params, &log);
+    out.num_parts = static_cast<int32_t>(log.parts.size());
+    out.parts.reserve(log.parts.size());
+    for (const HeuristicPart& p : log.parts) {
+      out.parts.push_back({static_cast<int32_t>(p.faces.size()), p.area, p.convexity, p.depth});
+    }
+    out.seconds.heuristic = clock.lap();
+  }
+  out.sdf_raw = std::move(sdf.raw);
+  out.sdf_normalized = std::move(sdf.normalized);
+  return out;
+}
+
+}  // namespace cefm
