@@ -18,7 +18,7 @@ struct SdfParams {
   double outlier_mad = 1.5;         // keep |len - median| <= 1.5 MAD (CGAL)
   double outlier_stddev = 1.0;      // keep |len - mean| <= 1 sigma (Shapira 2008)
   bool inverse_angle_weights = true;  // weight rays by 1 / angle to the axis (Shapira 2008)
-  double weight_angle_floor_deg = 10.0;  // weights are 1 / max(angle, this) (cefm's own)
+  double weight_angle_floor_deg = 30.0;  // weights 1 / max(angle, this) (cefm's own, by CGAL r)
   double normalize_alpha = 4.0;     // nsdf = log(x * alpha + 1) / log(alpha + 1) (Shapira 2008)
   int smoothing_rings = 0;          // bilateral smoothing of raw SDF over k rings; 0 = off (cefm's own)
   double smoothing_range_sigma = 0.1;  // bilateral range sigma, relative to the SDF range
@@ -81,6 +81,14 @@ struct SplitParams {
   GeodesicUpdate geodesic_update = GeodesicUpdate::kPlaneWave;
 };
 
+// Input repair before segmentation (cefm's own; not in the paper).
+struct RepairParams {
+  // Welds vertices closer than this times the bounding box diagonal before the exact weld of
+  // repair_for_segmentation, e.g. to close glTF seams whose split vertices are not bit-equal;
+  // 0 = exact weld only (cefm's own).
+  double weld_tolerance = 0.0;
+};
+
 // The loop of Sec. 3.2: split until no part changes, with cefm's own guards (METHOD.md step 8).
 struct IterationParams {
   int max_depth = 6;                // a part is split at most this many times (cefm's own)
@@ -97,6 +105,7 @@ struct Params {
   LocalDepthParams local_depth;
   SplitParams split;
   IterationParams iteration;
+  RepairParams repair;
 };
 
 }  // namespace cefm

@@ -20,9 +20,11 @@ void visit_params(Params& p, Visitor&& v) {
   v("sdf", "outlier_mad", p.sdf.outlier_mad);
   v("sdf", "outlier_stddev", p.sdf.outlier_stddev);
   v("sdf", "inverse_angle_weights", p.sdf.inverse_angle_weights);
+  v("sdf", "weight_angle_floor_deg", p.sdf.weight_angle_floor_deg);
   v("sdf", "normalize_alpha", p.sdf.normalize_alpha);
   v("sdf", "smoothing_rings", p.sdf.smoothing_rings);
   v("sdf", "smoothing_range_sigma", p.sdf.smoothing_range_sigma);
+  v("sdf", "smoothing_spatial_sigma", p.sdf.smoothing_spatial_sigma);
   v("sdf", "morton_order", p.sdf.morton_order);
   v("gmm", "clusters", p.gmm.clusters);
   v("gmm", "auto_min_clusters", p.gmm.auto_min_clusters);
@@ -40,12 +42,18 @@ void visit_params(Params& p, Visitor&& v) {
   v("parts", "min_faces", p.parts.min_faces);
   v("parts", "min_area_fraction", p.parts.min_area_fraction);
   v("convexity", "threshold", p.convexity.threshold);
+  v("convexity", "degenerate_hull_ratio", p.convexity.degenerate_hull_ratio);
   v("local_depth", "rings", p.local_depth.rings);
   v("split", "samples", p.split.samples);
   v("split", "top_pairs", p.split.top_pairs);
   v("split", "clamp_negative_depth", p.split.clamp_negative_depth);
   v("split", "mu", p.split.mu);
   v("split", "eps", p.split.eps);
+  v("split", "normalize_edge_lengths", p.split.normalize_edge_lengths);
+  v("split", "max_cycles", p.split.max_cycles);
+  int update = static_cast<int>(p.split.geodesic_update);
+  v("split", "geodesic_update", update);  // 0 plane wave, 1 point source
+  p.split.geodesic_update = static_cast<SplitParams::GeodesicUpdate>(update);
   v("iteration", "max_depth", p.iteration.max_depth);
   v("iteration", "min_part_faces", p.iteration.min_part_faces);
   v("iteration", "min_part_area_fraction", p.iteration.min_part_area_fraction);
