@@ -10,16 +10,29 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # Data: CGAL's example meshes (the demo's default input) and assimp's test models.
   libcgal-demo assimp-testmodels
+  # Tests: the Khronos glTF-Validator runs on Node.js; libFuzzer comes with clang.
+  nodejs npm clang libclang-rt-14-dev
+  # Benchmarks: peak memory by /usr/bin/time, summaries by jq.
+  time jq
 )
-if [ "${CEFM_WITH_NODE:-0}" = 1 ]; then packages+=(nodejs npm); fi
 
 missing=()
 for p in "${packages[@]}"; do
+  # A command already on PATH (e.g. a Node.js installed outside Debian) counts as present.
+  case "$p" in nodejs) command -v node >/dev/null && continue ;; npm) command -v npm >/dev/null && continue ;; esac
   status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
   [ "$status" = "install ok installed" ] || missing+=("$p")
 done
+root=$(cd "$(dirname "$0")/.." && pwd)
+node_modules() {
+  # The glTF validator, pinned by package-lock.json.
+  if [ -f "$root/package-lock.json" ] && [ ! -d "$root/node_modules/gltf-validator" ]; then
+    (cd "$root" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+}
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
+  node_modules
   exit 0
 fi
 
@@ -32,3 +45,4 @@ echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 "${sudo[@]}" apt-get update -qq
 "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+node_modules

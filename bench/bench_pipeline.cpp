@@ -1,0 +1,73 @@
+// The whole CEFM method (segment_mesh, Stage::kFull) and its first part alone (Stage::kInitial:
+// SDF, GMM, graph cut, parts) on PSB meshes of about 10,000 and 20,000 faces and on the
+// generated revolution shape, with one and two threads. Counters give each stage's time per
+// run (ms) as segment_mesh measures it, and the part count. The mesh is read and repaired
+// outside the timed loop; the result is checked once (bench_common.h) before timing.
+#include "bench/bench_common.h"
+#include "kernels/params.h"
+#include "kernels/segment_mesh.h"
+
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+namespace {
+
+using namespace cefm;
+using namespace cefm::bench;
+
+void add_stage_counters(benchmark::State& state, const StageSeconds& sum) {
+  using benchmark::Counter;
+  state.counters["topology_ms"] = Counter(sum.topology * 1e3, Counter::kAvgIterations);
+  state.counters["sdf_ms"] = Counter(sum.sdf * 1e3, Counter::kAvgIterations);
+  state.counters["gmm_ms"] = Counter(sum.gmm * 1e3, Counter::kAvgIterations);
+  state.counters["graph_cut_ms"] = Counter(sum.graph_cut * 1e3, Counter::kAvgIterations);
+  state.counters["parts_ms"] = Counter(sum.parts * 1e3, Counter::kAvgIterations);
+  state.counters["heuristic_ms"] = Counter(sum.heuristic * 1e3, Counter::kAvgIterations);
+}
+
+void accumulate(StageSeconds& sum, const StageSeconds& s) {
+  sum.topology += s.topology;
+  sum.sdf += s.sdf;
+  sum.gmm += s.gmm;
+  sum.graph_cut += s.graph_cut;
+  sum.parts += s.parts;
+  sum.heuristic += s.heuristic;
+}
+
+// Args: mesh (> 0: PSB mesh nearest that face count; < 0: revolution shape with about -arg
+// faces), threads, stage (1 = full method, 0 = initial segmentation only).
+void BM_Segment(benchmark::State& state) {
+  const BenchMesh& m = mesh_for_arg(state.range(0));
+  if (!m.error.empty()) {
+    state.SkipWithError(m.error.c_str());
+    return;
+  }
+  auto control = thread_limit(state.range(1));
+  const Stage stage = state.range(2) != 0 ? Stage::kFull : Stage::kInitial;
+  const Params params;
+  const std::string error = check_segmentation_once(m, stage, params);
+  if (!error.empty()) {
+    state.SkipWithError((m.name + ": " + error).c_str());
+    return;
+  }
+  StageSeconds sum;
+  int32_t parts = 0;
+  for (auto _ : state) {
+    const Segmentation s = segment_mesh(m.mesh, params, stage);
+    accumulate(sum, s.seconds);
+    parts = s.num_parts;
+    benchmark::DoNotOptimize(s.labels.data());
+  }
+  add_stage_counters(state, sum);
+  state.counters["parts"] = parts;
+  state.counters["faces"] = m.mesh.num_faces();
+  state.SetLabel(mesh_label(m));
+}
+BENCHMARK(BM_Segment)
+    ->ArgNames({"mesh", "threads", "full"})
+    ->ArgsProduct({{10000, 20000, -20000}, {1, 2}, {1, 0}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
