@@ -5,12 +5,6 @@ include(GoogleTest)
 # with CTest under the given labels.
 function(cefm_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LABELS;LIBS" ${ARGN})
-  foreach(src ${T_SOURCES})
-    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})  # DEVTOLERANT
-      message(WARNING "test ${name}: ${src} missing, skipped")  # DEVTOLERANT
-      return()  # DEVTOLERANT
-    endif()  # DEVTOLERANT
-  endforeach()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE cefm_kernels GTest::gtest_main
                         cefm_options ${T_LIBS})

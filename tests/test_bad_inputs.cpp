@@ -1,0 +1,418 @@
+// Runs the `cefm` executable on every row of tests/bad_inputs/manifest.tsv and checks its exit
+// code and stderr; for inputs that are valid but odd (exit 0 from `segment`), also that the
+// outputs hold one label per input face and no NaN or infinity. Further cases check that a
+// failed run leaves neither an output nor a temporary file behind.
+//
+// Manifest columns (tab separated; '#' starts a comment line):
+//   file      relative to tests/bad_inputs/, or absolute (the row skips when it is absent)
+//   command   info | segment | eval:<mesh> (the file is the --seg, seg_ok.seg the --ref)
+//   exit      expected exit code
+//   fragment  text stderr must contain ('-' for none)
+//   faces     for segment rows with exit 0: lines the .seg must have ('-' otherwise)
+//   flags     '-' or comma-separated: not=<text> (stderr must not contain it),
+//             pending=<reason> (a known defect: the row is reported as skipped while it fails,
+//             and fails once it passes so that the mark is removed)
+#include <gtest/gtest-spi.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kInputs = fs::path(CEFM_SOURCE_DIR) / "tests" / "bad_inputs";
+const fs::path kCefm = fs::path(CEFM_BINARY_DIR) / "cefm";
+constexpr int kTimeoutSeconds = 120;
+
+struct Row {
+  int line = 0;
+  std::string file, command, fragment, flags;
+  int exit = 0;
+  long faces = -1;
+  std::string forbidden;  // from not=
+  std::string pending;    // from pending=
+};
+
+void PrintTo(const Row& r, std::ostream* os) { *os << r.file << " (" << r.command << ")"; }
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> split_tabs(const std::string& line) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  for (;;) {
+    const size_t tab = line.find('\t', start);
+    out.push_back(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start));
+    if (tab == std::string::npos) return out;
+    start = tab + 1;
+  }
+}
+
+std::vector<Row> load_manifest() {
+  std::vector<Row> rows;
+  std::ifstream in(kInputs / "manifest.tsv");
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    const auto f = split_tabs(line);
+    Row r;
+    r.line = number;
+    if (f.size() != 6) {
+      r.file = "<malformed manifest line " + std::to_string(number) + ">";
+      r.exit = -1;
+      rows.push_back(r);
+      continue;
+    }
+    r.file = f[0];
+    r.command = f[1];
+    r.exit = std::atoi(f[2].c_str());
+    r.fragment = f[3] == "-" ? "" : f[3];
+    r.faces = f[4] == "-" ? -1 : std::atol(f[4].c_str());
+    r.flags = f[5];
+    std::stringstream flags(f[5] == "-" ? "" : f[5]);
+    std::string flag;
+    while (std::getline(flags, flag, ',')) {
+      if (flag.rfind("not=", 0) == 0) r.forbidden = flag.substr(4);
+      if (flag.rfind("pending=", 0) == 0) r.pending = flag.substr(8);
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      q += "'\\''";
+    } else {
+      q += c;
+    }
+  }
+  return q + "'";
+}
+
+// A fresh empty folder, removed with its contents at scope exit.
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "cefm-bad-inputs-XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::permissions(path_, fs::perms::owner_all, fs::perm_options::add, ec);
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+struct CliRun {
+  int exit = -1;
+  std::string out, err;
+};
+
+// Runs cefm with `args` (already quoted) in `dir`; stdout and stderr go to files outside it.
+CliRun run_cefm(const std::string& args, const fs::path& dir, const fs::path& logs) {
+  const fs::path out = logs / "stdout.txt", err = logs / "stderr.txt";
+  const std::string cmd = "cd " + shell_quote(dir.string()) + " && timeout " +
+                          std::to_string(kTimeoutSeconds) + " " + shell_quote(kCefm.string()) +
+                          " " + args + " >" + shell_quote(out.string()) + " 2>" +
+                          shell_quote(err.string());
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.exit = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = read_text(out);
+  r.err = read_text(err);
+  return r;
+}
+
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+std::string names_of(const std::set<std::string>& s) {
+  std::string out;
+  for (const auto& n : s) out += n + " ";
+  return out;
+}
+
+// Every number in a JSON document is finite and no value is null (nlohmann writes NaN as null).
+void expect_json_finite(const nlohmann::json& j, const std::string& where) {
+  if (j.is_null()) {
+    ADD_FAILURE() << "null (NaN?) at " << where;
+  } else if (j.is_number_float()) {
+    EXPECT_TRUE(std::isfinite(j.get<double>())) << where;
+  } else if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) expect_json_finite(*it, where + "/" + it.key());
+  } else if (j.is_array()) {
+    for (size_t i = 0; i < j.size(); ++i) expect_json_finite(j[i], where + "/" + std::to_string(i));
+  }
+}
+
+// Checks the outputs of a successful `segment`: labels per face, finite SDF and JSON values.
+void check_segment_outputs(const Row& row, const fs::path& dir) {
+  std::ifstream seg(dir / "out.seg");
+  ASSERT_TRUE(seg.good()) << "no out.seg written";
+  std::string line;
+  long lines = 0;
+  while (std::getline(seg, line)) {
+    ++lines;
+    char* end = nullptr;
+    const long v = std::strtol(line.c_str(), &end, 10);
+    EXPECT_TRUE(!line.empty() && *end == '\0' && v >= 0) << "label line " << lines << ": " << line;
+  }
+  if (row.faces >= 0) {
+    EXPECT_EQ(lines, row.faces) << "one label per input face";
+  }
+
+  std::ifstream sdf(dir / "sdf.txt");
+  ASSERT_TRUE(sdf.good()) << "no sdf.txt written";
+  std::getline(sdf, line);  // header
+  long sdf_lines = 0;
+  while (std::getline(sdf, line)) {
+    std::istringstream ss(line);
+    std::string face, raw, nsdf;
+    ss >> face >> raw >> nsdf;
+    ++sdf_lines;
+    const double a = std::strtod(raw.c_str(), nullptr), b = std::strtod(nsdf.c_str(), nullptr);
+    EXPECT_TRUE(std::isfinite(a) && std::isfinite(b)) << "sdf line: " << line;
+  }
+  EXPECT_GT(sdf_lines, 0);
+
+  const std::string text = read_text(dir / "out.json");
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << "out.json is not JSON";
+  if (row.faces >= 0) {
+    EXPECT_EQ(j.value("faces", -1L), row.faces);
+  }
+  expect_json_finite(j["part_list"], "part_list");
+  expect_json_finite(j["seconds"], "seconds");
+  EXPECT_GE(j.value("parts", 0), 1);
+}
+
+// Runs one row; returns the failures as text (empty when the row passes).
+std::string check_row(const Row& row, const fs::path& input) {
+  ::testing::TestPartResultArray failures;
+  {
+    ::testing::ScopedFakeTestPartResultReporter reporter(
+        ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
+    TempDir work, logs;
+    std::string args;
+    if (row.command == "info") {
+      args = "info " + shell_quote(input.string());
+    } else if (row.command == "segment") {
+      args = "segment " + shell_quote(input.string()) + " -o out.seg -o out.json --sdf-out sdf.txt";
+    } else if (row.command.rfind("eval:", 0) == 0) {
+      args = "eval --mesh " + shell_quote((kInputs / row.command.substr(5)).string()) +
+             " --seg " + shell_quote(input.string()) + " --ref " +
+             shell_quote((kInputs / "seg_ok.seg").string());
+    } else {
+      ADD_FAILURE() << "unknown command '" << row.command << "'";
+    }
+    if (!args.empty()) {
+      const CliRun r = run_cefm(args, work.path(), logs.path());
+      EXPECT_EQ(r.exit, row.exit) << "stderr:\n" << r.err;
+      if (!row.fragment.empty()) {
+        EXPECT_NE(r.err.find(row.fragment), std::string::npos)
+            << "stderr lacks '" << row.fragment << "':\n" << r.err;
+      }
+      if (!row.forbidden.empty()) {
+        EXPECT_EQ(r.err.find(row.forbidden), std::string::npos)
+            << "stderr has '" << row.forbidden << "':\n" << r.err;
+      }
+      EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+      if (row.exit != 0) {
+        // `cefm: error: FILE: ...` and no output of any kind left behind.
+        EXPECT_NE(r.err.find("cefm: error: "), std::string::npos) << r.err;
+        if (row.exit == 3 && row.command.rfind("eval:", 0) != 0) {
+          EXPECT_NE(r.err.find("cefm: error: " + input.string()), std::string::npos)
+              << "the message does not start with the file name:\n" << r.err;
+        }
+        EXPECT_TRUE(listing(work.path()).empty()) << names_of(listing(work.path()));
+      } else {
+        EXPECT_EQ(r.err.find("error"), std::string::npos) << r.err;
+        if (row.command == "segment") {
+          check_segment_outputs(row, work.path());
+          EXPECT_EQ(listing(work.path()), (std::set<std::string>{"out.seg", "out.json", "sdf.txt"}))
+              << names_of(listing(work.path()));
+        }
+      }
+    }
+  }
+  std::string text;
+  for (int i = 0; i < failures.size(); ++i) {
+    text += failures.GetTestPartResult(i).message();
+    text += "\n";
+  }
+  return text;
+}
+
+class BadInput : public ::testing::TestWithParam<Row> {};
+
+TEST_P(BadInput, ExitCodeAndMessage) {
+  const Row& row = GetParam();
+  ASSERT_GE(row.exit, 0) << row.file;
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
+  const fs::path input = fs::path(row.file).is_absolute() ? fs::path(row.file) : kInputs / row.file;
+  if (!fs::exists(input)) GTEST_SKIP() << input << " is absent (assimp-testmodels not installed?)";
+  const std::string failures = check_row(row, input);
+  if (!row.pending.empty()) {
+    if (!failures.empty()) {
+      GTEST_SKIP() << "known defect (" << row.pending << "):\n" << failures;
+    }
+    FAIL() << "manifest line " << row.line << " is marked pending (" << row.pending
+           << ") but passes now: remove the mark";
+  }
+  EXPECT_TRUE(failures.empty()) << "manifest line " << row.line << " (" << row.file << ", "
+                                << row.command << "):\n"
+                                << failures;
+}
+
+std::string row_name(const ::testing::TestParamInfo<Row>& info) {
+  std::string name = std::to_string(info.param.line) + "_";
+  const std::string base = fs::path(info.param.file).filename().string() + "_" +
+                           info.param.command.substr(0, info.param.command.find(':'));
+  for (char c : base) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Manifest, BadInput, ::testing::ValuesIn(load_manifest()), row_name);
+
+TEST(BadInputCorpus, ManifestCoversEveryFile) {
+  std::set<std::string> listed;
+  for (const Row& r : load_manifest()) {
+    listed.insert(r.file);
+    if (r.command.rfind("eval:", 0) == 0) listed.insert(r.command.substr(5));
+  }
+  listed.insert("seg_ok.seg");
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(kInputs)) {
+    const std::string name = e.path().filename().string();
+    if (name == "manifest.tsv") continue;
+    ++files;
+    EXPECT_TRUE(listed.count(name)) << name << " is not in the manifest";
+    EXPECT_LE(fs::file_size(e.path()), 8192u) << name << " is not tiny";
+  }
+  EXPECT_GE(files, 40);
+}
+
+TEST(CliErrors, MissingInputIsAnIoError) {
+  if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+  TempDir work, logs;
+  const CliRun r = run_cefm("segment no_such_mesh.off -o out.seg", work.path(), logs.path());
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: no_such_mesh.off: cannot open"), std::string::npos) << r.err;
+  const CliRun e = run_cefm("eval --mesh " + shell_quote((kInputs / "tetra.off").string()) +
+                             " --seg no_such.seg --ref no_such.seg",
+                         work.path(), logs.path());
+  EXPECT_EQ(e.exit, 4) << e.err;
+  EXPECT_TRUE(listing(work.path()).empty()) << names_of(listing(work.path()));
+}
+
+TEST(CliErrors, UnknownOutputFormatIsAUsageError) {
+  if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+  TempDir work, logs;
+  const CliRun r = run_cefm("segment " + shell_quote((kInputs / "tetra.off").string()) +
+                             " -o out.xyz",
+                         work.path(), logs.path());
+  EXPECT_EQ(r.exit, 2) << r.err;
+  EXPECT_TRUE(listing(work.path()).empty()) << names_of(listing(work.path()));
+}
+
+// ---------------------------------------------------------------------------------------
+// Atomic outputs: a failed run leaves no output and no temporary file.
+
+class AtomicOutput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+  }
+  CliRun segment(const std::string& input, const std::string& outputs) {
+    return run_cefm("segment " + shell_quote((kInputs / input).string()) + " " + outputs,
+                    work_.path(), logs_.path());
+  }
+  TempDir work_, logs_;
+};
+
+TEST_F(AtomicOutput, SuccessLeavesOnlyTheOutputs) {
+  const CliRun r = segment("tetra.off", "-o out.seg -o out.ply -o out.obj");
+  ASSERT_EQ(r.exit, 0) << r.err;
+  EXPECT_EQ(listing(work_.path()), (std::set<std::string>{"out.seg", "out.ply", "out.obj",
+                                                          "out.mtl"}))
+      << names_of(listing(work_.path()));
+}
+
+TEST_F(AtomicOutput, InvalidInputWritesNothing) {
+  const CliRun r = segment("index_out_of_range.off", "-o out.seg -o out.ply -o out.json");
+  EXPECT_EQ(r.exit, 3) << r.err;
+  EXPECT_TRUE(listing(work_.path()).empty()) << names_of(listing(work_.path()));
+}
+
+TEST_F(AtomicOutput, InvalidInputKeepsThePreviousFile) {
+  { std::ofstream(work_.path() / "out.seg") << "previous\n"; }
+  const CliRun r = segment("truncated_in_faces.off", "-o out.seg");
+  EXPECT_EQ(r.exit, 3) << r.err;
+  EXPECT_EQ(read_text(work_.path() / "out.seg"), "previous\n");
+  EXPECT_EQ(listing(work_.path()), std::set<std::string>{"out.seg"});
+}
+
+// The temporary file is written, but renaming it over a non-empty folder fails: exit 4, the
+// temporary file is gone and the folder is untouched.
+TEST_F(AtomicOutput, FailedRenameRemovesTheTemporaryFile) {
+  fs::create_directory(work_.path() / "out.seg");
+  { std::ofstream(work_.path() / "out.seg" / "keep") << "x"; }
+  const CliRun r = segment("tetra.off", "-o out.seg");
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: "), std::string::npos) << r.err;
+  EXPECT_EQ(listing(work_.path()), std::set<std::string>{"out.seg"})
+      << names_of(listing(work_.path()));
+  EXPECT_EQ(listing(work_.path() / "out.seg"), std::set<std::string>{"keep"});
+}
+
+TEST_F(AtomicOutput, MissingFolderIsAnIoError) {
+  const CliRun r = segment("tetra.off", "-o no_such_folder/out.seg");
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("no_such_folder/out.seg"), std::string::npos) << r.err;
+  EXPECT_TRUE(listing(work_.path()).empty()) << names_of(listing(work_.path()));
+}
+
+TEST_F(AtomicOutput, UnwritableFolderIsAnIoError) {
+  if (::geteuid() == 0) GTEST_SKIP() << "running as root: permissions do not stop writes";
+  const fs::path ro = work_.path() / "ro";
+  fs::create_directory(ro);
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+  const CliRun r = segment("tetra.off", "-o ro/out.seg");
+  fs::permissions(ro, fs::perms::owner_all);
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_TRUE(listing(ro).empty()) << names_of(listing(ro));
+}
+
+}  // namespace
