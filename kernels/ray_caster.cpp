@@ -60,7 +60,10 @@ struct RayCaster::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<float> normals;
+  // The scene holds (p - offset) / scale in float: centred and of unit size, so Embree's
+  // single-precision tests neither overflow nor underflow at any mesh scale.
   Vec3 offset = Vec3::Zero();
+  double scale = 1.0;
   int32_t faces = 0;
   RayCasterOptions options;
   std::mutex error_mutex;
@@ -91,12 +94,12 @@ struct RayCaster::Impl {
 
   // Converts one ray into the float frame of the scene.
   void load(const CasterRay& r, float org[3], float dir[3], float& tfar) const {
-    const Vec3 o = r.origin - offset;
+    const Vec3 o = (r.origin - offset) / scale;
     for (int k = 0; k < 3; ++k) {
       org[k] = static_cast<float>(o[k]);
       dir[k] = static_cast<float>(r.direction[k]);
     }
-    tfar = to_float_tfar(r.tfar);
+    tfar = to_float_tfar(r.tfar / scale);
   }
 
   // Turns Embree's answer for one ray into a CasterHit.
@@ -115,7 +118,7 @@ struct RayCaster::Impl {
         return hit;
       }
     }
-    hit.t = static_cast<double>(tfar);
+    hit.t = static_cast<double>(tfar) * scale;
     hit.face = static_cast<int32_t>(prim);
     return hit;
   }
@@ -246,6 +249,8 @@ RayCaster::RayCaster(const Mesh& mesh, RayCasterOptions options)
 
   const MeshCheck& chk = mesh.check();
   s.offset = 0.5 * (chk.bbox.min + chk.bbox.max);
+  const double diagonal = chk.bbox.diagonal();
+  s.scale = diagonal > 0.0 && std::isfinite(diagonal) ? diagonal : 1.0;
   const auto& pos = mesh.positions();
   const auto& tris = mesh.triangles();
 
@@ -265,7 +270,7 @@ RayCaster::RayCaster(const Mesh& mesh, RayCasterOptions options)
       throw std::runtime_error("RayCaster: allocating geometry buffers failed");
     }
     for (size_t v = 0; v < pos.size(); ++v) {
-      const Vec3 p = pos[v] - s.offset;
+      const Vec3 p = (pos[v] - s.offset) / s.scale;
       for (int k = 0; k < 3; ++k) vb[3 * v + k] = static_cast<float>(p[k]);
     }
     for (size_t f = 0; f < tris.size(); ++f) {
