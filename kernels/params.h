@@ -20,7 +20,9 @@ struct SdfParams {
   bool inverse_angle_weights = true;  // weight rays by 1 / angle to the axis (Shapira 2008)
   double weight_angle_floor_deg = 30.0;  // weights 1 / max(angle, this) (cefm's own, by CGAL r)
   double normalize_alpha = 4.0;     // nsdf = log(x * alpha + 1) / log(alpha + 1) (Shapira 2008)
-  int smoothing_rings = 0;          // bilateral smoothing of raw SDF over k rings; 0 = off (cefm's own)
+  // Bilateral smoothing of the raw SDF over k face rings (Shapira 2008; 0 = off). 1 by PSB
+  // score: dev-set 1-RI 0.229 with the defaults below vs 0.248 with none of them.
+  int smoothing_rings = 1;
   double smoothing_range_sigma = 0.1;  // bilateral range sigma, relative to the SDF range
   double smoothing_spatial_sigma = 0.5;  // x rings x mean edge length (cefm's own)
   bool morton_order = true;         // cast faces in Morton order (speed only; output unchanged)
@@ -28,7 +30,9 @@ struct SdfParams {
 
 // Gaussian mixture fitted by EM to the normalised SDF (paper Sec. 3.1; Bilmes 1997).
 struct GmmParams {
-  int clusters = 3;                 // k (paper: 3, or 2 for simple shapes); 0 = automatic (BIC)
+  // k (paper: 3, or 2 for simple shapes, chosen by hand); 0 = automatic, by BIC over
+  // [auto_min_clusters, auto_max_clusters] (METHOD.md step 2). Automatic by PSB score.
+  int clusters = 0;
   int auto_min_clusters = 2;        // range searched when clusters == 0 (cefm's own)
   int auto_max_clusters = 4;
   int max_iterations = 200;
@@ -50,7 +54,7 @@ struct GraphCutParams {
 // Connected parts after the cut (paper Sec. 3.1, last paragraph).
 struct PartsParams {
   int min_faces = 0;                // parts smaller than this merge into a neighbour (cefm's own)
-  double min_area_fraction = 0.0;   // ...or with less than this fraction of the area (cefm's own)
+  double min_area_fraction = 0.01;  // ...or with less than this fraction of the area (cefm's own, by score)
 };
 
 // Convexity criterion (paper Eq. 5).
@@ -93,7 +97,7 @@ struct RepairParams {
 struct IterationParams {
   int max_depth = 6;                // a part is split at most this many times (cefm's own)
   int min_part_faces = 50;          // both halves of a split need this many faces (cefm's own)
-  double min_part_area_fraction = 0.01;  // ... and this fraction of the mesh area (cefm's own)
+  double min_part_area_fraction = 0.05;  // ... and this fraction of the mesh area (cefm's own, by score)
 };
 
 struct Params {
