@@ -18,6 +18,13 @@
 namespace cefm {
 namespace {
 
+// The raw values before bilateral smoothing: the fill rules are defined on them.
+SdfParams unsmoothed() {
+  SdfParams p;
+  p.smoothing_rings = 0;
+  return p;
+}
+
 double mean_of(const std::vector<double>& v) {
   return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
@@ -169,7 +176,7 @@ TEST(Sdf, OpenSheetTakesMinimumOfValuedFaces) {
                                  Vec3(5.0, 0.0, 0.0));
   const Mesh mesh = concatenate({sphere, sheet});
   const Topology topo = build_topology(mesh);
-  const SdfResult r = compute_sdf(mesh, topo, SdfParams{});
+  const SdfResult r = compute_sdf(mesh, topo, unsmoothed());
   expect_finite(r);
   EXPECT_EQ(r.faces_without_hits, sheet.num_faces());
   const double lowest = *std::min_element(r.raw.begin(), r.raw.begin() + sphere.num_faces());
@@ -199,8 +206,8 @@ TEST(Sdf, FaceWithoutHitsTakesMeanOfNeighbours) {
       for (std::size_t i = 0; i < n; ++i) hits[i] = CasterHit{};
     }
   };
-  const SdfResult r = compute_sdf(mesh, topo, SdfParams{}, fake);
-  const SdfResult full = compute_sdf(mesh, topo, SdfParams{}, caster);
+  const SdfResult r = compute_sdf(mesh, topo, unsmoothed(), fake);
+  const SdfResult full = compute_sdf(mesh, topo, unsmoothed(), caster);
   EXPECT_EQ(r.faces_without_hits, 1);
   double sum = 0.0;
   for (int32_t g : topo.face_neighbors[blind]) sum += full.raw[g];
@@ -239,7 +246,7 @@ TEST(Sdf, ThreadCountDoesNotChangeResults) {
 TEST(Sdf, SmoothingKeepsRangeAndReducesNoise) {
   const Mesh mesh = torus(1.0, 0.3, 48, 24);
   const Topology topo = build_topology(mesh);
-  SdfParams p;
+  SdfParams p = unsmoothed();
   const SdfResult raw = compute_sdf(mesh, topo, p);
   p.smoothing_rings = 2;
   const SdfResult smooth = compute_sdf(mesh, topo, p);
