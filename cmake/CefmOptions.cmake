@@ -8,10 +8,13 @@ if(CEFM_WERROR)
   target_compile_options(cefm_warnings INTERFACE -Werror)
 endif()
 
+# UBSan's vptr check is off: oneTBB's flow graph (its headers, oneapi/tbb/detail/
+# _flow_graph_impl.h) downcasts task objects through a base it allocated them as, which the
+# check reports although the object is of the right dynamic type at use.
 add_library(cefm_sanitize INTERFACE)
 if(CEFM_SANITIZE)
   target_compile_options(cefm_sanitize INTERFACE -fsanitize=address,undefined
-                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+                         -fno-sanitize=vptr -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(cefm_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
 

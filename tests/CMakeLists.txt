@@ -32,3 +32,8 @@ if(TARGET test_bad_inputs)
 endif()
 cefm_add_test(test_flow SOURCES test_flow.cpp LABELS pipeline LIBS cefm_pipeline cefm_io)
 cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_pipeline cefm_io nlohmann_json::nlohmann_json)
+# GCC 12 reports a false maybe-uninitialized inside CGAL's SDF_calculation.h (a
+# boost::optional) at some optimisation levels; it is CGAL's code, not cefm's.
+if(TARGET test_sdf_cgal AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(test_sdf_cgal PRIVATE -Wno-maybe-uninitialized)
+endif()
