@@ -102,7 +102,8 @@ std::string not_text(std::string_view bytes) {
 // Whole-token number parsing. A leading '+' is accepted.
 enum class NumberStatus { kOk, kNotANumber, kOutOfRange };
 
-NumberStatus parse_double(std::string_view token, double* out) {
+template <typename T>
+NumberStatus parse_number(std::string_view token, T* out) {
   if (!token.empty() && token[0] == '+') token.remove_prefix(1);
   if (token.empty()) return NumberStatus::kNotANumber;
   auto r = std::from_chars(token.data(), token.data() + token.size(), *out);
@@ -111,14 +112,8 @@ NumberStatus parse_double(std::string_view token, double* out) {
   return NumberStatus::kOk;
 }
 
-NumberStatus parse_int(std::string_view token, int64_t* out) {
-  if (!token.empty() && token[0] == '+') token.remove_prefix(1);
-  if (token.empty()) return NumberStatus::kNotANumber;
-  auto r = std::from_chars(token.data(), token.data() + token.size(), *out);
-  if (r.ec == std::errc::result_out_of_range) return NumberStatus::kOutOfRange;
-  if (r.ec != std::errc() || r.ptr != token.data() + token.size()) return NumberStatus::kNotANumber;
-  return NumberStatus::kOk;
-}
+NumberStatus parse_double(std::string_view token, double* out) { return parse_number(token, out); }
+NumberStatus parse_int(std::string_view token, int64_t* out) { return parse_number(token, out); }
 
 // Parses a coordinate; on failure returns the reason ("" when fine).
 std::string coordinate(std::string_view token, double* out) {

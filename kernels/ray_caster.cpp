@@ -102,6 +102,26 @@ struct RayCaster::Impl {
     tfar = to_float_tfar(r.tfar / scale);
   }
 
+  // One RTCRayHit for rtcIntersect1 / rtcIntersect1M, unhit; `dir` keeps the float direction.
+  void fill(const CasterRay& r, RTCRayHit& rh, float dir[3]) const {
+    float org[3], tfar;
+    load(r, org, dir, tfar);
+    rh.ray.org_x = org[0];
+    rh.ray.org_y = org[1];
+    rh.ray.org_z = org[2];
+    rh.ray.dir_x = dir[0];
+    rh.ray.dir_y = dir[1];
+    rh.ray.dir_z = dir[2];
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = tfar;
+    rh.ray.time = 0.0f;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.id = skip_id(r.skip_face);
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  }
+
   // Turns Embree's answer for one ray into a CasterHit.
   CasterHit finish(unsigned geom_id, unsigned prim, float tfar, const float dir[3],
                    Facing facing) const {
@@ -136,22 +156,8 @@ struct RayCaster::Impl {
     init_context(context, facing);
     for (size_t i = 0; i < n; ++i) {
       RTCRayHit rh;
-      float org[3], dir[3], tfar;
-      load(rays[i], org, dir, tfar);
-      rh.ray.org_x = org[0];
-      rh.ray.org_y = org[1];
-      rh.ray.org_z = org[2];
-      rh.ray.dir_x = dir[0];
-      rh.ray.dir_y = dir[1];
-      rh.ray.dir_z = dir[2];
-      rh.ray.tnear = 0.0f;
-      rh.ray.tfar = tfar;
-      rh.ray.time = 0.0f;
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.ray.id = skip_id(rays[i].skip_face);
-      rh.ray.flags = 0;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      float dir[3];
+      fill(rays[i], rh, dir);
       rtcIntersect1(scene, &context.base, &rh);
       hits[i] = finish(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, dir, facing);
     }
@@ -166,22 +172,8 @@ struct RayCaster::Impl {
       const size_t m = std::min(kChunk, n - start);
       for (size_t j = 0; j < m; ++j) {
         RTCRayHit& rh = buffer[j];
-        float org[3], dir[3], tfar;
-        load(rays[start + j], org, dir, tfar);
-        rh.ray.org_x = org[0];
-        rh.ray.org_y = org[1];
-        rh.ray.org_z = org[2];
-        rh.ray.dir_x = dir[0];
-        rh.ray.dir_y = dir[1];
-        rh.ray.dir_z = dir[2];
-        rh.ray.tnear = 0.0f;
-        rh.ray.tfar = tfar;
-        rh.ray.time = 0.0f;
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.id = skip_id(rays[start + j].skip_face);
-        rh.ray.flags = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        float dir[3];
+        fill(rays[start + j], rh, dir);
       }
       rtcIntersect1M(scene, &context.base, buffer, static_cast<unsigned>(m), sizeof(RTCRayHit));
       for (size_t j = 0; j < m; ++j) {
