@@ -3,10 +3,12 @@
 //
 // Input: n finite values (normally in [0,1]) and the number of components k. Output: k
 // weights, means and variances, sorted by mean so that label i is always the i-th lowest
-// Gaussian; posteriors are n x k, row-major, each row summing to 1. Initialisation is
-// k-means++ with the seed of GmmParams (std::mt19937_64, whose output the C++ standard fixes),
-// so results are identical on every platform. Variances never fall below
+// Gaussian; posteriors are n x k, row-major, each row summing to 1. Initial centres are the
+// k quantiles of the values, or k-means++ with the seed of GmmParams (std::mt19937_64, whose
+// output the C++ standard fixes), then Lloyd; results are identical on every platform. Variances never fall below
 // GmmParams::variance_floor, so equal values give finite, equal posteriors (never NaN).
+// Above GmmParams::histogram_bins values, EM runs on a histogram of them (each bin's count,
+// mean and spread), so its cost stops growing with n; posteriors are always per value.
 #pragma once
 
 #include "kernels/params.h"
@@ -37,5 +39,9 @@ int choose_clusters_bic(const std::vector<double>& x, const GmmParams& params);
 
 // GmmParams::clusters, or choose_clusters_bic when it is 0.
 int resolve_clusters(const std::vector<double>& x, const GmmParams& params);
+
+// fit_gmm with k = resolve_clusters(x, params), without fitting the chosen k twice; the
+// mixture's size is the k used.
+Gmm fit_gmm_resolved(const std::vector<double>& x, const GmmParams& params);
 
 }  // namespace cefm

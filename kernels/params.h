@@ -38,7 +38,16 @@ struct GmmParams {
   int max_iterations = 200;
   double tolerance = 1e-7;          // stop when the relative log-likelihood change is below
   double variance_floor = 1e-6;     // no component's variance falls below this (cefm's own)
-  uint64_t seed = 0x5eed;           // k-means++ initialisation seed
+  uint64_t seed = 0x5eed;           // k-means++ initialisation seed (Init::kKmeansPlusPlus)
+  // Initial centres before Lloyd and EM: k-means++ (Arthur and Vassilvitskii 2007) or the k
+  // quantiles (j + 1/2) / k of the values (cefm's own; the paper does not say; quantiles
+  // chosen by PSB score, and they need no seed).
+  enum class Init { kKmeansPlusPlus, kQuantiles };
+  Init init = Init::kQuantiles;
+  // EM on a histogram of this many equal bins over [min, max] when there are more values
+  // than bins (each bin weighted by its count, at its mean, with its spread); 0 = EM on every
+  // value. A bin is 1/512 of the range, well below any component's width (cefm's own).
+  int histogram_bins = 512;
 };
 
 // Alpha-expansion graph cut (paper Eqs. 1-4; Boykov, Veksler, Zabih 2001).

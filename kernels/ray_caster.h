@@ -42,7 +42,7 @@ enum class RayPacket { kSingle, k4, k8, k16, kStream };
 
 struct RayCasterOptions {
   RayPacket packet = RayPacket::kSingle;  // fastest for SDF cones here (bench/bench_sdf.cpp)
-  bool high_quality_build = true;    // RTC_BUILD_QUALITY_HIGH: slower build, faster queries
+  bool high_quality_build = false;   // RTC_BUILD_QUALITY_HIGH: 3x slower build, 2% faster queries
   bool coherent = true;              // hint that the rays of one batch are coherent
 };
 

@@ -78,10 +78,13 @@ std::vector<int32_t> morton_order(const Topology& topo) {
   return order;
 }
 
+// The median (mean of the two middle values for an even count); reorders v.
 double median_of(std::vector<double>& v) {
-  std::sort(v.begin(), v.end());
   const size_t h = v.size() / 2;
-  return v.size() % 2 == 1 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+  if (v.size() % 2 == 1) return v[h];
+  const double below = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h));
+  return 0.5 * (below + v[h]);
 }
 
 // Outlier-filtered weighted mean of (length, weight) pairs; `scratch` avoids allocation.

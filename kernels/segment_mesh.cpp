@@ -44,8 +44,8 @@ InitialLabels initial_labels_from_sdf(const Topology& topo, const std::vector<do
   Stopwatch clock;
   InitialLabels out;
   // Gaussian mixture over the normalised SDF: the data term's probabilities.
-  out.clusters = resolve_clusters(nsdf, params.gmm);
-  const Gmm gmm = fit_gmm(nsdf, out.clusters, params.gmm);
+  const Gmm gmm = fit_gmm_resolved(nsdf, params.gmm);
+  out.clusters = static_cast<int>(gmm.means.size());
   const std::vector<double> posteriors = gmm_posteriors(gmm, nsdf);
   if (seconds) seconds->gmm = clock.lap();
 

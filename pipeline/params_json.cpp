@@ -33,6 +33,10 @@ void visit_params(Params& p, Visitor&& v) {
   v("gmm", "tolerance", p.gmm.tolerance);
   v("gmm", "variance_floor", p.gmm.variance_floor);
   v("gmm", "seed", p.gmm.seed);
+  v("gmm", "histogram_bins", p.gmm.histogram_bins);
+  int init = static_cast<int>(p.gmm.init);
+  v("gmm", "init", init);  // 0 k-means++, 1 quantiles
+  p.gmm.init = static_cast<GmmParams::Init>(init);
   v("graph_cut", "lambda", p.graph_cut.lambda);
   v("graph_cut", "mu", p.graph_cut.mu);
   v("graph_cut", "eps", p.graph_cut.eps);

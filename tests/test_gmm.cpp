@@ -144,10 +144,56 @@ TEST(Gmm, BicChoosesTheTrueCount) {
   EXPECT_EQ(resolve_clusters(three, params), 2);
 }
 
+TEST(Gmm, HistogramFitMatchesTheExactFit) {
+  // 20,000 values, far more than the 512 bins: the histogram fit must land on the same
+  // mixture as EM on every value, with both initialisations.
+  const std::vector<Component> truth = {{0.3, 0.2, 0.04}, {0.45, 0.55, 0.06}, {0.25, 0.85, 0.03}};
+  const auto x = sample_mixture(truth, 20000, 11);
+  for (const auto init : {GmmParams::Init::kQuantiles, GmmParams::Init::kKmeansPlusPlus}) {
+    GmmParams exact, binned;
+    exact.init = binned.init = init;
+    exact.histogram_bins = 0;
+    binned.histogram_bins = 512;
+    const Gmm a = fit_gmm(x, 3, exact);
+    const Gmm b = fit_gmm(x, 3, binned);
+    expect_recovers(truth, a);
+    expect_recovers(truth, b);
+    for (size_t j = 0; j < 3; ++j) {
+      EXPECT_NEAR(a.means[j], b.means[j], 1e-3);
+      EXPECT_NEAR(std::sqrt(a.variances[j]), std::sqrt(b.variances[j]), 1e-3);
+      EXPECT_NEAR(a.weights[j], b.weights[j], 2e-3);
+    }
+    // The bins' spread is kept, so the likelihood is that of the values, up to the
+    // responsibilities being constant inside a bin.
+    EXPECT_NEAR(a.log_likelihood, b.log_likelihood, 1e-3 * std::abs(a.log_likelihood));
+  }
+}
+
+TEST(Gmm, ResolvedFitIsTheFitOfTheChosenCount) {
+  GmmParams params;
+  params.clusters = 0;
+  const auto three =
+      sample_mixture({{0.3, 0.15, 0.03}, {0.3, 0.5, 0.04}, {0.4, 0.85, 0.03}}, 4000, 8);
+  const Gmm chosen = fit_gmm_resolved(three, params);
+  const Gmm direct = fit_gmm(three, resolve_clusters(three, params), params);
+  ASSERT_EQ(chosen.means.size(), 3u);
+  EXPECT_EQ(chosen.means, direct.means);
+  EXPECT_EQ(chosen.variances, direct.variances);
+  EXPECT_EQ(chosen.weights, direct.weights);
+  params.clusters = 2;
+  EXPECT_EQ(fit_gmm_resolved(three, params).means.size(), 2u);
+}
+
 TEST(Gmm, RejectsBrokenInput) {
   EXPECT_THROW(fit_gmm({}, 2, GmmParams{}), std::invalid_argument);
   EXPECT_THROW(fit_gmm({0.1, 0.2}, 0, GmmParams{}), std::invalid_argument);
   EXPECT_THROW(fit_gmm({0.1, std::nan("")}, 2, GmmParams{}), std::invalid_argument);
+  GmmParams negative_bins;
+  negative_bins.histogram_bins = -1;
+  EXPECT_THROW(fit_gmm({0.1, 0.2}, 2, negative_bins), std::invalid_argument);
+  GmmParams negative_k;
+  negative_k.clusters = -1;
+  EXPECT_THROW(fit_gmm_resolved({0.1, 0.2}, negative_k), std::invalid_argument);
 }
 
 }  // namespace
