@@ -7,6 +7,7 @@
 #include "pipeline/batch.h"
 #include "pipeline/params_json.h"
 #include "pipeline/psb.h"
+#include "pipeline/render_cmd.h"
 #include "pipeline/segment_job.h"
 
 #include <CLI/CLI.hpp>
@@ -420,6 +421,45 @@ int run_cli(int argc, char** argv) {
   psb->add_option("--param", pa.overrides, "Override a parameter (repeatable)");
   psb->add_option("--threads", pa.threads, "Worker threads (default: all cores)");
 
+  RenderArgs ra;
+  int ra_threads = 0;
+  CLI::App* render = app.add_subcommand("render", "Draw a mesh's parts in colour to a PNG");
+  render->add_option("MESH", ra.mesh, "Mesh file (.off .obj .ply .gltf .glb)")->required();
+  render->add_option("--labels", ra.labels, "Labels (.seg); default: segment the mesh");
+  render->add_option("-o,--output", ra.output, "PNG file to write")->required();
+  render->add_option("--view", ra.view, "front, side, top or iso (default)")
+      ->check(CLI::IsMember({"front", "side", "top", "iso"}));
+  render->add_option("--azimuth", ra.azimuth, "Degrees about +Y from +Z (overrides --view)");
+  render->add_option("--elevation", ra.elevation, "Degrees above the XZ plane (overrides --view)");
+  render->add_option("--size", ra.size, "WxH pixels (default 512x512)");
+  render->add_option("--background", ra.background, "white (default) or transparent")
+      ->check(CLI::IsMember({"white", "transparent"}));
+  render->add_flag("--supersample", ra.supersample, "2x2 rays per pixel");
+  render->add_option("--threads", ra_threads, "Worker threads (default: all cores)");
+
+  SheetArgs sa;
+  int sa_threads = 0;
+  CLI::App* sheet = app.add_subcommand(
+      "sheet", "Tile many meshes' renders into one captioned PNG (or cefm beside humans)");
+  sheet->add_option("INPUT", sa.inputs, "Mesh files or folders (searched recursively)");
+  sheet->add_option("--manifest", sa.manifest, "File of mesh paths, one a line ('-': stdin)");
+  sheet->add_option("--labels-dir", sa.labels_dir,
+                    "Use DIR/<stem>.seg as a mesh's labels when present (else segment it)");
+  sheet->add_option("--psb", sa.psb_results,
+                    "A `cefm psb -o` results folder: each model's cefm result beside a human one");
+  sheet->add_option("--benchmark", sa.benchmark, "The benchmark folder of --psb results");
+  sheet->add_option("-o,--output", sa.output, "PNG file to write")->required();
+  sheet->add_option("--columns", sa.columns, "Cells per row (default: about square; psb: 4)");
+  sheet->add_option("--cell", sa.cell, "WxH pixels of each cell, caption included (256x256)");
+  sheet->add_option("--view", sa.view, "front, side, top or iso (default)")
+      ->check(CLI::IsMember({"front", "side", "top", "iso"}));
+  sheet->add_option("--azimuth", sa.azimuth, "Degrees about +Y from +Z (overrides --view)");
+  sheet->add_option("--elevation", sa.elevation, "Degrees above the XZ plane (overrides --view)");
+  sheet->add_option("--background", sa.background, "white (default) or transparent")
+      ->check(CLI::IsMember({"white", "transparent"}));
+  sheet->add_flag("--supersample", sa.supersample, "2x2 rays per pixel");
+  sheet->add_option("--threads", sa_threads, "Worker threads (default: all cores)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -433,6 +473,14 @@ int run_cli(int argc, char** argv) {
     if (eval->parsed()) return cmd_eval(ev);
     if (psb->parsed()) return cmd_psb(pa);
     if (merge->parsed()) return merge_reports(merge_inputs, merge_out);
+    if (render->parsed()) {
+      const auto control = limit_threads(ra_threads);
+      return run_render(ra);
+    }
+    if (sheet->parsed()) {
+      const auto control = limit_threads(sa_threads);
+      return run_sheet(sa);
+    }
     if (batch->parsed()) {
       ba.params = params_from(ba_overrides, ba_clusters);
       ba.stage = ba_stage == "initial" ? Stage::kInitial : Stage::kFull;

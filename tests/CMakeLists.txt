@@ -30,6 +30,7 @@ cefm_add_test(test_bad_inputs SOURCES test_bad_inputs.cpp LABELS io LIBS nlohman
 if(TARGET test_bad_inputs)
   add_dependencies(test_bad_inputs cefm)
 endif()
+cefm_add_test(test_render SOURCES test_render.cpp LABELS unit LIBS cefm_pipeline cefm_io embree)
 cefm_add_test(test_flow SOURCES test_flow.cpp LABELS pipeline LIBS cefm_pipeline cefm_io)
 cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_pipeline cefm_io nlohmann_json::nlohmann_json)
 # GCC 12 reports a false maybe-uninitialized inside CGAL's SDF_calculation.h (a
