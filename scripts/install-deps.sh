@@ -14,6 +14,9 @@ packages=(
   nodejs npm clang libclang-rt-14-dev
   # Benchmarks: peak memory by /usr/bin/time, summaries by jq.
   time jq
+  # Clusters: the Slurm job-array test runs a private one-node cluster; GNU parallel is the
+  # single-machine alternative in scripts/parallel-batch.sh.
+  slurm-wlm munge parallel
 )
 
 missing=()

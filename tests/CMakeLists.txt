@@ -38,3 +38,7 @@ cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LI
 if(TARGET test_sdf_cgal AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(test_sdf_cgal PRIVATE -Wno-maybe-uninitialized)
 endif()
+# Slurm job array end to end on a private one-node cluster (skips, 77, where Slurm is absent).
+add_test(NAME slurm_array COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm.sh
+         $<TARGET_FILE:cefm> ${CEFM_DATA_DIR})
+set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900)
