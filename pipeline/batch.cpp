@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -65,6 +66,44 @@ class Progress {
   bool enabled_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
+
+// io::write_file_atomic writes `<dir>/.<name>.tmp-<pid>-<n>` and renames it to <name>; a
+// run killed between the two leaves the temporary behind. Removes those whose <name> is one
+// of this shard's outputs: each output name belongs to one shard, so no other run is writing
+// them. Returns how many were removed.
+size_t remove_stale_temporaries(const BatchOptions& o, const std::vector<std::string>& inputs) {
+  std::set<std::string> names;
+  for (const std::string& input : inputs) {
+    const std::string stem = fs::path(input).stem().string();
+    for (const std::string& f : o.formats) names.insert(stem + "." + f);
+    if (std::find(o.formats.begin(), o.formats.end(), "obj") != o.formats.end()) {
+      names.insert(stem + ".mtl");
+    }
+  }
+  auto is_digits = [](const std::string& s) {
+    return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
+      return std::isdigit(c) != 0;
+    });
+  };
+  size_t removed = 0;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator(o.out_dir, ec); !ec && it != fs::end(it);
+       it.increment(ec)) {
+    const std::string file = it->path().filename().string();
+    const size_t tmp = file.rfind(".tmp-");
+    if (file.size() < 2 || file[0] != '.' || tmp == std::string::npos || tmp < 2) continue;
+    const std::string rest = file.substr(tmp + 5);
+    const size_t dash = rest.find('-');
+    if (dash == std::string::npos || !is_digits(rest.substr(0, dash)) ||
+        !is_digits(rest.substr(dash + 1))) {
+      continue;
+    }
+    if (names.count(file.substr(1, tmp - 1)) == 0) continue;
+    std::error_code rm;
+    if (fs::remove(it->path(), rm)) ++removed;
+  }
+  return removed;
+}
 
 }  // namespace
 
@@ -161,6 +200,9 @@ int run_batch(const BatchOptions& o) {
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec) throw JobError(kExitIo, o.out_dir + ": cannot create folder: " + ec.message());
+  if (const size_t stale = remove_stale_temporaries(o, inputs); stale > 0 && !o.quiet) {
+    std::cerr << "cefm: batch: removed " << stale << " temporary file(s) left by a killed run\n";
+  }
 
   std::FILE* report = nullptr;
   if (!o.report.empty()) {

@@ -2,11 +2,12 @@ include(GoogleTest)
 
 # cefm_add_test(NAME SOURCES... LABELS label... [LIBS lib...]): one GoogleTest executable
 # linked to cefm_kernels (plus LIBS, e.g. cefm_io or cefm_pipeline), every case registered
-# with CTest under the given labels.
+# with CTest under the given labels. Its main is test_main.cpp: CEFM_TEST_THREADS=N in the
+# environment limits the run to N oneTBB threads.
 function(cefm_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LABELS;LIBS" ${ARGN})
-  add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE cefm_kernels GTest::gtest_main
+  add_executable(${name} ${T_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
+  target_link_libraries(${name} PRIVATE cefm_kernels GTest::gtest TBB::tbb
                         cefm_options ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE CEFM_DATA_DIR="${CEFM_DATA_DIR}"
@@ -32,6 +33,10 @@ if(TARGET test_bad_inputs)
 endif()
 cefm_add_test(test_render SOURCES test_render.cpp LABELS unit LIBS cefm_pipeline cefm_io embree)
 cefm_add_test(test_flow SOURCES test_flow.cpp LABELS pipeline LIBS cefm_pipeline cefm_io)
+cefm_add_test(test_batch_crash SOURCES test_batch_crash.cpp LABELS pipeline LIBS cefm_io nlohmann_json::nlohmann_json)
+if(TARGET test_batch_crash)
+  add_dependencies(test_batch_crash cefm)
+endif()
 cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_pipeline cefm_io nlohmann_json::nlohmann_json)
 # GCC 12 reports a false maybe-uninitialized inside CGAL's SDF_calculation.h (a
 # boost::optional) at some optimisation levels; it is CGAL's code, not cefm's.

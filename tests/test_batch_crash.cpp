@@ -1,0 +1,452 @@
+// `cefm batch` as a user runs it, in a child process: killed with SIGKILL part way through and
+// resumed with --skip-existing, it ends with every output complete and equal to a clean run's,
+// and no temporary file left in the output folder; given a list with bad files among good
+// ones, it finishes every good one, records each bad one with its reason and exits 1.
+//
+// Inputs are analytic meshes written to a temporary folder (so the tests run without data),
+// plus the smallest PSB meshes when CEFM_DATA_DIR/psb/off is present.
+#include "io/mesh_io.h"
+#include "kernels/shapes.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace cefm {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+const fs::path kCefm = fs::path(CEFM_BINARY_DIR) / "cefm";
+const fs::path kBadInputs = fs::path(CEFM_SOURCE_DIR) / "tests" / "bad_inputs";
+const std::vector<std::string> kFormats = {"seg", "ply", "json"};
+// Generous: a run under AddressSanitizer on a loaded 2-core machine is slow.
+constexpr auto kTimeout = std::chrono::seconds(600);
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_off(const fs::path& p, const Mesh& m) {
+  std::string s = "OFF\n" + std::to_string(m.num_vertices()) + " " +
+                  std::to_string(m.num_faces()) + " 0\n";
+  char buf[128];
+  for (const Vec3& v : m.positions()) {
+    std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", v.x(), v.y(), v.z());
+    s += buf;
+  }
+  for (const Tri& t : m.triangles()) {
+    s += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " +
+         std::to_string(t[2]) + "\n";
+  }
+  std::ofstream(p, std::ios::binary) << s;
+}
+
+// A child process running `cefm ARGS...`, stdout and stderr to files.
+class Child {
+ public:
+  Child(const std::vector<std::string>& args, const fs::path& log) : log_(log) {
+    std::vector<std::string> argv_s{kCefm.string()};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    const std::string out = log.string() + ".out", err = log.string() + ".err";
+    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) pid_ = -1;
+  }
+  ~Child() {
+    if (pid_ > 0 && !done_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  bool started() const { return pid_ > 0; }
+  // True once the child has ended (its status is then in status()).
+  bool poll() {
+    if (done_) return true;
+    if (::waitpid(pid_, &status_, WNOHANG) == pid_) done_ = true;
+    return done_;
+  }
+  // Waits for the end; kills the child after kTimeout. Returns the exit code, or 128+signal.
+  int wait() {
+    const auto deadline = Clock::now() + kTimeout;
+    while (!poll()) {
+      if (Clock::now() > deadline) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, &status_, 0);
+        done_ = true;
+        ADD_FAILURE() << "cefm did not finish within the timeout: killed";
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return WIFEXITED(status_) ? WEXITSTATUS(status_) : 128 + WTERMSIG(status_);
+  }
+  int kill_now() {
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, &status_, 0);
+    done_ = true;
+    return WIFEXITED(status_) ? WEXITSTATUS(status_) : 128 + WTERMSIG(status_);
+  }
+  std::string err() const { return read_text(log_.string() + ".err"); }
+
+ private:
+  fs::path log_;
+  pid_t pid_ = -1;
+  int status_ = 0;
+  bool done_ = false;
+};
+
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> names;
+  if (!fs::is_directory(dir)) return names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+std::string joined(const std::set<std::string>& s) {
+  std::string out;
+  for (const auto& n : s) out += n + " ";
+  return out;
+}
+
+// io::write_file_atomic's temporary name for `name`: `.<name>.tmp-<pid>-<n>`.
+bool is_temporary_of(const std::string& file, const std::set<std::string>& outputs) {
+  const size_t tmp = file.rfind(".tmp-");
+  return file.size() > 1 && file[0] == '.' && tmp != std::string::npos && tmp > 1 &&
+         outputs.count(file.substr(1, tmp - 1)) > 0;
+}
+
+// The JSON output less its timings, which differ from run to run.
+json without_seconds(const std::string& text) {
+  json j = json::parse(text, nullptr, false);
+  if (j.is_object()) j.erase("seconds");
+  return j;
+}
+
+// Each line of an NDJSON report, parsed; a line that does not parse fails the test.
+std::vector<json> read_report(const fs::path& p) {
+  std::vector<json> records;
+  std::ifstream in(p);
+  std::string line;
+  while (std::getline(in, line)) {
+    json j = json::parse(line, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << p << ": not JSON: " << line;
+    if (!j.is_discarded()) records.push_back(j);
+  }
+  return records;
+}
+
+class BatchCrash : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+    std::string tmpl = (fs::temp_directory_path() / "cefm-batch-crash-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+    fs::create_directories(dir_ / "in");
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!dir_.empty()) fs::remove_all(dir_, ec);
+  }
+
+  // Analytic meshes with parts, `copies` variants of each (different sizes and resolutions,
+  // so different outputs), then the smallest PSB meshes when the data is present.
+  void make_inputs(int copies, size_t psb_count) {
+    for (int c = 0; c < copies; ++c) {
+      const double s = 1.0 + 0.25 * c;
+      const std::string k = std::to_string(c);
+      add("g" + k + "_chain", concatenate({icosphere(3, s), icosphere(3, 0.6 * s,
+                                                                         Vec3(2.5 * s, 0, 0))}));
+      add("g" + k + "_torus", torus(2.0 * s, 0.6, 40 + 4 * c, 20));
+      add("g" + k + "_lsolid", l_solid(5 + c));
+      add("g" + k + "_box", box(1, 2 * s, 3, 6 + c));
+    }
+    const fs::path psb = fs::path(CEFM_DATA_DIR) / "psb" / "off";
+    if (psb_count > 0 && fs::is_directory(psb)) {
+      std::vector<fs::path> files;
+      for (const auto& e : fs::directory_iterator(psb)) {
+        if (e.path().extension() == ".off") files.push_back(e.path());
+      }
+      std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+        const auto sa = fs::file_size(a), sb = fs::file_size(b);
+        return sa != sb ? sa < sb : a < b;
+      });
+      files.resize(std::min(files.size(), psb_count));
+      for (const fs::path& f : files) inputs_.push_back(f.string());
+      psb_used_ = files.size();
+    }
+    std::sort(inputs_.begin(), inputs_.end());
+    for (const std::string& in : inputs_) {
+      for (const std::string& f : kFormats) outputs_.insert(fs::path(in).stem().string() + "." + f);
+    }
+  }
+  void add(const std::string& name, const Mesh& m) {
+    const fs::path p = dir_ / "in" / (name + ".off");
+    write_off(p, m);
+    inputs_.push_back(p.string());
+  }
+
+  std::vector<std::string> batch_args(const fs::path& out, const fs::path& report,
+                                      const std::string& threads) {
+    std::vector<std::string> a{"batch", "--out-dir", out.string(), "--format", "seg,ply,json",
+                               "--threads", threads, "--report", report.string()};
+    a.insert(a.end(), inputs_.begin(), inputs_.end());
+    return a;
+  }
+
+  // Completed outputs in `dir`; fails on any name that is neither an expected output nor one
+  // of write_file_atomic's temporaries, and counts the temporaries.
+  std::set<std::string> completed(const fs::path& dir, size_t* temporaries) {
+    std::set<std::string> done;
+    for (const std::string& name : listing(dir)) {
+      if (outputs_.count(name)) {
+        done.insert(name);
+      } else if (is_temporary_of(name, outputs_)) {
+        if (temporaries) ++*temporaries;
+      } else {
+        ADD_FAILURE() << dir << " holds an unexpected file: " << name;
+      }
+    }
+    return done;
+  }
+
+  fs::path dir_;
+  std::vector<std::string> inputs_;
+  std::set<std::string> outputs_;
+  size_t psb_used_ = 0;
+};
+
+TEST_F(BatchCrash, KilledRunResumesToTheCleanRunsOutputs) {
+  make_inputs(4, 8);
+  ASSERT_GE(inputs_.size(), 12u);
+
+  // The clean run, on two threads.
+  const fs::path clean = dir_ / "clean";
+  {
+    Child run(batch_args(clean, dir_ / "clean.ndjson", "2"), dir_ / "clean");
+    ASSERT_TRUE(run.started());
+    ASSERT_EQ(run.wait(), 0) << run.err();
+  }
+  size_t clean_temporaries = 0;
+  ASSERT_EQ(completed(clean, &clean_temporaries), outputs_);
+  EXPECT_EQ(clean_temporaries, 0u);
+
+  // The same batch on one thread, killed once some outputs exist and before all do. A run
+  // that ends before the kill lands is tried again (at most three times).
+  const fs::path out = dir_ / "out";
+  std::set<std::string> before;
+  size_t temporaries = 0;
+  bool killed = false;
+  for (int attempt = 0; attempt < 3 && !killed; ++attempt) {
+    fs::remove_all(out);
+    fs::remove(dir_ / "killed.ndjson");
+    Child run(batch_args(out, dir_ / "killed.ndjson", "1"), dir_ / "killed");
+    ASSERT_TRUE(run.started());
+    const auto deadline = Clock::now() + kTimeout;
+    for (;;) {
+      ASSERT_LT(Clock::now(), deadline) << "no output appeared within the timeout";
+      if (run.poll()) break;  // finished before the kill: try again
+      size_t n = 0;
+      for (const std::string& name : listing(out)) n += outputs_.count(name);
+      // About a third done: enough inputs finished to be skipped, enough left to resume.
+      if (n >= std::max(kFormats.size(), outputs_.size() / 3) && n < outputs_.size()) {
+        EXPECT_EQ(run.kill_now(), 128 + SIGKILL);
+        killed = true;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  ASSERT_TRUE(killed) << "every attempt finished before it could be killed";
+  before = completed(out, &temporaries);
+  EXPECT_LT(before.size(), outputs_.size());
+  std::printf("killed with %zu of %zu outputs written, %zu temporary file(s) left\n",
+              before.size(), outputs_.size(), temporaries);
+  // What is there is whole: equal to the clean run's.
+  for (const std::string& name : before) {
+    if (fs::path(name).extension() == ".json") {
+      EXPECT_EQ(without_seconds(read_text(out / name)), without_seconds(read_text(clean / name)))
+          << name << " is not complete";
+    } else {
+      EXPECT_EQ(read_text(out / name), read_text(clean / name)) << name << " is not complete";
+    }
+  }
+
+  // Inputs whose every output was written: the resumed run must skip them.
+  std::map<std::string, fs::file_time_type> finished;
+  for (const std::string& in : inputs_) {
+    const std::string stem = fs::path(in).stem().string();
+    bool all = true;
+    for (const std::string& f : kFormats) all = all && before.count(stem + "." + f) > 0;
+    if (all) finished[in] = fs::last_write_time(out / (stem + ".seg"));
+  }
+  ASSERT_FALSE(finished.empty());
+
+  // A temporary as a run killed inside write_file_atomic leaves it, and one of an output
+  // that is not this batch's (another shard's, say), which must stay.
+  const std::string first_stem = fs::path(inputs_.front()).stem().string();
+  std::ofstream(out / ("." + first_stem + ".ply.tmp-999999-7")) << "ply\npartial";
+  std::ofstream(out / ".other_shard.seg.tmp-12-0") << "0\n";
+
+  {
+    std::vector<std::string> args = batch_args(out, dir_ / "resumed.ndjson", "1");
+    args.push_back("--skip-existing");
+    Child run(args, dir_ / "resumed");
+    ASSERT_TRUE(run.started());
+    ASSERT_EQ(run.wait(), 0) << run.err();
+    const std::string err = run.err();
+    EXPECT_NE(err.find(std::to_string(finished.size()) + " skipped"), std::string::npos) << err;
+    EXPECT_NE(err.find("temporary file(s) left by a killed run"), std::string::npos) << err;
+  }
+
+  // Exactly the outputs, plus the other batch's temporary; no temporary of this batch.
+  std::set<std::string> expected = outputs_;
+  expected.insert(".other_shard.seg.tmp-12-0");
+  EXPECT_EQ(listing(out), expected) << joined(listing(out));
+
+  for (const std::string& in : inputs_) {
+    const std::string stem = fs::path(in).stem().string();
+    for (const std::string& f : kFormats) {
+      const std::string name = stem + "." + f;
+      if (f == "json") {
+        const json a = without_seconds(read_text(out / name));
+        ASSERT_FALSE(a.is_discarded()) << name << " is not JSON";
+        EXPECT_EQ(a, without_seconds(read_text(clean / name))) << name;
+      } else {
+        EXPECT_EQ(read_text(out / name), read_text(clean / name)) << name << " differs";
+      }
+    }
+    auto mesh = io::read_mesh(in);
+    ASSERT_TRUE(mesh) << in;
+    const auto labels = io::read_seg((out / (stem + ".seg")).string());
+    ASSERT_TRUE(labels) << stem << ".seg does not parse";
+    EXPECT_EQ(labels.value().size(), static_cast<size_t>(mesh.value().input_faces)) << stem;
+  }
+  // Finished inputs were skipped: untouched, and absent from the resumed run's report.
+  std::set<std::string> reported;
+  for (const json& r : read_report(dir_ / "resumed.ndjson")) {
+    reported.insert(r.value("input", ""));
+    EXPECT_EQ(r.value("status", ""), "ok") << r.dump();
+  }
+  for (const auto& [in, when] : finished) {
+    EXPECT_EQ(fs::last_write_time(out / (fs::path(in).stem().string() + ".seg")), when) << in;
+    EXPECT_EQ(reported.count(in), 0u) << in << " was done again";
+  }
+  EXPECT_EQ(reported.size() + finished.size(), inputs_.size());
+  // The killed run's report holds whole records only.
+  for (const json& r : read_report(dir_ / "killed.ndjson")) EXPECT_EQ(r.value("status", ""), "ok");
+  RecordProperty("psb_inputs", static_cast<int>(psb_used_));
+  RecordProperty("written_before_kill", static_cast<int>(before.size()));
+  RecordProperty("temporaries_after_kill", static_cast<int>(temporaries));
+}
+
+// The `segment` row of tests/bad_inputs/manifest.tsv for `file`: exit code and stderr text.
+std::pair<int, std::string> manifest_row(const std::string& file) {
+  std::ifstream in(kBadInputs / "manifest.tsv");
+  std::string line;
+  const std::string key = file + "\tsegment\t";
+  while (std::getline(in, line)) {
+    if (line.rfind(key, 0) != 0) continue;
+    std::stringstream ss(line.substr(key.size()));
+    std::string code, fragment;
+    std::getline(ss, code, '\t');
+    std::getline(ss, fragment, '\t');
+    return {std::stoi(code), fragment};
+  }
+  return {-1, ""};
+}
+
+TEST_F(BatchCrash, BadFilesAreRecordedAndTheGoodOnesFinish) {
+  make_inputs(1, 0);
+  // Valid though odd (an open surface, a tetrahedron): these succeed.
+  for (const char* f : {"tetra.off", "gltf_triangle_ok.gltf"}) {
+    inputs_.push_back((kBadInputs / f).string());
+  }
+  const std::vector<std::string> bad = {"truncated_in_faces.off", "not_off.off",
+                                        "ply_index_out_of_range.ply", "obj_nan.obj",
+                                        "gltf_draco_required.gltf", "glb_bad_magic.glb"};
+  std::vector<std::string> args{"batch", "--out-dir", (dir_ / "out").string(), "--format",
+                                "seg,json", "--report", (dir_ / "r.ndjson").string(),
+                                "--manifest", (dir_ / "list.txt").string()};
+  {
+    std::ofstream list(dir_ / "list.txt");
+    for (const std::string& in : inputs_) list << in << "\n";
+    for (const std::string& f : bad) list << (kBadInputs / f).string() << "\n";
+    list << (dir_ / "in" / "no_such_mesh.off").string() << "\n";
+  }
+  Child run(args, dir_ / "mixed");
+  ASSERT_TRUE(run.started());
+  EXPECT_EQ(run.wait(), 1) << run.err();
+
+  std::set<std::string> expected;
+  for (const std::string& in : inputs_) {
+    for (const char* f : {".seg", ".json"}) expected.insert(fs::path(in).stem().string() + f);
+  }
+  EXPECT_EQ(listing(dir_ / "out"), expected) << joined(listing(dir_ / "out"));
+
+  std::map<std::string, json> by_input;
+  for (const json& r : read_report(dir_ / "r.ndjson")) by_input[r.value("input", "")] = r;
+  EXPECT_EQ(by_input.size(), inputs_.size() + bad.size() + 1);
+  for (const std::string& in : inputs_) {
+    ASSERT_TRUE(by_input.count(in)) << in << " is not in the report";
+    EXPECT_EQ(by_input[in].value("status", ""), "ok") << by_input[in].dump();
+    EXPECT_EQ(by_input[in]["outputs"].size(), 2u) << by_input[in].dump();
+  }
+  for (const std::string& f : bad) {
+    const std::string in = (kBadInputs / f).string();
+    const auto [code, fragment] = manifest_row(f);
+    ASSERT_GE(code, 0) << f << " has no segment row in the manifest";
+    ASSERT_TRUE(by_input.count(in)) << in << " is not in the report";
+    const json& r = by_input[in];
+    EXPECT_EQ(r.value("status", ""), "failed") << r.dump();
+    EXPECT_EQ(r.value("exit_code", 0), code) << r.dump();
+    const std::string error = r.value("error", "");
+    EXPECT_NE(error.find(in), std::string::npos) << "the reason does not name the file: " << error;
+    EXPECT_NE(error.find(fragment), std::string::npos) << "expected '" << fragment << "': " << error;
+    EXPECT_TRUE(r["outputs"].empty()) << r.dump();
+    EXPECT_NE(run.err().find(error), std::string::npos) << "not on stderr: " << error;
+  }
+  const std::string missing = (dir_ / "in" / "no_such_mesh.off").string();
+  ASSERT_TRUE(by_input.count(missing));
+  EXPECT_EQ(by_input[missing].value("status", ""), "failed");
+  EXPECT_EQ(by_input[missing].value("exit_code", 0), 4);
+  EXPECT_NE(by_input[missing].value("error", "").find("cannot open"), std::string::npos)
+      << by_input[missing].dump();
+}
+
+}  // namespace
+}  // namespace cefm
