@@ -13,6 +13,21 @@ namespace cefm {
 struct SdfParams {
   int rays = 25;                    // rays per face (Shapira: 30; CGAL: 25)
   double cone_angle_deg = 120.0;    // apex angle of the ray cone (Shapira 2008, Sec. 3)
+  // How ray i of n sits in the cone (half-angle h): kUniformAngle, angle h (i + 1/2) / n;
+  // kTangentDisk, angle atan(tan(h) (i + 1/2) / n), CGAL's Vogel disk radii i / n shifted
+  // half a step off the axis (more rays at mid angles: median ray 41 deg instead of 30).
+  // Tangent disk by PSB score (dev set, CD / HD / 1-RI): 0.335 / 0.228 / 0.226, uniform angle
+  // 0.360 / 0.243 / 0.232; it also follows CGAL::sdf_values closely (Pearson r >= 0.97 on
+  // dev meshes where uniform angle gives 0.94-0.98, and 0.89 vs 0.56 on a thin table top).
+  enum class ConeSpacing { kUniformAngle, kTangentDisk };
+  ConeSpacing cone_spacing = ConeSpacing::kTangentDisk;
+  // Azimuth origin of the pattern per face: kFaceVertex, the direction centroid -> the face's
+  // first vertex (moves with the mesh under rigid motion); kWorldAxes, CGAL's
+  // Plane_3::base1() of the inward normal (tied to the coordinate axes; for comparing with
+  // CGAL::sdf_values, whose values on thin slabs depend on this phase). Face vertex by
+  // PSB score and invariance: world axes give 0.347 / 0.232 / 0.229 (CD / HD / 1-RI).
+  enum class ConeFrame { kFaceVertex, kWorldAxes };
+  ConeFrame cone_frame = ConeFrame::kFaceVertex;
   enum class Outliers { kMedianAbsDeviation, kStdDev, kNone };
   Outliers outliers = Outliers::kMedianAbsDeviation;  // CGAL's rejection rule
   double outlier_mad = 1.5;         // keep |len - median| <= 1.5 MAD (CGAL)

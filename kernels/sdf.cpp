@@ -38,6 +38,23 @@ void validate(const Mesh& mesh, const Topology& topo, const SdfParams& p) {
   if (!(p.outlier_mad >= 0.0) || !(p.outlier_stddev >= 0.0)) {
     throw std::invalid_argument("compute_sdf: outlier thresholds must be >= 0");
   }
+  if (p.cone_frame != SdfParams::ConeFrame::kFaceVertex &&
+      p.cone_frame != SdfParams::ConeFrame::kWorldAxes) {
+    throw std::invalid_argument("compute_sdf: unknown cone_frame");
+  }
+}
+
+// CGAL's Plane_3::base1() for a plane with normal n (Cartesian kernel): a vector in the plane
+// built from the coordinates of n, dropping the smallest in magnitude.
+Vec3 world_axes_base(const Vec3& n) {
+  const double a = n.x(), b = n.y(), c = n.z();
+  if (a == 0.0) return Vec3::UnitX();
+  if (b == 0.0) return Vec3::UnitY();
+  if (c == 0.0) return Vec3::UnitZ();
+  const double aa = std::abs(a), ab = std::abs(b), ac = std::abs(c);
+  if (aa <= ab && aa <= ac) return Vec3(0.0, -c, b);
+  if (ab <= aa && ab <= ac) return Vec3(-c, 0.0, a);
+  return Vec3(-b, a, 0.0);
 }
 
 // Spreads the low 21 bits of x so that two zero bits follow each.
@@ -215,14 +232,21 @@ std::vector<double> bilateral_smooth(const Topology& topo, const std::vector<dou
 
 std::vector<ConeSample> sdf_cone_pattern(const SdfParams& params) {
   if (params.rays < 1) throw std::invalid_argument("sdf_cone_pattern: rays must be >= 1");
+  if (params.cone_spacing != SdfParams::ConeSpacing::kUniformAngle &&
+      params.cone_spacing != SdfParams::ConeSpacing::kTangentDisk) {
+    throw std::invalid_argument("sdf_cone_pattern: unknown cone_spacing");
+  }
+  const bool tangent = params.cone_spacing == SdfParams::ConeSpacing::kTangentDisk;
   const double half = 0.5 * params.cone_angle_deg * kPi / 180.0;
+  const double tan_half = std::tan(half);
   const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
   const double n = static_cast<double>(params.rays);
   const double floor = std::max(params.weight_angle_floor_deg, 0.0) * kPi / 180.0;
   std::vector<ConeSample> out(static_cast<size_t>(params.rays));
   for (int i = 0; i < params.rays; ++i) {
     ConeSample& s = out[static_cast<size_t>(i)];
-    s.angle = half * (i + 0.5) / n;
+    const double x = (i + 0.5) / n;
+    s.angle = tangent ? std::atan(tan_half * x) : half * x;
     s.azimuth = std::fmod(golden_angle * i, 2.0 * kPi);
     s.weight = params.inverse_angle_weights ? 1.0 / std::max(s.angle, floor) : 1.0;
   }
@@ -286,8 +310,11 @@ SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& p
       cast_any[f] = 1;
       const Vec3& c = topo.face_centroids[f];
       const Vec3 axis = -normal;
-      // Frame tied to the face itself, so the pattern moves with the mesh under rigid motion.
-      Vec3 u = mesh.position(mesh.triangle(f)[0]) - c;
+      // By default the frame is tied to the face itself, so the pattern moves with the mesh
+      // under rigid motion.
+      Vec3 u = params.cone_frame == SdfParams::ConeFrame::kWorldAxes
+                   ? world_axes_base(axis)
+                   : Vec3(mesh.position(mesh.triangle(f)[0]) - c);
       u -= u.dot(axis) * axis;
       if (!(u.squaredNorm() > 0.0)) {
         u = std::abs(axis.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();

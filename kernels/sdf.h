@@ -29,13 +29,14 @@ struct SdfResult {
 };
 
 // One ray of the cone, in the face's frame: `angle` to the axis (radians, > 0), `azimuth`
-// around it, and the ray's weight in the mean. The pattern is the same for every face:
-// stratified in angle (angle_i = half (i + 1/2) / n), azimuth i times the golden angle from
-// the direction centroid -> the face's first vertex. No ray lies on the axis; weights are
-// 1 / max(angle, weight_angle_floor_deg), so the rays of the inner half of the default cone
-// weigh alike and no near-axis ray dominates the mean. (Equal solid angle per ray would put
-// a sphere's chord lengths exactly on the 1.5-MAD threshold; this pattern keeps them 6% of a
-// MAD away from it.)
+// around it, and the ray's weight in the mean. The pattern is the same for every face: by
+// default spaced like CGAL's Vogel disk (tan(angle_i) = tan(half) (i + 1/2) / n; or, with
+// ConeSpacing::kUniformAngle, angle_i = half (i + 1/2) / n), azimuth i times the golden angle
+// from the direction centroid -> the face's first vertex (or CGAL's world-axes base vector,
+// ConeFrame::kWorldAxes). No ray lies on the axis; weights are
+// 1 / max(angle, weight_angle_floor_deg), so the inner rays weigh alike and no near-axis ray
+// dominates the mean. (On a sphere, the default pattern's chords lie 0.008 MAD from the
+// 1.5-MAD threshold, so one ray may fall either side of it from face to face.)
 struct ConeSample {
   double angle = 0.0;
   double azimuth = 0.0;

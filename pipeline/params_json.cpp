@@ -14,6 +14,12 @@ template <typename Visitor>
 void visit_params(Params& p, Visitor&& v) {
   v("sdf", "rays", p.sdf.rays);
   v("sdf", "cone_angle_deg", p.sdf.cone_angle_deg);
+  int cone_spacing = static_cast<int>(p.sdf.cone_spacing);
+  v("sdf", "cone_spacing", cone_spacing);  // 0 uniform in angle, 1 tangent disk (CGAL-like)
+  p.sdf.cone_spacing = static_cast<SdfParams::ConeSpacing>(cone_spacing);
+  int cone_frame = static_cast<int>(p.sdf.cone_frame);
+  v("sdf", "cone_frame", cone_frame);  // 0 face's first vertex, 1 world axes (CGAL)
+  p.sdf.cone_frame = static_cast<SdfParams::ConeFrame>(cone_frame);
   int outliers = static_cast<int>(p.sdf.outliers);
   v("sdf", "outliers", outliers);  // 0 median abs deviation, 1 std dev, 2 none
   p.sdf.outliers = static_cast<SdfParams::Outliers>(outliers);

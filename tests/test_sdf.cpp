@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 namespace cefm {
@@ -36,8 +37,10 @@ double median_of(std::vector<double> v) {
 }
 
 // What the pattern gives on a sphere of diameter d: chord d cos(angle) per ray, then the same
-// 1.5-MAD rejection and inverse-angle weighting, computed here independently.
-double sphere_expectation(const SdfParams& p, double d) {
+// 1.5-MAD rejection and inverse-angle weighting, computed here independently. A ray whose
+// deviation lies within `margin` MADs of the threshold may fall either side of it on a
+// faceted sphere, so the answer is the range over keeping or dropping each such ray.
+std::pair<double, double> sphere_expectation(const SdfParams& p, double d, double margin) {
   const std::vector<ConeSample> pattern = sdf_cone_pattern(p);
   std::vector<double> len;
   for (const ConeSample& s : pattern) len.push_back(d * std::cos(s.angle));
@@ -45,14 +48,29 @@ double sphere_expectation(const SdfParams& p, double d) {
   std::vector<double> dev;
   for (double l : len) dev.push_back(std::abs(l - med));
   const double mad = median_of(dev);
-  double sum = 0.0, w = 0.0;
+  std::vector<size_t> borderline;
   for (size_t i = 0; i < len.size(); ++i) {
-    if (std::abs(len[i] - med) > p.outlier_mad * mad) continue;
-    const double weight = 1.0 / std::max(pattern[i].angle, p.weight_angle_floor_deg * M_PI / 180);
-    sum += len[i] * weight;
-    w += weight;
+    if (std::abs(dev[i] / mad - p.outlier_mad) < margin) borderline.push_back(i);
   }
-  return sum / w;
+  EXPECT_LE(borderline.size(), 3u) << "pattern too close to the MAD threshold";
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (unsigned mask = 0; mask < (1u << borderline.size()); ++mask) {
+    double sum = 0.0, w = 0.0;
+    for (size_t i = 0; i < len.size(); ++i) {
+      const auto at = std::find(borderline.begin(), borderline.end(), i);
+      const bool keep = at != borderline.end()
+                            ? ((mask >> (at - borderline.begin())) & 1u) != 0
+                            : dev[i] <= p.outlier_mad * mad;
+      if (!keep) continue;
+      const double weight =
+          1.0 / std::max(pattern[i].angle, p.weight_angle_floor_deg * M_PI / 180);
+      sum += len[i] * weight;
+      w += weight;
+    }
+    lo = std::min(lo, sum / w);
+    hi = std::max(hi, sum / w);
+  }
+  return {lo, hi};
 }
 
 void expect_finite(const SdfResult& r) {
@@ -77,6 +95,15 @@ TEST(SdfPattern, ConeAnglesAndWeights) {
       EXPECT_GT(pattern[i].angle, pattern[i - 1].angle);
     }
   }
+  // Tangent-disk spacing: tan(angle) steps evenly, tan(h) (i + 1/2) / n.
+  for (size_t i = 0; i < pattern.size(); ++i) {
+    EXPECT_NEAR(std::tan(pattern[i].angle), std::tan(half) * (i + 0.5) / 25.0, 1e-12);
+  }
+  p.cone_spacing = SdfParams::ConeSpacing::kUniformAngle;
+  const auto uniform = sdf_cone_pattern(p);
+  for (size_t i = 0; i < uniform.size(); ++i) {
+    EXPECT_NEAR(uniform[i].angle, half * (i + 0.5) / 25.0, 1e-12);
+  }
   p.inverse_angle_weights = false;
   for (const auto& s : sdf_cone_pattern(p)) EXPECT_EQ(s.weight, 1.0);
 }
@@ -90,11 +117,20 @@ TEST(Sdf, IcosphereMatchesAnalyticChordMean) {
   expect_finite(r);
   EXPECT_EQ(r.faces_without_hits, 0);
   EXPECT_EQ(r.rays, 25 * static_cast<int64_t>(mesh.num_faces()));
-  const double expected = sphere_expectation(p, 2.0 * radius);
+  // Faceting moves chords by under 1%, i.e. under 0.05 MAD near the threshold.
+  const auto [e_lo, e_hi] = sphere_expectation(p, 2.0 * radius, 0.05);
   const auto [lo, hi] = std::minmax_element(r.raw.begin(), r.raw.end());
-  EXPECT_LT((*hi - *lo) / *lo, 0.01);
+  EXPECT_LT((*hi - *lo) / *lo, (e_hi - e_lo) / e_lo + 0.01);
   for (size_t f = 0; f < r.raw.size(); ++f) {
-    ASSERT_NEAR(r.raw[f], expected, 0.01 * expected) << "face " << f;
+    ASSERT_GE(r.raw[f], 0.99 * e_lo) << "face " << f;
+    ASSERT_LE(r.raw[f], 1.01 * e_hi) << "face " << f;
+  }
+  // CGAL's azimuth origin only turns each face's pattern about its axis.
+  SdfParams world = p;
+  world.cone_frame = SdfParams::ConeFrame::kWorldAxes;
+  for (double v : compute_sdf(mesh, topo, world).raw) {
+    ASSERT_GE(v, 0.99 * e_lo);
+    ASSERT_LE(v, 1.01 * e_hi);
   }
 }
 
@@ -283,6 +319,12 @@ TEST(Sdf, RejectsBadParameters) {
   EXPECT_THROW(compute_sdf(mesh, topo, p), std::invalid_argument);
   p = SdfParams{};
   p.cone_angle_deg = 180.0;
+  EXPECT_THROW(compute_sdf(mesh, topo, p), std::invalid_argument);
+  p = SdfParams{};
+  p.cone_spacing = static_cast<SdfParams::ConeSpacing>(7);
+  EXPECT_THROW(compute_sdf(mesh, topo, p), std::invalid_argument);
+  p = SdfParams{};
+  p.cone_frame = static_cast<SdfParams::ConeFrame>(7);
   EXPECT_THROW(compute_sdf(mesh, topo, p), std::invalid_argument);
   const Topology other = build_topology(icosphere(1));
   EXPECT_THROW(compute_sdf(mesh, other, SdfParams{}), std::invalid_argument);

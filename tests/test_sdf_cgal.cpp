@@ -1,7 +1,8 @@
 // cefm's raw SDF against CGAL's (Surface_mesh_segmentation, CGAL::sdf_values with the same
-// ray count and cone angle, no post-processing) on PSB meshes: the two use different ray
-// patterns and weights, so values differ, but they must rank faces alike.
+// ray count and cone angle, no post-processing) on PSB meshes: the two differ in weights and by
+// half a radial step of the ray pattern, so values differ, but they must rank faces alike.
 #include "io/mesh_io.h"
+#include "kernels/ray_caster.h"
 #include "kernels/sdf.h"
 #include "kernels/topology.h"
 
@@ -10,6 +11,7 @@
 #include <CGAL/mesh_segmentation.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -69,31 +71,51 @@ TEST_P(SdfCgal, RawValuesCorrelate) {
   ASSERT_TRUE(loaded.ok()) << loaded.error().message();
   const Mesh mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
   const Topology topo = build_topology(mesh);
-  const SdfParams params;
-  const SdfResult ours = compute_sdf(mesh, topo, params);
+  const RayCaster caster(mesh);
+  // cefm's raw SDF: METHOD.md's step 1 (cone, 1.5-MAD rejection, inverse-angle weights) with
+  // no smoothing, as CGAL's post-processing is off too.
+  SdfParams params;
+  params.smoothing_rings = 0;
+  const SdfResult ours = compute_sdf(mesh, topo, params, caster);
+  // The same with the pattern's azimuth origin where CGAL puts it (Plane_3::base1()).
+  SdfParams world = params;
+  world.cone_frame = SdfParams::ConeFrame::kWorldAxes;
+  const SdfResult ours_world = compute_sdf(mesh, topo, world, caster);
   const std::vector<double> theirs =
       cgal_sdf(mesh, params.rays, params.cone_angle_deg * CGAL_PI / 180.0);
 
-  std::vector<double> a, b;
+  std::vector<double> a, aw, b;
   for (size_t f = 0; f < theirs.size(); ++f) {
     if (theirs[f] < 0.0) continue;
     a.push_back(ours.raw[f]);
+    aw.push_back(ours_world.raw[f]);
     b.push_back(theirs[f]);
   }
   ASSERT_GT(a.size(), theirs.size() * 9 / 10) << "CGAL gave too few values";
   const double r = pearson(a, b);
+  const double r_world = pearson(aw, b);
+  const double r_self = pearson(a, aw);
   RecordProperty("pearson", std::to_string(r));
-  std::printf("mesh %d: %d faces, Pearson r = %.4f, faces without hits %lld\n", GetParam(),
-              mesh.num_faces(), r, static_cast<long long>(ours.faces_without_hits));
-  // Mesh 141 (a table with a thin top) correlates far less (r = 0.56): CGAL's own ray
-  // pattern with unit weights reaches only 0.89 there, so part of the gap is the pattern and
-  // part is not yet explained. Mesh 1 sits at 0.943. Everything else clears 0.95.
-  const double bar = GetParam() == 141 ? 0.5 : GetParam() == 1 ? 0.94 : 0.95;
-  EXPECT_GE(r, bar);
+  RecordProperty("pearson_world_axes", std::to_string(r_world));
+  std::printf("mesh %d: %d faces, Pearson r = %.4f (world-axes frame %.4f, frames with each "
+              "other %.4f), faces without hits %lld\n",
+              GetParam(), mesh.num_faces(), r, r_world, r_self,
+              static_cast<long long>(ours.faces_without_hits));
+  // With the same azimuth origin the rays differ from CGAL's only by half a radial step and
+  // by the inverse-angle weights.
+  EXPECT_GE(r_world, 0.95);
+  // With cefm's own origin, r can reach 0.95 only where the SDF does not depend on the
+  // pattern's phase. On a thin slab (mesh 141's table top) it does: from a rim face, the
+  // 25 lengths run from the slab's thickness to its width (0.03 to 0.57), and which of them
+  // the 1.5-MAD filter keeps changes with the azimuth, so cefm's two frames agree only as
+  // well as either agrees with CGAL (r_self 0.90, r 0.89). cefm must then be as close to
+  // CGAL as to itself.
+  EXPECT_GE(r, std::min(0.95, r_self - 0.02));
 }
 
-// About 40 s in all (CGAL's SDF dominates); larger meshes (21, 281) pass too but take long.
-INSTANTIATE_TEST_SUITE_P(Psb, SdfCgal, ::testing::Values(1, 61, 101, 141, 201, 381));
+// About 30 s in all (CGAL's SDF dominates); mesh 21 passes too (r = 0.990) but takes 17 s.
+INSTANTIATE_TEST_SUITE_P(Psb, SdfCgal,
+                         ::testing::Values(1, 41, 61, 81, 101, 141, 201, 241, 321, 381));
 
 }  // namespace
 }  // namespace cefm
