@@ -192,6 +192,21 @@ int run_batch(const BatchOptions& o) {
   for (size_t i = 0; i < all.size(); ++i) {
     if (static_cast<int>(i % static_cast<size_t>(shard.count)) == shard.index) inputs.push_back(all[i]);
   }
+  // Largest files first (longest processing time first): a big mesh that started last would
+  // keep one core busy while the others idle. Which inputs a shard takes, and every output,
+  // do not depend on this order.
+  {
+    std::vector<std::pair<uintmax_t, std::string>> sized;
+    sized.reserve(inputs.size());
+    for (std::string& input : inputs) {
+      std::error_code size_ec;
+      const uintmax_t bytes = fs::file_size(input, size_ec);
+      sized.emplace_back(size_ec ? 0 : bytes, std::move(input));
+    }
+    std::stable_sort(sized.begin(), sized.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (size_t i = 0; i < sized.size(); ++i) inputs[i] = std::move(sized[i].second);
+  }
   for (const std::string& f : o.formats) {
     if (f != "seg" && f != "ply" && f != "obj" && f != "glb" && f != "json") {
       throw JobError(kExitUsage, "--format: unknown format '" + f + "' (seg ply obj glb json)");
