@@ -18,6 +18,18 @@ if(CEFM_SANITIZE)
   target_link_options(cefm_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
 
+# ThreadSanitizer (-DCEFM_TSAN=ON; not together with CEFM_SANITIZE): scripts/tsan.sh runs
+# the flow-graph and batch tests with it. Debian's oneTBB and Embree are not instrumented;
+# tests/tsan.supp says what that hides.
+option(CEFM_TSAN "Build with ThreadSanitizer" OFF)
+if(CEFM_TSAN)
+  if(CEFM_SANITIZE)
+    message(FATAL_ERROR "CEFM_TSAN and CEFM_SANITIZE cannot be combined")
+  endif()
+  target_compile_options(cefm_sanitize INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(cefm_sanitize INTERFACE -fsanitize=thread)
+endif()
+
 add_library(cefm_options INTERFACE)
 target_link_libraries(cefm_options INTERFACE cefm_warnings cefm_sanitize)
 if(CEFM_SERIAL)

@@ -47,3 +47,8 @@ endif()
 add_test(NAME slurm_array COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm.sh
          $<TARGET_FILE:cefm> ${CEFM_DATA_DIR})
 set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900)
+# The ThreadSanitizer lane's self-check (scripts/tsan.sh): a clean and a racy parallel loop.
+if(CEFM_TSAN)
+  add_executable(tsan_canary tsan_canary.cpp)
+  target_link_libraries(tsan_canary PRIVATE cefm_kernels TBB::tbb cefm_options)
+endif()

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# ThreadSanitizer on cefm's parallel kernels: builds the kernel test suites (SDF, GMM and graph
+# cut, fast marching and the heuristic splits, convexity and local depth, mesh repair, the
+# renderer) into build-tsan/ (or $CEFM_TSAN_BUILD_DIR) with -DCEFM_TSAN=ON and runs them with
+# oneTBB held to two threads. Any report fails the run (halt_on_error).
+#
+# What is covered: every loop of cefm::parallel_for (kernels/parallel.h), which tells TSan
+# about its fork and join, so a chunk that reads or writes another chunk's range is reported.
+# What is not: the flow graph of pipeline/flow.cpp. Debian's libtbb is not built with
+# -fsanitize=thread, so TSan cannot see oneTBB pass a message from one node's thread to the
+# next; every message looks like a race (several hundred reports per run of test_flow, none
+# traced to cefm). Its determinism is checked instead by test_flow (labels identical for 1, 2
+# and 8 threads) and by the ASan+UBSan suite at one and two threads. tests/tsan.supp lists
+# what is suppressed: only reports whose innermost frame is oneTBB's own header code, and
+# calls made from inside libtbb and libembree. Extra arguments go to CMake's configure step.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${CEFM_TSAN_BUILD_DIR:-$root/build-tsan}
+jobs=${CEFM_JOBS:-$(nproc)}
+tests=(test_sdf test_stage1 test_fast_marching test_stage2_geom test_mesh test_render)
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCEFM_WERROR=ON \
+  -DCEFM_BUILD_BENCH=OFF -DCEFM_TSAN=ON "$@"
+cmake --build "$build" -j "$jobs" --target tsan_canary "${tests[@]}"
+export TSAN_OPTIONS="suppressions=$root/tests/tsan.supp halt_on_error=1 second_deadlock_stack=1 print_suppressions=1 ${TSAN_OPTIONS:-}"
+export CEFM_TEST_THREADS=${CEFM_TEST_THREADS:-2}
+status=0
+# The lane must be able to fail: a loop whose chunks write outside their ranges is reported,
+# the same loop without the stray write is not.
+echo "== TSan: canary"
+if ! "$build/tests/tsan_canary"; then
+  echo "== TSan: the clean canary loop was reported"
+  status=1
+fi
+if "$build/tests/tsan_canary" racy >"$build/tsan_canary.log" 2>&1 ||
+   ! grep -q "ThreadSanitizer: data race" "$build/tsan_canary.log"; then
+  echo "== TSan: the racy canary loop was NOT reported"
+  status=1
+else
+  echo "== TSan: the racy canary loop was reported, as it must be"
+fi
+for t in "${tests[@]}"; do
+  echo "== TSan: $t (CEFM_TEST_THREADS=$CEFM_TEST_THREADS)"
+  if ! "$build/tests/$t"; then
+    echo "== TSan: $t FAILED"
+    status=1
+  fi
+done
+exit $status
