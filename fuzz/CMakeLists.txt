@@ -16,7 +16,7 @@ add_library(cefm_fuzz_io STATIC ${CEFM_FUZZ_IO_SOURCES})
 target_include_directories(cefm_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(cefm_fuzz_io PRIVATE -fsanitize=fuzzer-no-link ${cefm_fuzz_flags})
 target_link_libraries(cefm_fuzz_io PUBLIC Eigen3::Eigen
-                      PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+                      PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json stb::stb)
 
 foreach(format off obj ply seg gltf glb)
   add_executable(fuzz_${format} fuzz_${format}.cpp)
