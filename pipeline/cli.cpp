@@ -328,6 +328,19 @@ int cmd_psb(const PsbArgs& a) {
   return run.failed > 0 ? kExitSomeFailed : kExitOk;
 }
 
+// The camera and look options `render` and `sheet` share.
+void add_view_options(CLI::App* app, std::string& view, std::optional<double>& azimuth,
+                      std::optional<double>& elevation, std::string& background,
+                      bool& supersample) {
+  app->add_option("--view", view, "front, side, top or iso (default)")
+      ->check(CLI::IsMember({"front", "side", "top", "iso"}));
+  app->add_option("--azimuth", azimuth, "Degrees about +Y from +Z (overrides --view)");
+  app->add_option("--elevation", elevation, "Degrees above the XZ plane (overrides --view)");
+  app->add_option("--background", background, "white (default) or transparent")
+      ->check(CLI::IsMember({"white", "transparent"}));
+  app->add_flag("--supersample", supersample, "2x2 rays per pixel");
+}
+
 }  // namespace
 
 int run_cli(int argc, char** argv) {
@@ -427,14 +440,8 @@ int run_cli(int argc, char** argv) {
   render->add_option("MESH", ra.mesh, "Mesh file (.off .obj .ply .gltf .glb)")->required();
   render->add_option("--labels", ra.labels, "Labels (.seg); default: segment the mesh");
   render->add_option("-o,--output", ra.output, "PNG file to write")->required();
-  render->add_option("--view", ra.view, "front, side, top or iso (default)")
-      ->check(CLI::IsMember({"front", "side", "top", "iso"}));
-  render->add_option("--azimuth", ra.azimuth, "Degrees about +Y from +Z (overrides --view)");
-  render->add_option("--elevation", ra.elevation, "Degrees above the XZ plane (overrides --view)");
+  add_view_options(render, ra.view, ra.azimuth, ra.elevation, ra.background, ra.supersample);
   render->add_option("--size", ra.size, "WxH pixels (default 512x512)");
-  render->add_option("--background", ra.background, "white (default) or transparent")
-      ->check(CLI::IsMember({"white", "transparent"}));
-  render->add_flag("--supersample", ra.supersample, "2x2 rays per pixel");
   render->add_option("--threads", ra_threads, "Worker threads (default: all cores)");
 
   SheetArgs sa;
@@ -451,13 +458,7 @@ int run_cli(int argc, char** argv) {
   sheet->add_option("-o,--output", sa.output, "PNG file to write")->required();
   sheet->add_option("--columns", sa.columns, "Cells per row (default: about square; psb: 4)");
   sheet->add_option("--cell", sa.cell, "WxH pixels of each cell, caption included (256x256)");
-  sheet->add_option("--view", sa.view, "front, side, top or iso (default)")
-      ->check(CLI::IsMember({"front", "side", "top", "iso"}));
-  sheet->add_option("--azimuth", sa.azimuth, "Degrees about +Y from +Z (overrides --view)");
-  sheet->add_option("--elevation", sa.elevation, "Degrees above the XZ plane (overrides --view)");
-  sheet->add_option("--background", sa.background, "white (default) or transparent")
-      ->check(CLI::IsMember({"white", "transparent"}));
-  sheet->add_flag("--supersample", sa.supersample, "2x2 rays per pixel");
+  add_view_options(sheet, sa.view, sa.azimuth, sa.elevation, sa.background, sa.supersample);
   sheet->add_option("--threads", sa_threads, "Worker threads (default: all cores)");
 
   try {
