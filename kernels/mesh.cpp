@@ -169,6 +169,16 @@ MeshCheck compute_check(const std::vector<Vec3>& pos, const std::vector<Tri>& tr
   return c;
 }
 
+// A repair that changed nothing: the same mesh (its check is copied, not recomputed) and the
+// identity face map.
+Repaired unchanged(const Mesh& mesh) {
+  Repaired r;
+  r.mesh = mesh;
+  r.face_origin.resize(static_cast<size_t>(mesh.num_faces()));
+  std::iota(r.face_origin.begin(), r.face_origin.end(), 0);
+  return r;
+}
+
 }  // namespace
 
 Mesh::Mesh(std::vector<Vec3> positions, std::vector<Tri> triangles)
@@ -259,6 +269,8 @@ Repaired weld_vertices(const Mesh& mesh, double tolerance) {
       remap[v] = found;
     }
   }
+  // Kept vertices keep their order, so nothing merged means the identity map.
+  if (out.size() == n) return unchanged(mesh);
   std::vector<Tri> tris = mesh.triangles();
   for (Tri& t : tris)
     for (int32_t& v : t) v = remap[v];
@@ -273,6 +285,7 @@ Repaired weld_vertices(const Mesh& mesh, double tolerance) {
 namespace {
 
 Repaired keep_faces(const Mesh& mesh, const std::vector<char>& keep) {
+  if (std::find(keep.begin(), keep.end(), 0) == keep.end()) return unchanged(mesh);
   Repaired r;
   std::vector<Tri> tris;
   for (size_t f = 0; f < keep.size(); ++f) {
@@ -300,6 +313,7 @@ Repaired drop_degenerate_faces(const Mesh& mesh) {
 }
 
 Repaired drop_duplicate_faces(const Mesh& mesh) {
+  if (mesh.check().duplicate_faces == 0) return unchanged(mesh);
   const auto& tris = mesh.triangles();
   std::vector<int32_t> order(tris.size());
   std::iota(order.begin(), order.end(), 0);
@@ -357,6 +371,7 @@ Repaired drop_unreferenced_vertices(const Mesh& mesh) {
   std::vector<Tri> tris = mesh.triangles();
   for (const Tri& t : tris)
     for (int32_t v : t) remap[v] = 0;
+  if (std::find(remap.begin(), remap.end(), -1) == remap.end()) return unchanged(mesh);
   std::vector<Vec3> pos;
   for (size_t v = 0; v < remap.size(); ++v) {
     if (remap[v] == 0) {
