@@ -105,6 +105,7 @@ FastMarching::FastMarching(const Mesh& mesh, const Topology& topo, Update update
   face_in_.assign(nf, 0);
   vertex_in_.assign(nv, 0);
   corners_.resize(3 * nf);
+  unfold_.resize(3 * nf);
   dist_.assign(nv, kInf);
   upwind_.assign(nv, -1);
   source_.assign(nv, -1);
@@ -179,13 +180,16 @@ void FastMarching::finish_region() {
       const Vec3 ea = mesh_.position(t[(i + 1) % 3]) - pv;
       const Vec3 eb = mesh_.position(t[(i + 2) % 3]) - pv;
       c = Corner{};
+      unfold_[3 * static_cast<size_t>(f) + static_cast<size_t>(i)] = Unfolding{};
       c.aa = ea.squaredNorm();
       c.bb = eb.squaredNorm();
       c.ab = ea.dot(eb);
       c.la = std::sqrt(c.aa);
       c.lb = std::sqrt(c.bb);
       c.obtuse = c.ab < -1e-12 * c.la * c.lb;
-      if (c.obtuse) unfold_corner(f, i, c);
+      if (c.obtuse) {
+        unfold_corner(f, i, c, unfold_[3 * static_cast<size_t>(f) + static_cast<size_t>(i)]);
+      }
     }
   }
   // Reverse map of the unfoldings, in CSR form.
@@ -216,7 +220,7 @@ void FastMarching::finish_region() {
 // Kimmel-Sethian Sec. 4: unfold the strip of faces beyond the edge opposite the obtuse
 // corner v into the plane of (v, a, b) until a vertex lands in the section of directions
 // within 90 degrees of both va and vb. The strip follows the bisector of the angle at v.
-void FastMarching::unfold_corner(int32_t f, int i, Corner& c) const {
+void FastMarching::unfold_corner(int32_t f, int i, Corner& c, Unfolding& u) const {
   const Tri& t = mesh_.triangle(f);
   const int32_t v = t[i];
   const int32_t a = t[(i + 1) % 3];
@@ -261,9 +265,9 @@ void FastMarching::unfold_corner(int32_t f, int i, Corner& c) const {
     const V2 R = P + along * e + h * n;
     if (dot(R, A) > 0.0 && dot(R, B) > 0.0) {
       c.w = r;
-      c.ww = dot(R, R);
-      c.aw = dot(A, R);
-      c.wb = dot(R, B);
+      u.ww = dot(R, R);
+      u.aw = dot(A, R);
+      u.wb = dot(R, B);
       return;
     }
     // The bisector leaves triangle (p, q, r) through (r, q) when r is on p's side of it.
@@ -285,13 +289,21 @@ void FastMarching::push(int32_t v, double d) {
   std::push_heap(heap_.begin(), heap_.end(), std::greater<std::pair<double, int32_t>>());
 }
 
+std::pair<double, int32_t> FastMarching::pop() {
+  std::pop_heap(heap_.begin(), heap_.end(), std::greater<std::pair<double, int32_t>>());
+  const std::pair<double, int32_t> top = heap_.back();
+  heap_.pop_back();
+  return top;
+}
+
+template <FastMarching::LocalSolver solve>
 void FastMarching::update_from_face(int32_t f, int32_t j) {
-  const auto solve = update_ == Update::kPointSource ? point_source_update : triangle_update;
   const Tri& t = mesh_.triangle(f);
   const int32_t x = t[static_cast<size_t>(j)];
   const int32_t a = t[static_cast<size_t>((j + 1) % 3)];
   const int32_t b = t[static_cast<size_t>((j + 2) % 3)];
-  const Corner& c = corners_[3 * static_cast<size_t>(f) + static_cast<size_t>(j)];
+  const size_t corner = 3 * static_cast<size_t>(f) + static_cast<size_t>(j);
+  const Corner& c = corners_[corner];
   const size_t xs = static_cast<size_t>(x);
   double best = dist_[xs];
   int32_t from = upwind_[xs];
@@ -321,7 +333,8 @@ void FastMarching::update_from_face(int32_t f, int32_t j) {
   } else if (c.w >= 0 && accepted_[static_cast<size_t>(c.w)]) {
     const int32_t sw = source_[static_cast<size_t>(c.w)];
     const double tw = dist_[static_cast<size_t>(c.w)];
-    const double lw = std::sqrt(c.ww);
+    const Unfolding& u = unfold_[corner];
+    const double lw = std::sqrt(u.ww);
     // The straight segment v-w' runs inside the unfolded strip: an edge update along it.
     // It is what reaches v when w is nearer than a and b (strongly obtuse triangles).
     if (tw + lw < best) {
@@ -329,14 +342,14 @@ void FastMarching::update_from_face(int32_t f, int32_t j) {
       from = c.w;
     }
     if (ka && sa == sw) {
-      const double tt = solve(ta, tw, c.aa, c.aw, c.ww, c.la, lw, prefer_first);
+      const double tt = solve(ta, tw, c.aa, u.aw, u.ww, c.la, lw, prefer_first);
       if (tt < best) {
         best = tt;
         from = prefer_first ? a : c.w;
       }
     }
     if (kb && sb == sw) {
-      const double tt = solve(tw, tb, c.ww, c.wb, c.bb, lw, c.lb, prefer_first);
+      const double tt = solve(tw, tb, u.ww, u.wb, c.bb, lw, c.lb, prefer_first);
       if (tt < best) {
         best = tt;
         from = prefer_first ? c.w : b;
@@ -352,6 +365,16 @@ void FastMarching::update_from_face(int32_t f, int32_t j) {
 }
 
 const std::vector<double>& FastMarching::run(const std::vector<int32_t>& sources) {
+  if (update_ == Update::kPointSource) {
+    march<point_source_update>(sources);
+  } else {
+    march<triangle_update>(sources);
+  }
+  return dist_;
+}
+
+template <FastMarching::LocalSolver solve>
+void FastMarching::march(const std::vector<int32_t>& sources) {
   if (sources.empty()) throw std::invalid_argument("FastMarching::run: no source");
   const int32_t nv = mesh_.num_vertices();
   for (int32_t s : sources) {
@@ -375,11 +398,8 @@ const std::vector<double>& FastMarching::run(const std::vector<int32_t>& sources
     source_[s] = static_cast<int32_t>(i);
     push(sources[i], 0.0);
   }
-  const std::greater<std::pair<double, int32_t>> cmp;
   while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), cmp);
-    const auto [d, v] = heap_.back();
-    heap_.pop_back();
+    const auto [d, v] = pop();
     const size_t vs = static_cast<size_t>(v);
     if (accepted_[vs] || d > dist_[vs]) continue;  // stale entry (lazy deletion)
     accepted_[vs] = 1;
@@ -390,7 +410,7 @@ const std::vector<double>& FastMarching::run(const std::vector<int32_t>& sources
       const Tri& t = mesh_.triangle(f);
       for (int32_t j = 0; j < 3; ++j) {
         const int32_t x = t[static_cast<size_t>(j)];
-        if (x != v && !accepted_[static_cast<size_t>(x)]) update_from_face(f, j);
+        if (x != v && !accepted_[static_cast<size_t>(x)]) update_from_face<solve>(f, j);
       }
     }
     for (int32_t k = virtual_offsets_[vs]; k < virtual_offsets_[vs + 1]; ++k) {
@@ -398,11 +418,10 @@ const std::vector<double>& FastMarching::run(const std::vector<int32_t>& sources
       const int32_t f = corner / 3;
       const int32_t j = corner % 3;
       if (!accepted_[static_cast<size_t>(mesh_.triangle(f)[static_cast<size_t>(j)])]) {
-        update_from_face(f, j);
+        update_from_face<solve>(f, j);
       }
     }
   }
-  return dist_;
 }
 
 std::vector<double> geodesic_distance(const Mesh& mesh, const Topology& topo,

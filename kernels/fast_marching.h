@@ -87,19 +87,30 @@ class FastMarching {
 
  private:
   // Precomputed geometry of one face corner (vertex v = corner i, a = corner i+1,
-  // b = corner i+2), in the Gram form the update needs.
+  // b = corner i+2), in the Gram form the update needs. Kept small (48 bytes): the update
+  // reads one per call, and the unfolding's extra entries live apart since few corners use them.
   struct Corner {
     double la = 0.0, lb = 0.0;            // |va|, |vb|
     double aa = 0.0, ab = 0.0, bb = 0.0;  // Gram entries of (a - v, b - v)
     int32_t w = -1;                       // virtual vertex of the unfolding; -1 if none
-    double ww = 0.0, aw = 0.0, wb = 0.0;  // |vw'|^2, (a-v).(w'-v), (w'-v).(b-v)
     bool obtuse = false;
+  };
+  struct Unfolding {
+    double ww = 0.0, aw = 0.0, wb = 0.0;  // |vw'|^2, (a-v).(w'-v), (w'-v).(b-v)
   };
 
   void finish_region();
-  void unfold_corner(int32_t f, int i, Corner& c) const;
+  void unfold_corner(int32_t f, int i, Corner& c, Unfolding& u) const;
+  // A local update (triangle_update or point_source_update in the .cpp), a template
+  // argument so that the hot loop inlines it.
+  using LocalSolver = double (*)(double tp, double tq, double pp, double pq, double qq, double lp,
+                                 double lq, bool& prefer_p);
+  template <LocalSolver solve>
+  void march(const std::vector<int32_t>& sources);
+  template <LocalSolver solve>
   void update_from_face(int32_t f, int32_t v_corner);
   void push(int32_t v, double d);
+  std::pair<double, int32_t> pop();  // the smallest (distance, vertex); the heap is not empty
 
   const Mesh& mesh_;
   const Topology& topo_;
@@ -108,7 +119,8 @@ class FastMarching {
   std::vector<uint8_t> vertex_in_;
   std::vector<int32_t> region_faces_;
   std::vector<int32_t> region_vertices_;
-  std::vector<Corner> corners_;  // 3 per mesh face; valid for region faces
+  std::vector<Corner> corners_;     // 3 per mesh face; valid for region faces
+  std::vector<Unfolding> unfold_;  // 3 per mesh face; valid where the corner's w >= 0
   // For each vertex w, the corners (3 * face + corner) whose unfolding found w: accepting w
   // must revisit them, since w is no corner of their face.
   std::vector<int32_t> virtual_offsets_;

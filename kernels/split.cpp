@@ -90,10 +90,20 @@ SplitResult split_part(const Mesh& mesh, const Topology& topo,
   }
   std::vector<double> nearest(static_cast<size_t>(nv), kInf);  // min over samples' runs
   std::vector<double> gd(max_samples * max_samples, kInf);
+  // Each sample's run is also the run step 3 needs if the sample becomes a seed: its pathway
+  // sums are kept (per region vertex, in `verts` order) so that no seed is marched twice.
+  std::vector<double> sums_scratch(static_cast<size_t>(nv), kInf);
+  std::vector<std::vector<double>> sample_sums;
+  sample_sums.reserve(max_samples);
   for (size_t i = 0; i < samples.size(); ++i) {
     const std::vector<double>& d = scratch.run({samples[i]});
     for (size_t j = 0; j < i; ++j) {
       gd[j * max_samples + i] = d[static_cast<size_t>(samples[j])];
+    }
+    pathway_sums(scratch, local_depth, params.clamp_negative_depth, sums_scratch);
+    std::vector<double>& kept = sample_sums.emplace_back(verts.size());
+    for (size_t k = 0; k < verts.size(); ++k) {
+      kept[k] = sums_scratch[static_cast<size_t>(verts[k])];
     }
     if (samples.size() == max_samples) break;
     for (int32_t v : verts) {
@@ -137,9 +147,11 @@ SplitResult split_part(const Mesh& mesh, const Topology& topo,
   // 3. Local-depth sums along the upwind pathways of each seed's run.
   std::vector<double> sums[2];
   for (int k = 0; k < 2; ++k) {
+    const size_t sample = k == 0 ? pairs[best].i : pairs[best].j;
     sums[k].assign(static_cast<size_t>(nv), kInf);
-    scratch.run({result.seeds[static_cast<size_t>(k)]});
-    pathway_sums(scratch, local_depth, params.clamp_negative_depth, sums[k]);
+    for (size_t q = 0; q < verts.size(); ++q) {
+      sums[k][static_cast<size_t>(verts[q])] = sample_sums[sample][q];
+    }
   }
 
   // 4. Vertex labels, then face labels by majority; face means of the sums for e1.
