@@ -124,6 +124,34 @@ struct IterationParams {
   double min_part_area_fraction = 0.05;  // ... and this fraction of the mesh area (cefm's own, by score)
 };
 
+// A final merge of adjacent parts whose shared boundary is not a concave crease (cefm's own;
+// not in the paper: the minima rule of Hoffman and Richards 1984, parts meet along concave
+// creases). Pairs merge greedily, the least concave boundary first (kernels/merge.h). Every
+// default is cefm's own, by PSB score on the 76 dev models (1-RI / HD / CD, parts): merge
+// off 0.226 / 0.228 / 0.335, 12.2; these defaults 0.143 / 0.143 / 0.196, 7.8.
+struct MergeParams {
+  bool enabled = true;              // run the pass at the end of the full method
+  // What "not concave" means for a shared boundary B (length-weighted over its edges):
+  // kConcaveFraction, the fraction of B on edges concave by more than concave_angle_deg is
+  // at most max_concave_fraction; kLocalDepth, the mean local depth (Eq. 7) of B's vertices
+  // over the mean length of B's edges is at most max_local_depth (best 0.4: 0.150 / 0.136 /
+  // 0.207); kSignedAngle, the mean dihedral angle (concave +, convex -) is at most
+  // max_signed_angle_deg (best 0: 0.189 / 0.175 / 0.280). Concave fraction by score.
+  enum class Criterion { kConcaveFraction, kLocalDepth, kSignedAngle };
+  Criterion criterion = Criterion::kConcaveFraction;
+  // Dev-set 1-RI for (angle, fraction): (5, 0.14) 0.144, (5, 0.16) 0.144, (5, 0.18) 0.143,
+  // (5, 0.22) 0.149, (6, 0.16) 0.146, (4, 0.16) 0.149, (10, 0.05) 0.161, (20, 0.1) 0.314.
+  double concave_angle_deg = 5.0;
+  double max_concave_fraction = 0.18;
+  double max_local_depth = 0.4;
+  double max_signed_angle_deg = 0.0;
+  // Also require the union's C(P) (Eq. 5) >= ConvexityParams::threshold, unless the smaller
+  // side has less than small_area_fraction of the mesh's area. Off by score: with it, 0.191
+  // (0.171 with small_area_fraction 0.15) instead of 0.143.
+  bool require_convex_union = false;
+  double small_area_fraction = 0.0;
+};
+
 struct Params {
   SdfParams sdf;
   GmmParams gmm;
@@ -133,6 +161,7 @@ struct Params {
   LocalDepthParams local_depth;
   SplitParams split;
   IterationParams iteration;
+  MergeParams merge;
   RepairParams repair;
 };
 

@@ -3,6 +3,8 @@
 #include "kernels/gmm.h"
 #include "kernels/graph_cut.h"
 #include "kernels/heuristic.h"
+#include "kernels/local_depth.h"
+#include "kernels/merge.h"
 #include "kernels/mesh_energy.h"
 #include "kernels/sdf.h"
 #include "kernels/segments.h"
@@ -91,9 +93,12 @@ Segmentation segment_mesh(const Mesh& mesh, const Params& params, Stage stage) {
   } else {
     // Sec. 3.2: convexity test per part, fast-marching split where C(P) < threshold, until
     // no part changes.
+    // Then cefm's own final merge across boundaries that are not concave (MergeParams).
     HeuristicLog log;
+    const std::vector<double> ld = local_depth(mesh, topo, params.local_depth);
     out.labels =
-        heuristic_segmentation(mesh, topo, out.initial_labels, sdf.normalized, params, &log);
+        heuristic_segmentation(mesh, topo, out.initial_labels, sdf.normalized, ld, params, &log);
+    out.labels = merge_assembled_parts(mesh, topo, out.labels, ld, params, &log);
     out.num_parts = static_cast<int32_t>(log.parts.size());
     out.parts.reserve(log.parts.size());
     for (const HeuristicPart& p : log.parts) {

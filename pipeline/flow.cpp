@@ -3,6 +3,7 @@
 #include "kernels/fast_marching.h"
 #include "kernels/heuristic.h"
 #include "kernels/local_depth.h"
+#include "kernels/merge.h"
 #include "kernels/sdf.h"
 #include "kernels/topology.h"
 #include "pipeline/cli.h"
@@ -207,6 +208,8 @@ void run_flow(const std::vector<std::string>& inputs, const FlowOptions& options
           if (full) {
             HeuristicLog log;
             seg.labels = assemble_parts(m->topo.num_faces(), std::move(m->finals), &log);
+            seg.labels = merge_assembled_parts(m->prepared.repaired.mesh, m->topo, seg.labels,
+                                               m->local_depth, params, &log);
             for (const HeuristicPart& p : log.parts) {
               seg.parts.push_back({static_cast<int32_t>(p.faces.size()), p.area, p.convexity,
                                    p.depth});

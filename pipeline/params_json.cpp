@@ -67,6 +67,16 @@ void visit_params(Params& p, Visitor&& v) {
   v("iteration", "max_depth", p.iteration.max_depth);
   v("iteration", "min_part_faces", p.iteration.min_part_faces);
   v("iteration", "min_part_area_fraction", p.iteration.min_part_area_fraction);
+  v("merge", "enabled", p.merge.enabled);
+  int criterion = static_cast<int>(p.merge.criterion);
+  v("merge", "criterion", criterion);  // 0 concave fraction, 1 local depth, 2 signed angle
+  p.merge.criterion = static_cast<MergeParams::Criterion>(criterion);
+  v("merge", "concave_angle_deg", p.merge.concave_angle_deg);
+  v("merge", "max_concave_fraction", p.merge.max_concave_fraction);
+  v("merge", "max_local_depth", p.merge.max_local_depth);
+  v("merge", "max_signed_angle_deg", p.merge.max_signed_angle_deg);
+  v("merge", "require_convex_union", p.merge.require_convex_union);
+  v("merge", "small_area_fraction", p.merge.small_area_fraction);
   v("repair", "weld_tolerance", p.repair.weld_tolerance);
 }
 

@@ -37,6 +37,7 @@ cefm_add_test(test_batch_crash SOURCES test_batch_crash.cpp LABELS pipeline LIBS
 if(TARGET test_batch_crash)
   add_dependencies(test_batch_crash cefm)
 endif()
+cefm_add_test(test_merge SOURCES test_merge.cpp LABELS unit)
 cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_pipeline cefm_io nlohmann_json::nlohmann_json)
 # GCC 12 reports a false maybe-uninitialized inside CGAL's SDF_calculation.h (a
 # boost::optional) at some optimisation levels; it is CGAL's code, not cefm's.
