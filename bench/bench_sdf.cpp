@@ -24,7 +24,8 @@ using namespace cefm;
 struct Prepared {
   Mesh mesh;
   Topology topo;
-  std::unique_ptr<RayCaster> caster;
+  std::unique_ptr<RayCaster> caster;         // exact skip by Embree's filter (skip_offset 0)
+  std::unique_ptr<RayCaster> offset_caster;  // the SDF's own: skip_offset = self_hit_offset
   std::string error;
 };
 
@@ -51,6 +52,9 @@ const Prepared& prepared(int id) {
   }
   slot->topo = build_topology(slot->mesh);
   slot->caster = std::make_unique<RayCaster>(slot->mesh);
+  RayCasterOptions options;
+  options.skip_offset = SdfParams{}.self_hit_offset;
+  slot->offset_caster = std::make_unique<RayCaster>(slot->mesh, options);
   return *slot;
 }
 
@@ -68,7 +72,7 @@ void BM_Sdf(benchmark::State& state) {
   params.morton_order = state.range(2) != 0;
   int64_t rays = 0;
   for (auto _ : state) {
-    SdfResult r = compute_sdf(p.mesh, p.topo, params, *p.caster);
+    SdfResult r = compute_sdf(p.mesh, p.topo, params, *p.offset_caster);
     rays += r.rays;
     benchmark::DoNotOptimize(r.raw.data());
   }
@@ -94,7 +98,9 @@ BENCHMARK(BM_Sdf)
     ->UseRealTime();
 
 // The SDF's own cones (25 rays per face, Morton order as compute_sdf casts them), cast on one
-// thread through each Embree path. Args: mesh id, RayPacket.
+// thread through each Embree path. Args: mesh id, RayPacket, how the own face is skipped
+// (0: Embree's filter, exact; 1: starting at SdfParams::self_hit_offset, no filter, the
+// default of compute_sdf).
 void BM_SdfRays(benchmark::State& state) {
   const Prepared& p = prepared(static_cast<int>(state.range(0)));
   if (!p.error.empty()) {
@@ -102,6 +108,7 @@ void BM_SdfRays(benchmark::State& state) {
     return;
   }
   const auto packet = static_cast<RayPacket>(state.range(1));
+  const RayCaster& caster = state.range(2) != 0 ? *p.offset_caster : *p.caster;
   const SdfParams params;
   const auto pattern = sdf_cone_pattern(params);
   const size_t n = pattern.size();
@@ -128,7 +135,7 @@ void BM_SdfRays(benchmark::State& state) {
   int64_t cast = 0;
   for (auto _ : state) {
     for (size_t start = 0; start < rays.size(); start += n) {
-      p.caster->intersect(rays.data() + start, n, hits.data(), Facing::kFirstHitInside, packet);
+      caster.intersect(rays.data() + start, n, hits.data(), Facing::kFirstHitInside, packet);
       benchmark::DoNotOptimize(hits.data());
     }
     cast += static_cast<int64_t>(rays.size());
@@ -137,11 +144,12 @@ void BM_SdfRays(benchmark::State& state) {
                                                 benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SdfRays)
-    ->ArgNames({"mesh", "packet"})
+    ->ArgNames({"mesh", "packet", "offset"})
     ->ArgsProduct({{61, 2},
                    {static_cast<int>(RayPacket::kSingle), static_cast<int>(RayPacket::k4),
                     static_cast<int>(RayPacket::k8), static_cast<int>(RayPacket::k16),
-                    static_cast<int>(RayPacket::kStream)}})
+                    static_cast<int>(RayPacket::kStream)},
+                   {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

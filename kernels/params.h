@@ -41,6 +41,11 @@ struct SdfParams {
   double smoothing_range_sigma = 0.1;  // bilateral range sigma, relative to the SDF range
   double smoothing_spatial_sigma = 0.5;  // x rings x mean edge length (cefm's own)
   bool morton_order = true;         // cast faces in Morton order (speed only; output unchanged)
+  // How a ray skips the face it starts on (cefm's own): 0, exactly, by an Embree filter
+  // callback per candidate hit (CGAL skips its own face the same way); > 0, by starting the
+  // ray this far along (times the bounding-box diagonal; hits nearer are lost too), with no
+  // callbacks at all.
+  double self_hit_offset = 1e-5;
 };
 
 // Gaussian mixture fitted by EM to the normalised SDF (paper Sec. 3.1; Bilmes 1997).

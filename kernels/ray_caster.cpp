@@ -66,6 +66,9 @@ struct RayCaster::Impl {
   double scale = 1.0;
   int32_t faces = 0;
   RayCasterOptions options;
+  // RayCasterOptions::skip_offset in scene units (the scene's diagonal is 1); 0: the filter
+  // skips faces.
+  double skip_tnear_unit = 0.0;
   std::mutex error_mutex;
   std::string error;
 
@@ -92,27 +95,30 @@ struct RayCaster::Impl {
     }
   }
 
-  // Converts one ray into the float frame of the scene.
-  void load(const CasterRay& r, float org[3], float dir[3], float& tfar) const {
+  // Converts one ray into the float frame of the scene; `tnear` is where it starts.
+  void load(const CasterRay& r, float org[3], float dir[3], float& tnear, float& tfar) const {
     const Vec3 o = (r.origin - offset) / scale;
     for (int k = 0; k < 3; ++k) {
       org[k] = static_cast<float>(o[k]);
       dir[k] = static_cast<float>(r.direction[k]);
     }
     tfar = to_float_tfar(r.tfar / scale);
+    tnear = r.skip_face >= 0 && skip_tnear_unit > 0.0 ? to_float_tfar(skip_tnear_unit /
+                                                                      r.direction.norm())
+                                                      : 0.0f;
   }
 
   // One RTCRayHit for rtcIntersect1 / rtcIntersect1M, unhit; `dir` keeps the float direction.
   void fill(const CasterRay& r, RTCRayHit& rh, float dir[3]) const {
-    float org[3], tfar;
-    load(r, org, dir, tfar);
+    float org[3], tnear, tfar;
+    load(r, org, dir, tnear, tfar);
     rh.ray.org_x = org[0];
     rh.ray.org_y = org[1];
     rh.ray.org_z = org[2];
     rh.ray.dir_x = dir[0];
     rh.ray.dir_y = dir[1];
     rh.ray.dir_z = dir[2];
-    rh.ray.tnear = 0.0f;
+    rh.ray.tnear = tnear;
     rh.ray.tfar = tfar;
     rh.ray.time = 0.0f;
     rh.ray.mask = 0xFFFFFFFFu;
@@ -197,15 +203,15 @@ struct RayCaster::Impl {
       for (int j = 0; j < W; ++j) {
         const bool on = static_cast<size_t>(j) < m;
         valid[j] = on ? -1 : 0;
-        float org[3] = {0, 0, 0}, dir[3] = {0, 0, 1}, tfar = 0.0f;
-        if (on) load(rays[start + j], org, dir, tfar);
+        float org[3] = {0, 0, 0}, dir[3] = {0, 0, 1}, tnear = 0.0f, tfar = 0.0f;
+        if (on) load(rays[start + j], org, dir, tnear, tfar);
         rh.ray.org_x[j] = org[0];
         rh.ray.org_y[j] = org[1];
         rh.ray.org_z[j] = org[2];
         rh.ray.dir_x[j] = dir[0];
         rh.ray.dir_y[j] = dir[1];
         rh.ray.dir_z[j] = dir[2];
-        rh.ray.tnear[j] = 0.0f;
+        rh.ray.tnear[j] = tnear;
         rh.ray.tfar[j] = tfar;
         rh.ray.time[j] = 0.0f;
         rh.ray.mask[j] = 0xFFFFFFFFu;
@@ -235,6 +241,10 @@ RayCaster::RayCaster(const Mesh& mesh, RayCasterOptions options)
                              std::to_string(rtcGetDeviceError(nullptr)) + ")");
   }
   rtcSetDeviceErrorFunction(s.device, &Impl::on_error, &s);
+  if (!(options.skip_offset >= 0.0) || !std::isfinite(options.skip_offset)) {
+    throw std::invalid_argument("RayCaster: skip_offset must be finite and >= 0");
+  }
+  s.skip_tnear_unit = options.skip_offset;
   if (rtcGetDeviceProperty(s.device, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED) == 0) {
     throw std::runtime_error("RayCaster: this Embree build has no filter-function support");
   }
@@ -274,7 +284,7 @@ RayCaster::RayCaster(const Mesh& mesh, RayCasterOptions options)
         for (int k = 0; k < 3; ++k) s.normals[3 * f + k] = static_cast<float>(nrm[k] / len);
       }
     }
-    rtcSetGeometryIntersectFilterFunction(geom, &hit_filter);
+    if (s.skip_tnear_unit == 0.0) rtcSetGeometryIntersectFilterFunction(geom, &hit_filter);
     rtcCommitGeometry(geom);
     rtcAttachGeometry(s.scene, geom);
     rtcReleaseGeometry(geom);
@@ -298,6 +308,10 @@ void RayCaster::intersect(const CasterRay* rays, std::size_t n, CasterHit* hits,
 void RayCaster::intersect(const CasterRay* rays, std::size_t n, CasterHit* hits, Facing facing,
                           RayPacket packet) const {
   const Impl& s = *impl_;
+  if (facing == Facing::kInsideOnly && s.skip_tnear_unit > 0.0) {
+    throw std::invalid_argument(
+        "RayCaster: Facing::kInsideOnly needs the filter (a caster built with skip_offset 0)");
+  }
   switch (packet) {
     case RayPacket::kSingle:
       s.cast_single(rays, n, hits, facing);

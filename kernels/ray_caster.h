@@ -4,7 +4,9 @@
 // batches of rays: for each ray, the closest face hit within (0, tfar] and its distance t
 // (in units of the ray's direction length), or face -1 and t = +inf on a miss. Per ray, one
 // face can be skipped (the face a ray starts on), and hits can be restricted to faces seen
-// from inside; both are done by an Embree intersection filter, never by a tnear offset.
+// from inside; both are done by an Embree intersection filter by default. With
+// RayCasterOptions::skip_offset > 0 the caster has no filter: a ray with a face to skip
+// starts that far along instead (faster; every face nearer than that is skipped too).
 // Coordinates are shifted to the mesh's bounding-box centre before conversion to float, so
 // precision does not depend on where the mesh sits. Queries are thread-safe.
 #pragma once
@@ -44,6 +46,10 @@ struct RayCasterOptions {
   RayPacket packet = RayPacket::kSingle;  // fastest for SDF cones here (bench/bench_sdf.cpp)
   bool high_quality_build = false;   // RTC_BUILD_QUALITY_HIGH: 3x slower build, 2% faster queries
   bool coherent = true;              // hint that the rays of one batch are coherent
+  // 0: skip_face is honoured exactly, by Embree's intersection filter. > 0: rays with a
+  // skip_face start at this distance (times the mesh's bounding-box diagonal) and the scene
+  // has no filter, which saves a callback per candidate hit; Facing::kInsideOnly then throws.
+  double skip_offset = 0.0;
 };
 
 class RayCaster {

@@ -38,6 +38,9 @@ void validate(const Mesh& mesh, const Topology& topo, const SdfParams& p) {
   if (!(p.outlier_mad >= 0.0) || !(p.outlier_stddev >= 0.0)) {
     throw std::invalid_argument("compute_sdf: outlier thresholds must be >= 0");
   }
+  if (!(p.self_hit_offset >= 0.0 && p.self_hit_offset < 1.0)) {
+    throw std::invalid_argument("compute_sdf: self_hit_offset must be in [0, 1)");
+  }
   if (p.cone_frame != SdfParams::ConeFrame::kFaceVertex &&
       p.cone_frame != SdfParams::ConeFrame::kWorldAxes) {
     throw std::invalid_argument("compute_sdf: unknown cone_frame");
@@ -365,7 +368,9 @@ SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& p
 
 SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& params) {
   validate(mesh, topo, params);
-  const RayCaster caster(mesh);
+  RayCasterOptions options;
+  options.skip_offset = params.self_hit_offset;
+  const RayCaster caster(mesh, options);
   return compute_sdf(mesh, topo, params, caster);
 }
 

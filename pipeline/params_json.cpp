@@ -32,6 +32,7 @@ void visit_params(Params& p, Visitor&& v) {
   v("sdf", "smoothing_range_sigma", p.sdf.smoothing_range_sigma);
   v("sdf", "smoothing_spatial_sigma", p.sdf.smoothing_spatial_sigma);
   v("sdf", "morton_order", p.sdf.morton_order);
+  v("sdf", "self_hit_offset", p.sdf.self_hit_offset);
   v("gmm", "clusters", p.gmm.clusters);
   v("gmm", "auto_min_clusters", p.gmm.auto_min_clusters);
   v("gmm", "auto_max_clusters", p.gmm.auto_max_clusters);

@@ -389,5 +389,52 @@ TEST(RayCaster, PacketPathsAgree) {
   }
 }
 
+TEST(RayCaster, SkipOffsetMatchesTheFilterOnFaceCentroidRays) {
+  // Rays from face centroids into a torus (the SDF's rays): starting them 1e-5 diagonals
+  // along, with no filter, hits what the filter's exact skip hits, on every path.
+  const Mesh mesh = torus(1.0, 0.4, 32, 16);
+  const Topology topo = build_topology(mesh);
+  const RayCaster exact(mesh);
+  RayCasterOptions options;
+  options.skip_offset = 1e-5;
+  const RayCaster offset(mesh, options);
+  std::vector<CasterRay> rays;
+  for (int32_t f = 0; f < mesh.num_faces(); f += 3) {
+    for (int k = 0; k < 4; ++k) {
+      CasterRay r;
+      r.origin = topo.face_centroids[f];
+      r.direction = -topo.face_normals[f] + 0.25 * k * Vec3(0.3, -0.2, 0.1);
+      r.skip_face = f;
+      rays.push_back(r);
+    }
+  }
+  std::vector<CasterHit> ref(rays.size()), got(rays.size());
+  exact.intersect(rays.data(), rays.size(), ref.data(), Facing::kFirstHitInside);
+  size_t hits = 0;
+  for (RayPacket p : {RayPacket::kSingle, RayPacket::k8, RayPacket::kStream}) {
+    offset.intersect(rays.data(), rays.size(), got.data(), Facing::kFirstHitInside, p);
+    for (size_t i = 0; i < rays.size(); ++i) {
+      ASSERT_EQ(got[i].face, ref[i].face) << "ray " << i;
+      ASSERT_NE(got[i].face, rays[i].skip_face);
+      if (ref[i].face >= 0) {
+        ASSERT_NEAR(got[i].t, ref[i].t, 1e-5 * (1.0 + ref[i].t));
+        ++hits;
+      }
+    }
+  }
+  EXPECT_GT(hits, rays.size());  // most rays hit the far side of the tube
+  // A ray with no face to skip starts at 0, and kInsideOnly needs the filter.
+  CasterRay from_inside;
+  from_inside.origin = Vec3(1.0, 0.0, 0.0);
+  from_inside.direction = Vec3(1.0, 0.0, 0.0);
+  CasterHit hit;
+  offset.intersect(&from_inside, 1, &hit, Facing::kAny);
+  EXPECT_NEAR(hit.t, 0.4, 0.02);
+  EXPECT_THROW(offset.intersect(&from_inside, 1, &hit, Facing::kInsideOnly),
+               std::invalid_argument);
+  options.skip_offset = -1.0;
+  EXPECT_THROW(RayCaster(mesh, options), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace cefm
