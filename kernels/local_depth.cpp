@@ -46,7 +46,7 @@ std::vector<double> local_depth(const Mesh& mesh, const Topology& topo,
     std::vector<int32_t> mark(nv, -1), ring;
     for (size_t i = begin; i < end; ++i) {
       const auto v = static_cast<int32_t>(i);
-      k_ring(topo, v, params.rings, mark, ring);
+      k_ring(topo, v, params.rings, mark, ring, /*sorted=*/false);  // a max: order is moot
       out[i] = depth_over(v, topo.vertex_normals[i], mesh.position(v), ring, position_of);
     }
   });

@@ -161,7 +161,7 @@ Topology build_topology(const Mesh& mesh, double flat_angle) {
 }
 
 void k_ring(const Topology& topo, int32_t v, int k, std::vector<int32_t>& mark,
-            std::vector<int32_t>& out) {
+            std::vector<int32_t>& out, bool sorted) {
   out.clear();
   out.push_back(v);
   mark[v] = 0;
@@ -181,7 +181,7 @@ void k_ring(const Topology& topo, int32_t v, int k, std::vector<int32_t>& mark,
     begin = end;
   }
   for (int32_t u : out) mark[u] = -1;
-  std::sort(out.begin(), out.end());
+  if (sorted) std::sort(out.begin(), out.end());
 }
 
 double signed_volume(const Mesh& mesh) {

@@ -59,10 +59,11 @@ struct Topology {
 // Builds everything above in O(F log F). Angles below `flat_angle` radians count as flat.
 Topology build_topology(const Mesh& mesh, double flat_angle = 1e-9);
 
-// Vertices within k rings of v (v itself included, ascending), using `mark` (size #V,
-// all -1 on entry, restored on exit) as scratch so repeated calls allocate nothing.
+// Vertices within k rings of v (v itself included; ascending when `sorted`, else ring by
+// ring), using `mark` (size #V, all -1 on entry, restored on exit) as scratch so repeated
+// calls allocate nothing.
 void k_ring(const Topology& topo, int32_t v, int k, std::vector<int32_t>& mark,
-            std::vector<int32_t>& out);
+            std::vector<int32_t>& out, bool sorted = true);
 
 // Signed volume enclosed by the given triangles (divergence theorem); positive for a closed
 // outward-oriented surface.
