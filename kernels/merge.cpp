@@ -100,6 +100,8 @@ MergeResult merge_parts(const Mesh& mesh, const Topology& topo,
     // Shared boundaries, summed per pair of labels in edge order.
     std::vector<std::vector<Adjacent>> adj(un);
     const double concave_angle = mp.concave_angle_deg * kPi / 180.0;
+    const double diagonal = mesh.check().bbox.diagonal();
+    const double sharp_angle = mp.sharp_concave_deg * kPi / 180.0;
     for (int32_t e = 0; e < topo.num_edges(); ++e) {
       const size_t ue = static_cast<size_t>(e);
       if (topo.edge_face_count[ue] != 2) continue;
@@ -112,7 +114,16 @@ MergeResult merge_parts(const Mesh& mesh, const Topology& topo,
       MergeBoundary b;
       b.length = len;
       b.edges = 1;
-      b.concave_length = kind == EdgeKind::kConcave && angle > concave_angle ? len : 0.0;
+      bool concave = kind == EdgeKind::kConcave;
+      if (concave && mp.concave_test == MergeParams::ConcaveTest::kAngle) {
+        concave = angle > concave_angle;
+      } else if (concave) {
+        const double d = (topo.face_centroids[static_cast<size_t>(topo.edge_faces[ue][0])] -
+                          topo.face_centroids[static_cast<size_t>(topo.edge_faces[ue][1])])
+                             .norm();
+        concave = angle > sharp_angle || angle * diagonal > mp.concave_curvature * d;
+      }
+      b.concave_length = concave ? len : 0.0;
       b.signed_angle = kind == EdgeKind::kConcave  ? len * angle
                        : kind == EdgeKind::kConvex ? -len * angle
                                                    : 0.0;

@@ -133,21 +133,39 @@ struct IterationParams {
 // not in the paper: the minima rule of Hoffman and Richards 1984, parts meet along concave
 // creases). Pairs merge greedily, the least concave boundary first (kernels/merge.h). Every
 // default is cefm's own, by PSB score on the 76 dev models (1-RI / HD / CD, parts): merge
-// off 0.226 / 0.228 / 0.335, 12.2; these defaults 0.143 / 0.143 / 0.196, 7.8.
+// off 0.226 / 0.228 / 0.335, 12.2; these defaults 0.143 / 0.146 / 0.200, 7.9.
 struct MergeParams {
   bool enabled = true;              // run the pass at the end of the full method
   // What "not concave" means for a shared boundary B (length-weighted over its edges):
-  // kConcaveFraction, the fraction of B on edges concave by more than concave_angle_deg is
-  // at most max_concave_fraction; kLocalDepth, the mean local depth (Eq. 7) of B's vertices
+  // kConcaveFraction, the fraction of B on concave edges (concave_test) is at most
+  // max_concave_fraction; kLocalDepth, the mean local depth (Eq. 7) of B's vertices
   // over the mean length of B's edges is at most max_local_depth (best 0.4: 0.150 / 0.136 /
   // 0.207); kSignedAngle, the mean dihedral angle (concave +, convex -) is at most
   // max_signed_angle_deg (best 0: 0.189 / 0.175 / 0.280). Concave fraction by score.
   enum class Criterion { kConcaveFraction, kLocalDepth, kSignedAngle };
   Criterion criterion = Criterion::kConcaveFraction;
-  // Dev-set 1-RI for (angle, fraction): (5, 0.14) 0.144, (5, 0.16) 0.144, (5, 0.18) 0.143,
-  // (5, 0.22) 0.149, (6, 0.16) 0.146, (4, 0.16) 0.149, (10, 0.05) 0.161, (20, 0.1) 0.314.
+  // kAngle's dev-set 1-RI for (angle, fraction): (5, 0.14) 0.144, (5, 0.16) 0.144,
+  // (5, 0.18) 0.143, (5, 0.22) 0.149, (6, 0.16) 0.146, (4, 0.16) 0.149, (10, 0.05) 0.161,
+  // (20, 0.1) 0.314.
   double concave_angle_deg = 5.0;
   double max_concave_fraction = 0.18;
+  // Which edges count as concave for kConcaveFraction. kAngle: dihedral angle above
+  // concave_angle_deg (dev set 0.143 / 0.143 / 0.197 with 0.18); refining a smooth concave
+  // seam shrinks every edge's angle, so a finely meshed smooth model merges into one part
+  // (the 100K- and 1M-face revolution shape of bench/ did). kCurvature: the angle over the
+  // distance between the edge's two face centroids, times the bounding-box diagonal, above
+  // concave_curvature: unchanged by refinement across a smooth seam; a sharp crease's value
+  // grows with refinement, so a finer mesh merges less, towards the unmerged method. Dev-set
+  // 1-RI with 0.18 for concave_curvature 6 / 10 / 12 / 14 / 16 / 18 / 20: 0.163 / 0.149 /
+  // 0.145 / 0.144 / 0.143 / 0.149 / 0.149 (16: HD 0.146, CD 0.200); with 16, fraction 0.16 /
+  // 0.22: 0.147 / 0.151. Curvature by robustness, at 0.001 of kAngle's best 1-RI.
+  enum class ConcaveTest { kAngle, kCurvature };
+  ConcaveTest concave_test = ConcaveTest::kCurvature;
+  double concave_curvature = 16.0;
+  // With kCurvature, an edge concave by more than this angle counts as concave whatever its
+  // curvature: a crease between large faces of a coarse mesh is still a crease (20, 30 and
+  // 45 score the same on the dev set).
+  double sharp_concave_deg = 30.0;
   double max_local_depth = 0.4;
   double max_signed_angle_deg = 0.0;
   // Also require the union's C(P) (Eq. 5) >= ConvexityParams::threshold, unless the smaller

@@ -74,6 +74,11 @@ void visit_params(Params& p, Visitor&& v) {
   p.merge.criterion = static_cast<MergeParams::Criterion>(criterion);
   v("merge", "concave_angle_deg", p.merge.concave_angle_deg);
   v("merge", "max_concave_fraction", p.merge.max_concave_fraction);
+  int concave_test = static_cast<int>(p.merge.concave_test);
+  v("merge", "concave_test", concave_test);  // 0 angle, 1 curvature (resolution-independent)
+  p.merge.concave_test = static_cast<MergeParams::ConcaveTest>(concave_test);
+  v("merge", "concave_curvature", p.merge.concave_curvature);
+  v("merge", "sharp_concave_deg", p.merge.sharp_concave_deg);
   v("merge", "max_local_depth", p.merge.max_local_depth);
   v("merge", "max_signed_angle_deg", p.merge.max_signed_angle_deg);
   v("merge", "require_convex_union", p.merge.require_convex_union);
