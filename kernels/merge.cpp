@@ -89,6 +89,19 @@ MergeResult merge_parts(const Mesh& mesh, const Topology& topo,
     n = std::max(n, l + 1);
   }
   const MergeParams& mp = params.merge;
+  if (mp.criterion != MergeParams::Criterion::kConcaveFraction &&
+      mp.criterion != MergeParams::Criterion::kLocalDepth &&
+      mp.criterion != MergeParams::Criterion::kSignedAngle) {
+    throw std::invalid_argument("merge_parts: unknown merge.criterion");
+  }
+  if (mp.concave_test != MergeParams::ConcaveTest::kAngle &&
+      mp.concave_test != MergeParams::ConcaveTest::kCurvature) {
+    throw std::invalid_argument("merge_parts: unknown merge.concave_test");
+  }
+  if (!std::isfinite(mp.concave_angle_deg) || !std::isfinite(mp.concave_curvature) ||
+      !std::isfinite(mp.sharp_concave_deg) || !(mp.concave_curvature >= 0.0)) {
+    throw std::invalid_argument("merge_parts: concave thresholds must be finite (curvature >= 0)");
+  }
   const size_t un = static_cast<size_t>(n);
 
   // Group of each input label: itself until it merges into a smaller label.

@@ -232,6 +232,10 @@ TEST(Merge, RejectsMismatchedInput) {
   EXPECT_THROW(fx.merge(bad, p), std::invalid_argument);
   EXPECT_THROW(merge_parts(fx.mesh, fx.topo, std::vector<int32_t>(bad.size(), 0), {}, p),
                std::invalid_argument);
+  Params unknown;
+  unknown.merge.concave_test = static_cast<MergeParams::ConcaveTest>(7);
+  EXPECT_THROW(fx.merge(std::vector<int32_t>(bad.size(), 0), unknown),
+               std::invalid_argument);
 }
 
 }  // namespace
