@@ -9,20 +9,24 @@ namespace {
 
 using nlohmann::json;
 
+// An enum member travels as its integer value (the comment at each use lists them).
+template <typename Visitor, typename Enum>
+void visit_enum(Visitor& v, const char* stage, const char* name, Enum& member) {
+  int value = static_cast<int>(member);
+  v(stage, name, value);
+  member = static_cast<Enum>(value);
+}
+
 // One table drives both directions, so a member cannot be printed but not settable.
 template <typename Visitor>
 void visit_params(Params& p, Visitor&& v) {
   v("sdf", "rays", p.sdf.rays);
   v("sdf", "cone_angle_deg", p.sdf.cone_angle_deg);
-  int cone_spacing = static_cast<int>(p.sdf.cone_spacing);
-  v("sdf", "cone_spacing", cone_spacing);  // 0 uniform in angle, 1 tangent disk (CGAL-like)
-  p.sdf.cone_spacing = static_cast<SdfParams::ConeSpacing>(cone_spacing);
-  int cone_frame = static_cast<int>(p.sdf.cone_frame);
-  v("sdf", "cone_frame", cone_frame);  // 0 face's first vertex, 1 world axes (CGAL)
-  p.sdf.cone_frame = static_cast<SdfParams::ConeFrame>(cone_frame);
-  int outliers = static_cast<int>(p.sdf.outliers);
-  v("sdf", "outliers", outliers);  // 0 median abs deviation, 1 std dev, 2 none
-  p.sdf.outliers = static_cast<SdfParams::Outliers>(outliers);
+  // 0 uniform in angle, 1 tangent disk (CGAL-like)
+  visit_enum(v, "sdf", "cone_spacing", p.sdf.cone_spacing);
+  // 0 face's first vertex, 1 world axes (CGAL)
+  visit_enum(v, "sdf", "cone_frame", p.sdf.cone_frame);
+  visit_enum(v, "sdf", "outliers", p.sdf.outliers);  // 0 median abs deviation, 1 std dev, 2 none
   v("sdf", "outlier_mad", p.sdf.outlier_mad);
   v("sdf", "outlier_stddev", p.sdf.outlier_stddev);
   v("sdf", "inverse_angle_weights", p.sdf.inverse_angle_weights);
@@ -41,9 +45,7 @@ void visit_params(Params& p, Visitor&& v) {
   v("gmm", "variance_floor", p.gmm.variance_floor);
   v("gmm", "seed", p.gmm.seed);
   v("gmm", "histogram_bins", p.gmm.histogram_bins);
-  int init = static_cast<int>(p.gmm.init);
-  v("gmm", "init", init);  // 0 k-means++, 1 quantiles
-  p.gmm.init = static_cast<GmmParams::Init>(init);
+  visit_enum(v, "gmm", "init", p.gmm.init);  // 0 k-means++, 1 quantiles
   v("graph_cut", "lambda", p.graph_cut.lambda);
   v("graph_cut", "mu", p.graph_cut.mu);
   v("graph_cut", "eps", p.graph_cut.eps);
@@ -62,21 +64,18 @@ void visit_params(Params& p, Visitor&& v) {
   v("split", "eps", p.split.eps);
   v("split", "normalize_edge_lengths", p.split.normalize_edge_lengths);
   v("split", "max_cycles", p.split.max_cycles);
-  int update = static_cast<int>(p.split.geodesic_update);
-  v("split", "geodesic_update", update);  // 0 plane wave, 1 point source
-  p.split.geodesic_update = static_cast<SplitParams::GeodesicUpdate>(update);
+  // 0 plane wave, 1 point source
+  visit_enum(v, "split", "geodesic_update", p.split.geodesic_update);
   v("iteration", "max_depth", p.iteration.max_depth);
   v("iteration", "min_part_faces", p.iteration.min_part_faces);
   v("iteration", "min_part_area_fraction", p.iteration.min_part_area_fraction);
   v("merge", "enabled", p.merge.enabled);
-  int criterion = static_cast<int>(p.merge.criterion);
-  v("merge", "criterion", criterion);  // 0 concave fraction, 1 local depth, 2 signed angle
-  p.merge.criterion = static_cast<MergeParams::Criterion>(criterion);
+  // 0 concave fraction, 1 local depth, 2 signed angle
+  visit_enum(v, "merge", "criterion", p.merge.criterion);
   v("merge", "concave_angle_deg", p.merge.concave_angle_deg);
   v("merge", "max_concave_fraction", p.merge.max_concave_fraction);
-  int concave_test = static_cast<int>(p.merge.concave_test);
-  v("merge", "concave_test", concave_test);  // 0 angle, 1 curvature (resolution-independent)
-  p.merge.concave_test = static_cast<MergeParams::ConcaveTest>(concave_test);
+  // 0 angle, 1 curvature (resolution-independent)
+  visit_enum(v, "merge", "concave_test", p.merge.concave_test);
   v("merge", "concave_curvature", p.merge.concave_curvature);
   v("merge", "sharp_concave_deg", p.merge.sharp_concave_deg);
   v("merge", "max_local_depth", p.merge.max_local_depth);

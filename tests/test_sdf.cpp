@@ -330,6 +330,23 @@ TEST(Sdf, RejectsBadParameters) {
   EXPECT_THROW(compute_sdf(mesh, other, SdfParams{}), std::invalid_argument);
 }
 
+// Rays from every `stride`-th face centroid, skipping that face: `per_face` directions
+// tilted from the inward normal by step * k * (0.3, -0.2, 0.1), k = 0..per_face-1.
+std::vector<CasterRay> centroid_rays(const Mesh& mesh, const Topology& topo, int stride,
+                                     int per_face, double step) {
+  std::vector<CasterRay> rays;
+  for (int32_t f = 0; f < mesh.num_faces(); f += stride) {
+    for (int k = 0; k < per_face; ++k) {
+      CasterRay r;
+      r.origin = topo.face_centroids[f];
+      r.direction = -topo.face_normals[f] + step * k * Vec3(0.3, -0.2, 0.1);
+      r.skip_face = f;
+      rays.push_back(r);
+    }
+  }
+  return rays;
+}
+
 TEST(RayCaster, SkipsSourceFaceAndHonoursFacing) {
   // From the centre of a box, each ray hits a face seen from inside; from outside, the first
   // hit faces the ray, so kFirstHitInside misses and kInsideOnly goes on to the far wall.
@@ -365,16 +382,7 @@ TEST(RayCaster, PacketPathsAgree) {
   const Mesh mesh = torus(1.0, 0.4, 32, 16);
   const Topology topo = build_topology(mesh);
   const RayCaster caster(mesh);
-  std::vector<CasterRay> rays;
-  for (int32_t f = 0; f < mesh.num_faces(); f += 7) {
-    for (int k = 0; k < 5; ++k) {
-      CasterRay r;
-      r.origin = topo.face_centroids[f];
-      r.direction = -topo.face_normals[f] + 0.2 * k * Vec3(0.3, -0.2, 0.1);
-      r.skip_face = f;
-      rays.push_back(r);
-    }
-  }
+  const std::vector<CasterRay> rays = centroid_rays(mesh, topo, 7, 5, 0.2);
   std::vector<CasterHit> ref(rays.size()), got(rays.size());
   caster.intersect(rays.data(), rays.size(), ref.data(), Facing::kFirstHitInside,
                    RayPacket::kSingle);
@@ -398,16 +406,7 @@ TEST(RayCaster, SkipOffsetMatchesTheFilterOnFaceCentroidRays) {
   RayCasterOptions options;
   options.skip_offset = 1e-5;
   const RayCaster offset(mesh, options);
-  std::vector<CasterRay> rays;
-  for (int32_t f = 0; f < mesh.num_faces(); f += 3) {
-    for (int k = 0; k < 4; ++k) {
-      CasterRay r;
-      r.origin = topo.face_centroids[f];
-      r.direction = -topo.face_normals[f] + 0.25 * k * Vec3(0.3, -0.2, 0.1);
-      r.skip_face = f;
-      rays.push_back(r);
-    }
-  }
+  const std::vector<CasterRay> rays = centroid_rays(mesh, topo, 3, 4, 0.25);
   std::vector<CasterHit> ref(rays.size()), got(rays.size());
   exact.intersect(rays.data(), rays.size(), ref.data(), Facing::kFirstHitInside);
   size_t hits = 0;
