@@ -98,13 +98,43 @@ std::vector<int32_t> morton_order(const Topology& topo) {
   return order;
 }
 
-// The median (mean of the two middle values for an even count); reorders v.
-double median_of(std::vector<double>& v) {
+// Sorts v ascending: insertion sort for the few values of one cone, std::sort beyond.
+void sort_small(std::vector<double>& v) {
+  if (v.size() > 48) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  for (size_t i = 1; i < v.size(); ++i) {
+    const double x = v[i];
+    size_t j = i;
+    for (; j > 0 && x < v[j - 1]; --j) v[j] = v[j - 1];
+    v[j] = x;
+  }
+}
+
+// The median of ascending values (mean of the two middle ones for an even count).
+double median_of_sorted(const std::vector<double>& v) {
   const size_t h = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
-  if (v.size() % 2 == 1) return v[h];
-  const double below = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h));
-  return 0.5 * (below + v[h]);
+  return v.size() % 2 == 1 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+// The median of |v[i] - center| for ascending v: the deviations below and above `center`
+// are each sorted, so merging them from `center` outwards yields them in ascending order.
+double median_abs_deviation_sorted(const std::vector<double>& v, double center) {
+  const size_t n = v.size();
+  const size_t h = n / 2;
+  size_t hi = static_cast<size_t>(std::lower_bound(v.begin(), v.end(), center) - v.begin());
+  size_t lo = hi;  // the next deviation below is v[lo - 1]
+  double previous = 0.0, current = 0.0;
+  for (size_t k = 0; k <= h; ++k) {
+    previous = current;
+    if (lo > 0 && (hi == n || std::abs(v[lo - 1] - center) <= std::abs(v[hi] - center))) {
+      current = std::abs(v[--lo] - center);
+    } else {
+      current = std::abs(v[hi++] - center);
+    }
+  }
+  return n % 2 == 1 ? current : 0.5 * (previous + current);
 }
 
 // Outlier-filtered weighted mean of (length, weight) pairs; `scratch` avoids allocation.
@@ -115,11 +145,11 @@ double robust_mean(const std::vector<std::pair<double, double>>& samples, const 
   double center = 0.0, limit = std::numeric_limits<double>::infinity();
   scratch.resize(n);
   for (size_t i = 0; i < n; ++i) scratch[i] = samples[i].first;
-  const double median = median_of(scratch);
+  sort_small(scratch);
+  const double median = median_of_sorted(scratch);
   if (p.outliers == SdfParams::Outliers::kMedianAbsDeviation) {
-    for (size_t i = 0; i < n; ++i) scratch[i] = std::abs(samples[i].first - median);
     center = median;
-    limit = p.outlier_mad * median_of(scratch);
+    limit = p.outlier_mad * median_abs_deviation_sorted(scratch, median);
   } else if (p.outliers == SdfParams::Outliers::kStdDev) {
     double mean = 0.0;
     for (const auto& s : samples) mean += s.first;
