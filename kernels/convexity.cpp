@@ -129,16 +129,21 @@ PartConvexity convexity_of_sorted(const Mesh& mesh, const std::vector<int32_t>& 
     out.degenerate = true;
     return out;
   }
-  // Part-local vertex numbering.
+  // Part-local vertex numbering, ascending by mesh index. `slot` maps a mesh vertex to its
+  // local number; entries of other parts' vertices are stale but never read here.
   std::vector<int32_t> verts;
   verts.reserve(faces.size() * 3);
   for (int32_t f : faces)
     for (int32_t v : mesh.triangle(f)) verts.push_back(v);
   std::sort(verts.begin(), verts.end());
   verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-  auto local = [&verts](int32_t v) {
-    return static_cast<int32_t>(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin());
-  };
+  thread_local std::vector<int32_t> slot;
+  if (slot.size() < static_cast<size_t>(mesh.num_vertices())) {
+    slot.assign(static_cast<size_t>(mesh.num_vertices()), -1);
+  }
+  for (size_t i = 0; i < verts.size(); ++i) {
+    slot[static_cast<size_t>(verts[i])] = static_cast<int32_t>(i);
+  }
   std::vector<Vec3> points;
   points.reserve(verts.size());
   Vec3 o = Vec3::Zero();
@@ -152,28 +157,41 @@ PartConvexity convexity_of_sorted(const Mesh& mesh, const std::vector<int32_t>& 
   }
   o /= static_cast<double>(points.size());
 
-  // The part's own faces, and its sides grouped by undirected edge.
+  // The part's own faces, and its sides bucketed by their lower end (counting sort).
+  const size_t nv = verts.size();
   double volume6 = 0.0;
   std::vector<Side> sides;
   sides.reserve(faces.size() * 3);
+  std::vector<int32_t> offsets(nv + 1, 0);
   for (int32_t f : faces) {
     const Tri& t = mesh.triangle(f);
-    const int32_t l[3] = {local(t[0]), local(t[1]), local(t[2])};
+    const int32_t l[3] = {slot[static_cast<size_t>(t[0])], slot[static_cast<size_t>(t[1])],
+                          slot[static_cast<size_t>(t[2])]};
     volume6 += tet6(o, points[l[0]], points[l[1]], points[l[2]]);
     for (int k = 0; k < 3; ++k) {
       const int32_t a = l[k], b = l[(k + 1) % 3];
-      if (a != b) sides.push_back({std::min(a, b), std::max(a, b), a, b});
+      if (a == b) continue;
+      sides.push_back({std::min(a, b), std::max(a, b), a, b});
+      ++offsets[static_cast<size_t>(std::min(a, b)) + 1];
     }
   }
-  std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) {
-    return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi;
-  });
+  for (size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+  std::vector<Side> bucketed(sides.size());
+  {
+    std::vector<int32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (const Side& side : sides) bucketed[static_cast<size_t>(fill[side.lo]++)] = side;
+  }
+  // A side is on the boundary when no other side of the part joins the same two vertices.
   std::vector<Side> boundary;
-  for (size_t i = 0; i < sides.size();) {
-    size_t j = i + 1;
-    while (j < sides.size() && sides[j].lo == sides[i].lo && sides[j].hi == sides[i].hi) ++j;
-    if (j - i == 1) boundary.push_back(sides[i]);
-    i = j;
+  for (size_t v = 0; v < nv; ++v) {
+    const auto first = bucketed.begin() + offsets[v], last = bucketed.begin() + offsets[v + 1];
+    for (auto it = first; it != last; ++it) {
+      const int32_t hi = it->hi;
+      const bool shared = std::any_of(first, last, [&](const Side& other) {
+        return &other != &*it && other.hi == hi;
+      });
+      if (!shared) boundary.push_back(*it);
+    }
   }
   if (!boundary.empty()) {
     BoundaryCloser closer(points, boundary, o);
