@@ -258,43 +258,37 @@ std::vector<int32_t> heuristic_segmentation(const Mesh& mesh, const Topology& to
   HeuristicLog& lg = log != nullptr ? *log : local_log;
   lg = HeuristicLog{};
 
-  // Rounds: every part of a round is independent, so a round runs in parallel; pieces of
-  // kept splits form the next round.
-  std::vector<PartTask> current = initial_part_tasks(topo, initial_parts);
+  // Every part is independent of every other, so each is judged, and split if it must be,
+  // as soon as it exists; the pieces of a kept split are judged in turn. The final parts
+  // are put in a fixed order at the end, so the schedule never shows in the result.
   std::vector<HeuristicPart> finals;
+  std::mutex mutex;
   SolverPool pool(mesh, topo);
-  while (!current.empty()) {
-    ++lg.generations;
-    std::vector<PartCheck> checks(current.size());
-    std::vector<std::vector<std::vector<int32_t>>> pieces(current.size());
-    parallel_for(current.size(), 1, [&](size_t begin, size_t end) {
-      std::unique_ptr<FastMarching> fm;
-      for (size_t i = begin; i < end; ++i) {
-        checks[i] = check_part(mesh, topo, current[i], params);
-        if (!checks[i].split_wanted) continue;
-        if (!fm) fm = pool.acquire();
-        pieces[i] = split_checked_part(mesh, topo, current[i], local_depth, nsdf, params, *fm);
-      }
-      if (fm) pool.release(std::move(fm));
-    });
-    std::vector<PartTask> next;
-    for (size_t i = 0; i < current.size(); ++i) {
-      const bool tried = needs_split(checks[i].convexity, params.convexity) &&
-                         !checks[i].depth_capped;
-      lg.depth_capped += checks[i].depth_capped ? 1 : 0;
-      lg.splits_tried += tried ? 1 : 0;
-      if (!pieces[i].empty()) {
-        ++lg.splits_kept;
-        for (std::vector<int32_t>& piece : pieces[i]) {
-          next.push_back(PartTask{std::move(piece), current[i].depth + 1});
+  parallel_for_each_fed(
+      initial_part_tasks(topo, initial_parts), [&](PartTask& task, const auto& feed) {
+        const PartCheck check = check_part(mesh, topo, task, params);
+        std::vector<std::vector<int32_t>> pieces;
+        if (check.split_wanted) {
+          std::unique_ptr<FastMarching> fm = pool.acquire();
+          pieces = split_checked_part(mesh, topo, task, local_depth, nsdf, params, *fm);
+          pool.release(std::move(fm));
         }
-        continue;
-      }
-      if (tried) ++lg.splits_rejected;
-      finals.push_back(final_part(topo, std::move(current[i]), checks[i]));
-    }
-    current = std::move(next);
-  }
+        const bool tried = needs_split(check.convexity, params.convexity) && !check.depth_capped;
+        const int depth = task.depth;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          lg.generations = std::max(lg.generations, depth + 1);
+          lg.depth_capped += check.depth_capped ? 1 : 0;
+          lg.splits_tried += tried ? 1 : 0;
+          if (!pieces.empty()) {
+            ++lg.splits_kept;
+          } else {
+            if (tried) ++lg.splits_rejected;
+            finals.push_back(final_part(topo, std::move(task), check));
+          }
+        }
+        for (std::vector<int32_t>& piece : pieces) feed(PartTask{std::move(piece), depth + 1});
+      });
   return assemble_parts(mesh.num_faces(), std::move(finals), &lg);
 }
 

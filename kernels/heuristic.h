@@ -30,7 +30,7 @@ struct HeuristicPart {
 
 struct HeuristicLog {
   std::vector<HeuristicPart> parts;  // indexed by final label
-  int generations = 0;               // rounds of the loop (every part of a round is independent)
+  int generations = 0;               // deepest part judged + 1 (depth 0: the initial parts)
   int splits_tried = 0;              // parts that failed the criterion and were split
   int splits_kept = 0;
   int splits_rejected = 0;  // split gave one side, or a side below the guards

@@ -6,6 +6,12 @@
 // which case it runs in order on the calling thread. Bodies must write only to their own
 // range, so results never depend on the thread count.
 //
+// `parallel_invoke(a, b)` runs a() and b(), at the same time when threads are free.
+// `parallel_for_each_fed(items, body)` calls body(item, feed) for every item and for every
+// item a body passes to feed(T&&), in any order and on any thread; bodies must not share
+// unguarded state. Under CEFM_SERIAL both run in order on the calling thread (items in
+// order, fed items after them, first fed first).
+//
 // Under ThreadSanitizer the loop tells TSan about its fork and join (Debian's oneTBB is not
 // instrumented, so TSan cannot see them): everything written before the call happens before
 // every chunk, and every chunk before the return. A chunk that touches another chunk's range
@@ -17,8 +23,14 @@
 #if !defined(CEFM_SERIAL)
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_for_each.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 #endif
+
+#include <deque>
+#include <utility>
+#include <vector>
 
 #if defined(__SANITIZE_THREAD__)
 extern "C" void __tsan_acquire(void* addr);
@@ -26,6 +38,70 @@ extern "C" void __tsan_release(void* addr);
 #endif
 
 namespace cefm {
+
+namespace parallel_detail {
+#if defined(__SANITIZE_THREAD__)
+// The happens-before token of parallel_invoke and parallel_for_each_fed: every task acquires
+// it when it starts and releases it when it ends or hands work on.
+inline char token = 0;
+inline void acquire() { __tsan_acquire(&token); }
+inline void release() { __tsan_release(&token); }
+#else
+inline void acquire() {}
+inline void release() {}
+#endif
+}  // namespace parallel_detail
+
+template <typename A, typename B>
+void parallel_invoke(const A& a, const B& b) {
+#if defined(CEFM_SERIAL)
+  a();
+  b();
+#else
+  parallel_detail::release();
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_invoke(
+        [&] {
+          parallel_detail::acquire();
+          a();
+          parallel_detail::release();
+        },
+        [&] {
+          parallel_detail::acquire();
+          b();
+          parallel_detail::release();
+        });
+  });
+  parallel_detail::acquire();
+#endif
+}
+
+template <typename T, typename Body>
+void parallel_for_each_fed(std::vector<T> items, const Body& body) {
+#if defined(CEFM_SERIAL)
+  std::deque<T> queue(std::make_move_iterator(items.begin()), std::make_move_iterator(items.end()));
+  const auto feed = [&queue](T&& item) { queue.push_back(std::move(item)); };
+  while (!queue.empty()) {
+    T item = std::move(queue.front());
+    queue.pop_front();
+    body(item, feed);
+  }
+#else
+  parallel_detail::release();
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for_each(items.begin(), items.end(), [&](T& item, tbb::feeder<T>& feeder) {
+      parallel_detail::acquire();
+      const auto feed = [&feeder](T&& next) {
+        parallel_detail::release();
+        feeder.add(std::move(next));
+      };
+      body(item, feed);
+      parallel_detail::release();
+    });
+  });
+  parallel_detail::acquire();
+#endif
+}
 
 template <typename Body>
 void parallel_for(std::size_t n, std::size_t grain, const Body& body) {
