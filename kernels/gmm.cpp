@@ -2,6 +2,8 @@
 // and Vassilvitskii 2007) followed by Lloyd iterations, deterministic for a given seed.
 #include "kernels/gmm.h"
 
+#include "kernels/parallel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -307,14 +309,22 @@ Gmm fit_best_bic(const Samples& s, const GmmParams& params) {
     throw std::invalid_argument("choose_clusters_bic: need 1 <= auto_min <= auto_max");
   }
   const double log_n = std::log(s.total);
+  // The candidate fits are independent: they run in parallel, and are compared in order of k.
+  const int first = params.auto_min_clusters;
+  std::vector<Gmm> fits(static_cast<size_t>(params.auto_max_clusters - first + 1));
+  parallel_for(fits.size(), 1, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      fits[i] = fit_samples(s, first + static_cast<int>(i), params);
+    }
+  });
   Gmm best;
   double best_bic = std::numeric_limits<double>::infinity();
-  for (int k = params.auto_min_clusters; k <= params.auto_max_clusters; ++k) {
-    Gmm gmm = fit_samples(s, k, params);
-    const double bic = -2.0 * gmm.log_likelihood + (3.0 * k - 1.0) * log_n;
+  for (size_t i = 0; i < fits.size(); ++i) {
+    const int k = first + static_cast<int>(i);
+    const double bic = -2.0 * fits[i].log_likelihood + (3.0 * k - 1.0) * log_n;
     if (bic < best_bic || best.means.empty()) {
       best_bic = bic;
-      best = std::move(gmm);
+      best = std::move(fits[i]);
     }
   }
   return best;
