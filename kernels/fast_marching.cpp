@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -103,16 +102,11 @@ FastMarching::FastMarching(const Mesh& mesh, const Topology& topo, Update update
   const size_t nv = static_cast<size_t>(mesh.num_vertices());
   const size_t nf = static_cast<size_t>(mesh.num_faces());
   face_in_.assign(nf, 0);
-  vertex_in_.assign(nv, 0);
-  corners_.resize(3 * nf);
-  unfold_.resize(3 * nf);
+  local_.assign(nv, -1);
   dist_.assign(nv, kInf);
   upwind_.assign(nv, -1);
   source_.assign(nv, -1);
-  accepted_.assign(nv, 0);
-  virtual_offsets_.assign(nv + 1, 0);
   order_.reserve(nv);
-  heap_.reserve(nv);
   set_whole_mesh();
 }
 
@@ -149,8 +143,7 @@ void FastMarching::finish_region() {
     dist_[static_cast<size_t>(v)] = kInf;
     upwind_[static_cast<size_t>(v)] = -1;
     source_[static_cast<size_t>(v)] = -1;
-    accepted_[static_cast<size_t>(v)] = 0;
-    vertex_in_[static_cast<size_t>(v)] = 0;
+    local_[static_cast<size_t>(v)] = -1;
   }
   order_.clear();
   region_faces_.clear();
@@ -164,23 +157,27 @@ void FastMarching::finish_region() {
       continue;
     }
     region_faces_.push_back(f);
-    for (int32_t v : t) {
-      if (!vertex_in_[static_cast<size_t>(v)]) {
-        vertex_in_[static_cast<size_t>(v)] = 1;
-        region_vertices_.push_back(v);
-      }
-    }
+    for (int32_t v : t) local_[static_cast<size_t>(v)] = 0;
   }
-  std::sort(region_vertices_.begin(), region_vertices_.end());
-  for (int32_t f : region_faces_) {
+  // Local indices in ascending vertex order.
+  const int32_t nv = mesh_.num_vertices();
+  for (int32_t v = 0; v < nv; ++v) {
+    if (local_[static_cast<size_t>(v)] < 0) continue;
+    local_[static_cast<size_t>(v)] = static_cast<int32_t>(region_vertices_.size());
+    region_vertices_.push_back(v);
+  }
+  const size_t m = region_vertices_.size();
+  const size_t nrf = region_faces_.size();
+  corners_.assign(3 * nrf, Corner{});
+  unfold_.assign(3 * nrf, Unfolding{});
+  for (size_t lf = 0; lf < nrf; ++lf) {
+    const int32_t f = region_faces_[lf];
     const Tri& t = mesh_.triangle(f);
     for (int i = 0; i < 3; ++i) {
-      Corner& c = corners_[3 * static_cast<size_t>(f) + static_cast<size_t>(i)];
+      Corner& c = corners_[3 * lf + static_cast<size_t>(i)];
       const Vec3& pv = mesh_.position(t[i]);
       const Vec3 ea = mesh_.position(t[(i + 1) % 3]) - pv;
       const Vec3 eb = mesh_.position(t[(i + 2) % 3]) - pv;
-      c = Corner{};
-      unfold_[3 * static_cast<size_t>(f) + static_cast<size_t>(i)] = Unfolding{};
       c.aa = ea.squaredNorm();
       c.bb = eb.squaredNorm();
       c.ab = ea.dot(eb);
@@ -188,33 +185,89 @@ void FastMarching::finish_region() {
       c.lb = std::sqrt(c.bb);
       c.obtuse = c.ab < -1e-12 * c.la * c.lb;
       if (c.obtuse) {
-        unfold_corner(f, i, c, unfold_[3 * static_cast<size_t>(f) + static_cast<size_t>(i)]);
+        unfold_corner(f, i, c, unfold_[3 * lf + static_cast<size_t>(i)]);
+        if (c.w >= 0) c.w = local_[static_cast<size_t>(c.w)];
       }
     }
   }
-  // Reverse map of the unfoldings, in CSR form.
-  std::fill(virtual_offsets_.begin(), virtual_offsets_.end(), 0);
+  // The update lists: each face corner is listed at its two other corners, and twice at
+  // its unfolding's virtual vertex.
+  update_offsets_.assign(m + 1, 0);
   for (int32_t f : region_faces_) {
-    for (size_t i = 0; i < 3; ++i) {
-      const int32_t w = corners_[3 * static_cast<size_t>(f) + i].w;
-      if (w >= 0) ++virtual_offsets_[static_cast<size_t>(w) + 1];
+    for (int32_t v : mesh_.triangle(f)) {
+      update_offsets_[static_cast<size_t>(local_[static_cast<size_t>(v)]) + 1] += 2;
     }
   }
-  for (size_t v = 1; v < virtual_offsets_.size(); ++v) {
-    virtual_offsets_[v] += virtual_offsets_[v - 1];
+  fill_.assign(m, 0);  // virtual entries per vertex
+  for (const Corner& c : corners_) {
+    if (c.w >= 0) fill_[static_cast<size_t>(c.w)] += 2;
   }
-  virtual_corners_.resize(static_cast<size_t>(virtual_offsets_.back()));
-  std::vector<int32_t>& fill = heap_fill_;
-  fill.assign(virtual_offsets_.begin(), virtual_offsets_.end() - 1);
-  for (int32_t f : region_faces_) {
-    for (size_t i = 0; i < 3; ++i) {
-      const size_t k = 3 * static_cast<size_t>(f) + i;
-      const int32_t w = corners_[k].w;
-      if (w >= 0)
-        virtual_corners_[static_cast<size_t>(fill[static_cast<size_t>(w)]++)] =
-            static_cast<int32_t>(k);
+  for (size_t u = 0; u < m; ++u) {
+    const int32_t incident = update_offsets_[u + 1];
+    update_offsets_[u + 1] = update_offsets_[u] + incident + fill_[u];
+    fill_[u] = update_offsets_[u];
+  }
+  // Every listed entry is written below; the buffers only grow, so a solver reused across
+  // parts does not clear them again.
+  const size_t listed = static_cast<size_t>(update_offsets_[m]);
+  if (updates_.size() < listed) {
+    updates_.resize(listed);
+    solve_args_.resize(listed);
+  }
+  int32_t lv[3];
+  for (size_t lf = 0; lf < nrf; ++lf) {
+    const Tri& t = mesh_.triangle(region_faces_[lf]);
+    for (int i = 0; i < 3; ++i) lv[i] = local_[static_cast<size_t>(t[i])];
+    for (int iu = 0; iu < 3; ++iu) {
+      const size_t u = static_cast<size_t>(lv[iu]);
+      for (int j = 0; j < 3; ++j) {
+        if (j == iu) continue;
+        const Corner& c = corners_[3 * lf + static_cast<size_t>(j)];
+        const Unfolding& uf = unfold_[3 * lf + static_cast<size_t>(j)];
+        const int32_t a = lv[(j + 1) % 3];
+        const int32_t b = lv[(j + 2) % 3];
+        const bool u_is_a = iu == (j + 1) % 3;
+        const double l = u_is_a ? c.la : c.lb;
+        const size_t at = static_cast<size_t>(fill_[u]++);
+        CornerUpdate& e = updates_[at];
+        SolveArgs& g = solve_args_[at];
+        e = CornerUpdate{lv[j], -1, l};
+        if (!c.obtuse) {
+          e.other = u_is_a ? 2 * b + 1 : 2 * a;
+          g = SolveArgs{c.aa, c.ab, c.bb, c.la, c.lb};
+        } else if (c.w >= 0 && u_is_a) {  // the virtual triangle (v, a, w)
+          e.other = 2 * c.w + 1;
+          g = SolveArgs{c.aa, uf.aw, uf.ww, c.la, std::sqrt(uf.ww)};
+        } else if (c.w >= 0) {  // the virtual triangle (v, w, b)
+          e.other = 2 * c.w;
+          g = SolveArgs{uf.ww, uf.wb, c.bb, std::sqrt(uf.ww), c.lb};
+        } else {
+          g = SolveArgs{};  // edge updates only
+        }
+      }
     }
   }
+  for (size_t k = 0; k < corners_.size(); ++k) {
+    const Corner& c = corners_[k];
+    if (c.w < 0) continue;
+    const Unfolding& uf = unfold_[k];
+    const size_t lf = k / 3;
+    const size_t j = k % 3;
+    const Tri& t = mesh_.triangle(region_faces_[lf]);
+    const int32_t x = local_[static_cast<size_t>(t[j])];
+    const int32_t a = local_[static_cast<size_t>(t[(j + 1) % 3])];
+    const int32_t b = local_[static_cast<size_t>(t[(j + 2) % 3])];
+    const double lw = std::sqrt(uf.ww);
+    const size_t at = static_cast<size_t>(fill_[static_cast<size_t>(c.w)]);
+    fill_[static_cast<size_t>(c.w)] += 2;
+    updates_[at] = CornerUpdate{x, 2 * a, lw};  // (v, a, w): w is q
+    solve_args_[at] = SolveArgs{c.aa, uf.aw, uf.ww, c.la, lw};
+    updates_[at + 1] = CornerUpdate{x, 2 * b + 1, kInf};  // (v, w, b): w is p
+    solve_args_[at + 1] = SolveArgs{uf.ww, uf.wb, c.bb, lw, c.lb};
+  }
+  state_.resize(m);
+  from_.resize(m);
+  heap_.reserve(m);
 }
 
 // Kimmel-Sethian Sec. 4: unfold the strip of faces beyond the edge opposite the obtuse
@@ -285,83 +338,49 @@ void FastMarching::unfold_corner(int32_t f, int i, Corner& c, Unfolding& u) cons
 }
 
 void FastMarching::push(int32_t v, double d) {
-  heap_.emplace_back(d, v);
-  std::push_heap(heap_.begin(), heap_.end(), std::greater<std::pair<double, int32_t>>());
+  State& sv = state_[static_cast<size_t>(v)];
+  size_t i = sv.heap >= 0 ? static_cast<size_t>(sv.heap) : heap_.size();
+  if (sv.heap < 0) heap_.emplace_back();
+  HeapEntry* h = heap_.data();
+  while (i > 0) {
+    const size_t parent = (i - 1) / 2;
+    const HeapEntry& hp = h[parent];
+    if (!(d < hp.dist || (d == hp.dist && v < hp.v))) break;
+    h[i] = hp;
+    state_[static_cast<size_t>(hp.v)].heap = static_cast<int32_t>(i);
+    i = parent;
+  }
+  h[i] = HeapEntry{d, v};
+  sv.heap = static_cast<int32_t>(i);
 }
 
-std::pair<double, int32_t> FastMarching::pop() {
-  std::pop_heap(heap_.begin(), heap_.end(), std::greater<std::pair<double, int32_t>>());
-  const std::pair<double, int32_t> top = heap_.back();
+int32_t FastMarching::pop() {
+  HeapEntry* h = heap_.data();
+  const int32_t top = h[0].v;
+  const HeapEntry last = heap_.back();
   heap_.pop_back();
+  const size_t n = heap_.size();
+  if (n > 0) {
+    size_t i = 0;
+    for (;;) {
+      size_t child = 2 * i + 1;
+      if (child >= n) break;
+      if (child + 1 < n) {
+        const HeapEntry& l = h[child];
+        const HeapEntry& r = h[child + 1];
+        if (r.dist < l.dist || (r.dist == l.dist && r.v < l.v)) ++child;
+      }
+      const HeapEntry& hc = h[child];
+      if (!(hc.dist < last.dist || (hc.dist == last.dist && hc.v < last.v))) break;
+      h[i] = hc;
+      state_[static_cast<size_t>(hc.v)].heap = static_cast<int32_t>(i);
+      i = child;
+    }
+    h[i] = last;
+    state_[static_cast<size_t>(last.v)].heap = static_cast<int32_t>(i);
+  }
+  state_[static_cast<size_t>(top)].heap = kAccepted;
   return top;
-}
-
-template <FastMarching::LocalSolver solve>
-void FastMarching::update_from_face(int32_t f, int32_t j) {
-  const Tri& t = mesh_.triangle(f);
-  const int32_t x = t[static_cast<size_t>(j)];
-  const int32_t a = t[static_cast<size_t>((j + 1) % 3)];
-  const int32_t b = t[static_cast<size_t>((j + 2) % 3)];
-  const size_t corner = 3 * static_cast<size_t>(f) + static_cast<size_t>(j);
-  const Corner& c = corners_[corner];
-  const size_t xs = static_cast<size_t>(x);
-  double best = dist_[xs];
-  int32_t from = upwind_[xs];
-  const bool ka = accepted_[static_cast<size_t>(a)] != 0;
-  const bool kb = accepted_[static_cast<size_t>(b)] != 0;
-  const int32_t sa = source_[static_cast<size_t>(a)];
-  const int32_t sb = source_[static_cast<size_t>(b)];
-  const double ta = dist_[static_cast<size_t>(a)];
-  const double tb = dist_[static_cast<size_t>(b)];
-  if (ka && ta + c.la < best) {
-    best = ta + c.la;
-    from = a;
-  }
-  if (kb && tb + c.lb < best) {
-    best = tb + c.lb;
-    from = b;
-  }
-  bool prefer_first = true;
-  if (!c.obtuse) {
-    if (ka && kb && sa == sb) {
-      const double tt = solve(ta, tb, c.aa, c.ab, c.bb, c.la, c.lb, prefer_first);
-      if (tt < best) {
-        best = tt;
-        from = prefer_first ? a : b;
-      }
-    }
-  } else if (c.w >= 0 && accepted_[static_cast<size_t>(c.w)]) {
-    const int32_t sw = source_[static_cast<size_t>(c.w)];
-    const double tw = dist_[static_cast<size_t>(c.w)];
-    const Unfolding& u = unfold_[corner];
-    const double lw = std::sqrt(u.ww);
-    // The straight segment v-w' runs inside the unfolded strip: an edge update along it.
-    // It is what reaches v when w is nearer than a and b (strongly obtuse triangles).
-    if (tw + lw < best) {
-      best = tw + lw;
-      from = c.w;
-    }
-    if (ka && sa == sw) {
-      const double tt = solve(ta, tw, c.aa, u.aw, u.ww, c.la, lw, prefer_first);
-      if (tt < best) {
-        best = tt;
-        from = prefer_first ? a : c.w;
-      }
-    }
-    if (kb && sb == sw) {
-      const double tt = solve(tw, tb, u.ww, u.wb, c.bb, lw, c.lb, prefer_first);
-      if (tt < best) {
-        best = tt;
-        from = prefer_first ? c.w : b;
-      }
-    }
-  }
-  if (best < dist_[xs]) {
-    dist_[xs] = best;
-    upwind_[xs] = from;
-    source_[xs] = source_[static_cast<size_t>(from)];
-    push(x, best);
-  }
 }
 
 const std::vector<double>& FastMarching::run(const std::vector<int32_t>& sources) {
@@ -378,49 +397,76 @@ void FastMarching::march(const std::vector<int32_t>& sources) {
   if (sources.empty()) throw std::invalid_argument("FastMarching::run: no source");
   const int32_t nv = mesh_.num_vertices();
   for (int32_t s : sources) {
-    if (s < 0 || s >= nv || !vertex_in_[static_cast<size_t>(s)]) {
+    if (s < 0 || s >= nv || local_[static_cast<size_t>(s)] < 0) {
       throw std::invalid_argument("FastMarching::run: source " + std::to_string(s) +
                                   " is not a vertex of the region");
     }
   }
-  for (int32_t v : region_vertices_) {
-    dist_[static_cast<size_t>(v)] = kInf;
-    upwind_[static_cast<size_t>(v)] = -1;
-    source_[static_cast<size_t>(v)] = -1;
-    accepted_[static_cast<size_t>(v)] = 0;
-  }
+  const size_t m = region_vertices_.size();
+  std::fill(state_.begin(), state_.end(), State{kInf, -1, -1});
+  std::fill(from_.begin(), from_.end(), -1);
   order_.clear();
   heap_.clear();
   for (size_t i = 0; i < sources.size(); ++i) {
-    const size_t s = static_cast<size_t>(sources[i]);
-    if (dist_[s] == 0.0) continue;  // a repeated source keeps its first index
-    dist_[s] = 0.0;
-    source_[s] = static_cast<int32_t>(i);
-    push(sources[i], 0.0);
+    const int32_t s = local_[static_cast<size_t>(sources[i])];
+    State& ss = state_[static_cast<size_t>(s)];
+    if (ss.dist == 0.0) continue;  // a repeated source keeps its first index
+    ss.dist = 0.0;
+    ss.source = static_cast<int32_t>(i);
+    push(s, 0.0);
   }
+  State* st = state_.data();
+  int32_t* from = from_.data();
+  const CornerUpdate* updates = updates_.data();
+  const SolveArgs* args = solve_args_.data();
+  const int32_t* offsets = update_offsets_.data();
   while (!heap_.empty()) {
-    const auto [d, v] = pop();
-    const size_t vs = static_cast<size_t>(v);
-    if (accepted_[vs] || d > dist_[vs]) continue;  // stale entry (lazy deletion)
-    accepted_[vs] = 1;
-    order_.push_back(v);
-    for (const int32_t* it = topo_.vertex_faces.begin(v); it != topo_.vertex_faces.end(v); ++it) {
-      const int32_t f = *it;
-      if (!face_in_[static_cast<size_t>(f)]) continue;
-      const Tri& t = mesh_.triangle(f);
-      for (int32_t j = 0; j < 3; ++j) {
-        const int32_t x = t[static_cast<size_t>(j)];
-        if (x != v && !accepted_[static_cast<size_t>(x)]) update_from_face<solve>(f, j);
+    const int32_t u = pop();
+    const double du = st[u].dist;
+    const int32_t su = st[u].source;
+    order_.push_back(region_vertices_[static_cast<size_t>(u)]);
+    const int32_t end = offsets[u + 1];
+    for (int32_t k = offsets[u]; k < end; ++k) {
+      const CornerUpdate& e = updates[k];
+      State& sx = st[e.x];
+      if (sx.heap == kAccepted) continue;
+      double best = sx.dist;
+      int32_t up = -1;
+      if (du + e.l < best) {
+        best = du + e.l;
+        up = u;
+      }
+      if (e.other >= 0) {
+        const int32_t o = e.other >> 1;
+        const State& so = st[o];
+        if (so.heap == kAccepted && so.source == su) {
+          const SolveArgs& g = args[k];
+          const bool u_is_p = (e.other & 1) != 0;
+          const int32_t p = u_is_p ? u : o;
+          const int32_t q = u_is_p ? o : u;
+          bool prefer_first = true;
+          const double tt = solve(st[p].dist, st[q].dist, g.pp, g.pq, g.qq, g.lp, g.lq,
+                                  prefer_first);
+          if (tt < best) {
+            best = tt;
+            up = prefer_first ? p : q;
+          }
+        }
+      }
+      if (up >= 0) {
+        sx.dist = best;
+        sx.source = st[up].source;
+        from[e.x] = up;
+        push(e.x, best);
       }
     }
-    for (int32_t k = virtual_offsets_[vs]; k < virtual_offsets_[vs + 1]; ++k) {
-      const int32_t corner = virtual_corners_[static_cast<size_t>(k)];
-      const int32_t f = corner / 3;
-      const int32_t j = corner % 3;
-      if (!accepted_[static_cast<size_t>(mesh_.triangle(f)[static_cast<size_t>(j)])]) {
-        update_from_face<solve>(f, j);
-      }
-    }
+  }
+  for (size_t i = 0; i < m; ++i) {
+    const size_t v = static_cast<size_t>(region_vertices_[i]);
+    dist_[v] = st[i].dist;
+    source_[v] = st[i].source;
+    const int32_t up = from_[i];
+    upwind_[v] = up >= 0 ? region_vertices_[static_cast<size_t>(up)] : -1;
   }
 }
 

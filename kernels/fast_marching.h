@@ -80,15 +80,15 @@ class FastMarching {
   const std::vector<int32_t>& region_faces() const { return region_faces_; }
   const std::vector<int32_t>& region_vertices() const { return region_vertices_; }  // ascending
   bool face_in_region(int32_t f) const { return face_in_[static_cast<size_t>(f)] != 0; }
-  bool vertex_in_region(int32_t v) const { return vertex_in_[static_cast<size_t>(v)] != 0; }
+  bool vertex_in_region(int32_t v) const { return local_[static_cast<size_t>(v)] >= 0; }
 
   const Mesh& mesh() const { return mesh_; }
   const Topology& topology() const { return topo_; }
 
  private:
   // Precomputed geometry of one face corner (vertex v = corner i, a = corner i+1,
-  // b = corner i+2), in the Gram form the update needs. Kept small (48 bytes): the update
-  // reads one per call, and the unfolding's extra entries live apart since few corners use them.
+  // b = corner i+2), in the Gram form the update needs, and the unfolding of an obtuse corner.
+  // Only used while the region is being set up.
   struct Corner {
     double la = 0.0, lb = 0.0;            // |va|, |vb|
     double aa = 0.0, ab = 0.0, bb = 0.0;  // Gram entries of (a - v, b - v)
@@ -97,6 +97,34 @@ class FastMarching {
   };
   struct Unfolding {
     double ww = 0.0, aw = 0.0, wb = 0.0;  // |vw'|^2, (a-v).(w'-v), (w'-v).(b-v)
+  };
+  // What accepting a vertex u does to one corner x of a region face: the edge update from u
+  // and at most one triangle update through supporting vertices p and q, one of them u.
+  // Only the updates that involve u are listed: those without u ran when their last
+  // supporting vertex was accepted and cannot lower x further. Vertices are local indices
+  // (positions in region_vertices_). A vertex that is the virtual vertex of a corner's
+  // unfolding has two entries for it, one per virtual triangle, the second without the
+  // edge update (l = +inf).
+  struct CornerUpdate {
+    int32_t x = -1;      // the vertex updated
+    int32_t other = -1;  // 2 * (the supporting vertex that is not u) + (1 if u is p); -1: none
+    double l = 0.0;      // |ux| (along the unfolded segment for a virtual vertex)
+  };
+  // The triangle update's geometry, apart since only some corner updates reach it.
+  struct SolveArgs {
+    double pp = 0.0, pq = 0.0, qq = 0.0;  // Gram entries of (p - x, q - x)
+    double lp = 0.0, lq = 0.0;            // |xp|, |xq|
+  };
+  // Per region vertex during a run.
+  struct State {
+    double dist = 0.0;
+    int32_t source = -1;  // index into the run's sources; -1 where unreached
+    int32_t heap = -1;    // position in heap_; kAccepted once accepted; -1 otherwise
+  };
+  static constexpr int32_t kAccepted = -2;
+  struct HeapEntry {
+    double dist;
+    int32_t v;  // local index; the order of local indices is that of mesh indices
   };
 
   void finish_region();
@@ -107,32 +135,37 @@ class FastMarching {
                                  double lq, bool& prefer_p);
   template <LocalSolver solve>
   void march(const std::vector<int32_t>& sources);
-  template <LocalSolver solve>
-  void update_from_face(int32_t f, int32_t v_corner);
+  // Indexed binary min-heap on (distance, local vertex): insert or lower the key of v.
   void push(int32_t v, double d);
-  std::pair<double, int32_t> pop();  // the smallest (distance, vertex); the heap is not empty
+  int32_t pop();  // the vertex with the smallest (distance, vertex); the heap is not empty
 
   const Mesh& mesh_;
   const Topology& topo_;
   Update update_;
   std::vector<uint8_t> face_in_;
-  std::vector<uint8_t> vertex_in_;
+  std::vector<int32_t> local_;  // #V: index into region_vertices_, -1 outside the region
   std::vector<int32_t> region_faces_;
   std::vector<int32_t> region_vertices_;
-  std::vector<Corner> corners_;     // 3 per mesh face; valid for region faces
-  std::vector<Unfolding> unfold_;  // 3 per mesh face; valid where the corner's w >= 0
-  // For each vertex w, the corners (3 * face + corner) whose unfolding found w: accepting w
-  // must revisit them, since w is no corner of their face.
-  std::vector<int32_t> virtual_offsets_;
-  std::vector<int32_t> virtual_corners_;
-  std::vector<int32_t> heap_fill_;  // scratch for building the map
+  // Region set-up scratch: 3 per region face, in region_faces_ order.
+  std::vector<Corner> corners_;
+  std::vector<Unfolding> unfold_;
+  std::vector<int32_t> fill_;
+  // For each region vertex u (local), the updates accepting u triggers, in CSR form: the
+  // corners of its region faces (faces ascending, corners in face order), then the corners
+  // whose unfolding found u.
+  std::vector<int32_t> update_offsets_;
+  std::vector<CornerUpdate> updates_;
+  std::vector<SolveArgs> solve_args_;  // parallel to updates_
 
+  std::vector<State> state_;    // per region vertex
+  std::vector<int32_t> from_;   // per region vertex: upwind (local), -1 if none
+  std::vector<HeapEntry> heap_;
+
+  // Results, per mesh vertex.
   std::vector<double> dist_;
   std::vector<int32_t> upwind_;
   std::vector<int32_t> source_;
-  std::vector<uint8_t> accepted_;
   std::vector<int32_t> order_;
-  std::vector<std::pair<double, int32_t>> heap_;  // min-heap with lazy deletion
 };
 
 // One-off convenience: distances from `sources` over the whole mesh.
