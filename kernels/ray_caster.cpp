@@ -20,8 +20,14 @@ namespace {
 struct FilterContext {
   RTCIntersectContext base;  // must stay first: Embree hands the filter a pointer to it
   Facing facing;
-  const float* normals;      // 3 per face, unnormalised (the sign is all that matters)
 };
+
+// Whether a ray with direction `dir` meets a face of geometric normal `ng` from inside:
+// Embree's Ng is (p1 - p0) x (p2 - p0) of the scene's float triangle, the mesh's outward
+// normal up to length.
+bool seen_from_inside(float ng_x, float ng_y, float ng_z, const float dir[3]) {
+  return ng_x * dir[0] + ng_y * dir[1] + ng_z * dir[2] > 0.0f;
+}
 
 // Rejects the ray's own face (its `id` carries the face to skip) and, for kInsideOnly, faces
 // not seen from inside. Embree then keeps looking for the next closest candidate.
@@ -36,11 +42,12 @@ void hit_filter(const RTCFilterFunctionNArguments* args) {
       continue;
     }
     if (context->facing == Facing::kInsideOnly) {
-      const float* nrm = context->normals + 3 * static_cast<size_t>(prim);
-      const float dot = nrm[0] * RTCRayN_dir_x(args->ray, n, i) +
-                        nrm[1] * RTCRayN_dir_y(args->ray, n, i) +
-                        nrm[2] * RTCRayN_dir_z(args->ray, n, i);
-      if (!(dot > 0.0f)) args->valid[i] = 0;
+      const float dir[3] = {RTCRayN_dir_x(args->ray, n, i), RTCRayN_dir_y(args->ray, n, i),
+                            RTCRayN_dir_z(args->ray, n, i)};
+      if (!seen_from_inside(RTCHitN_Ng_x(args->hit, n, i), RTCHitN_Ng_y(args->hit, n, i),
+                            RTCHitN_Ng_z(args->hit, n, i), dir)) {
+        args->valid[i] = 0;
+      }
     }
   }
 }
@@ -59,7 +66,6 @@ unsigned skip_id(int32_t skip_face) {
 struct RayCaster::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
-  std::vector<float> normals;
   // The scene holds (p - offset) / scale in float: centred and of unit size, so Embree's
   // single-precision tests neither overflow nor underflow at any mesh scale.
   Vec3 offset = Vec3::Zero();
@@ -128,18 +134,16 @@ struct RayCaster::Impl {
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   }
 
-  // Turns Embree's answer for one ray into a CasterHit.
+  // Turns Embree's answer for one ray (`ng`: the hit's geometric normal) into a CasterHit.
   CasterHit finish(unsigned geom_id, unsigned prim, float tfar, const float dir[3],
-                   Facing facing) const {
+                   const float ng[3], Facing facing) const {
     CasterHit hit;
     if (geom_id == RTC_INVALID_GEOMETRY_ID) {
       hit.t = std::numeric_limits<double>::infinity();
       return hit;
     }
     if (facing == Facing::kFirstHitInside) {
-      const float* nrm = normals.data() + 3 * static_cast<size_t>(prim);
-      const float dot = nrm[0] * dir[0] + nrm[1] * dir[1] + nrm[2] * dir[2];
-      if (!(dot > 0.0f)) {
+      if (!seen_from_inside(ng[0], ng[1], ng[2], dir)) {
         hit.t = std::numeric_limits<double>::infinity();
         return hit;
       }
@@ -154,7 +158,6 @@ struct RayCaster::Impl {
     context.base.flags = options.coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
                                           : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     context.facing = facing;
-    context.normals = normals.data();
   }
 
   void cast_single(const CasterRay* rays, size_t n, CasterHit* hits, Facing facing) const {
@@ -165,7 +168,8 @@ struct RayCaster::Impl {
       float dir[3];
       fill(rays[i], rh, dir);
       rtcIntersect1(scene, &context.base, &rh);
-      hits[i] = finish(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, dir, facing);
+      const float ng[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+      hits[i] = finish(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, dir, ng, facing);
     }
   }
 
@@ -185,7 +189,8 @@ struct RayCaster::Impl {
       for (size_t j = 0; j < m; ++j) {
         const RTCRayHit& rh = buffer[j];
         const float dir[3] = {rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z};
-        hits[start + j] = finish(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, dir, facing);
+        const float ng[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+        hits[start + j] = finish(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, dir, ng, facing);
       }
     }
   }
@@ -223,8 +228,9 @@ struct RayCaster::Impl {
       intersect_w(valid, scene, &context.base, &rh);
       for (size_t j = 0; j < m; ++j) {
         const float dir[3] = {rh.ray.dir_x[j], rh.ray.dir_y[j], rh.ray.dir_z[j]};
+        const float ng[3] = {rh.hit.Ng_x[j], rh.hit.Ng_y[j], rh.hit.Ng_z[j]};
         hits[start + j] =
-            finish(rh.hit.geomID[j], rh.hit.primID[j], rh.ray.tfar[j], dir, facing);
+            finish(rh.hit.geomID[j], rh.hit.primID[j], rh.ray.tfar[j], dir, ng, facing);
       }
     }
   }
@@ -259,7 +265,6 @@ RayCaster::RayCaster(const Mesh& mesh, RayCasterOptions options)
   s.scene = rtcNewScene(s.device);
   rtcSetSceneBuildQuality(s.scene, options.high_quality_build ? RTC_BUILD_QUALITY_HIGH
                                                               : RTC_BUILD_QUALITY_MEDIUM);
-  s.normals.assign(3 * tris.size(), 0.0f);
   if (!tris.empty()) {
     RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
@@ -278,11 +283,6 @@ RayCaster::RayCaster(const Mesh& mesh, RayCasterOptions options)
     for (size_t f = 0; f < tris.size(); ++f) {
       const Tri& t = tris[f];
       for (int k = 0; k < 3; ++k) ib[3 * f + k] = static_cast<unsigned>(t[k]);
-      const Vec3 nrm = (pos[t[1]] - pos[t[0]]).cross(pos[t[2]] - pos[t[0]]);
-      const double len = nrm.norm();
-      if (len > 0.0 && std::isfinite(len)) {
-        for (int k = 0; k < 3; ++k) s.normals[3 * f + k] = static_cast<float>(nrm[k] / len);
-      }
     }
     if (s.skip_tnear_unit == 0.0) rtcSetGeometryIntersectFilterFunction(geom, &hit_filter);
     rtcCommitGeometry(geom);
