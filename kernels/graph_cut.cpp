@@ -477,9 +477,16 @@ std::vector<int32_t> alpha_expansion(const LabelingProblem& problem, std::vector
   std::vector<int32_t> proposal(static_cast<size_t>(n));
   double energy = labeling_energy(problem, labels);
 
+  // An expansion that ran on the current labels cannot improve them again: its move was
+  // optimal among the alpha-moves from the labels it started on, and every alpha-move from
+  // its result is one of those. So an alpha is tried again only after another move changed
+  // the labels (`tried_at`: the count of accepted moves when alpha last ran).
+  std::vector<int64_t> tried_at(k, -1);
+  int64_t moves = 0;
   for (int cycle = 0; cycle < max_cycles; ++cycle) {
     bool changed = false;
     for (int32_t alpha = 0; alpha < problem.num_labels; ++alpha) {
+      if (tried_at[static_cast<size_t>(alpha)] == moves) continue;
       // Binary variable x_p: 0 keeps labels[p], 1 takes alpha. Node p on the sink side of the
       // cut means x_p = 1; s->p is cut then, so s->p carries the cost of x_p = 1.
       for (int32_t p = 0; p < n; ++p) {
@@ -521,7 +528,9 @@ std::vector<int32_t> alpha_expansion(const LabelingProblem& problem, std::vector
         labels.swap(proposal);
         energy = next;
         changed = true;
+        ++moves;
       }
+      tried_at[static_cast<size_t>(alpha)] = moves;
     }
     if (!changed) break;
   }
