@@ -6,16 +6,16 @@
 // which case it runs in order on the calling thread. Bodies must write only to their own
 // range, so results never depend on the thread count.
 //
-// `parallel_invoke(a, b)` runs a() and b(), at the same time when threads are free.
 // `parallel_for_each_fed(items, body)` calls body(item, feed) for every item and for every
 // item a body passes to feed(T&&), in any order and on any thread; bodies must not share
-// unguarded state. Under CEFM_SERIAL both run in order on the calling thread (items in
+// unguarded state. Under CEFM_SERIAL it runs in order on the calling thread (items in
 // order, fed items after them, first fed first).
 //
-// Under ThreadSanitizer the loop tells TSan about its fork and join (Debian's oneTBB is not
+// Under ThreadSanitizer both tell TSan about their fork and join (Debian's oneTBB is not
 // instrumented, so TSan cannot see them): everything written before the call happens before
-// every chunk, and every chunk before the return. A chunk that touches another chunk's range
-// is still reported.
+// every chunk (every body, and everything a body wrote before feeding an item happens before
+// that item's body), and every chunk before the return. A chunk that touches another
+// chunk's range is still reported.
 #pragma once
 
 #include <cstddef>
@@ -24,7 +24,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_for_each.h>
-#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 #endif
 
@@ -41,8 +40,8 @@ namespace cefm {
 
 namespace parallel_detail {
 #if defined(__SANITIZE_THREAD__)
-// The happens-before token of parallel_invoke and parallel_for_each_fed: every task acquires
-// it when it starts and releases it when it ends or hands work on.
+// The happens-before token of parallel_for_each_fed: every body acquires it when it starts
+// and releases it when it ends or feeds an item.
 inline char token = 0;
 inline void acquire() { __tsan_acquire(&token); }
 inline void release() { __tsan_release(&token); }
@@ -51,30 +50,6 @@ inline void acquire() {}
 inline void release() {}
 #endif
 }  // namespace parallel_detail
-
-template <typename A, typename B>
-void parallel_invoke(const A& a, const B& b) {
-#if defined(CEFM_SERIAL)
-  a();
-  b();
-#else
-  parallel_detail::release();
-  tbb::this_task_arena::isolate([&] {
-    tbb::parallel_invoke(
-        [&] {
-          parallel_detail::acquire();
-          a();
-          parallel_detail::release();
-        },
-        [&] {
-          parallel_detail::acquire();
-          b();
-          parallel_detail::release();
-        });
-  });
-  parallel_detail::acquire();
-#endif
-}
 
 template <typename T, typename Body>
 void parallel_for_each_fed(std::vector<T> items, const Body& body) {
