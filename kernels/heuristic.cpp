@@ -174,7 +174,9 @@ std::vector<PartTask> initial_part_tasks(const Topology& topo,
   for (size_t f = 0; f < parts.size(); ++f) {
     tasks[static_cast<size_t>(parts[f])].faces.push_back(static_cast<int32_t>(f));
   }
+  // Largest first: a large part's chain of splits is the longest, so it should start first.
   std::sort(tasks.begin(), tasks.end(), [](const PartTask& a, const PartTask& b) {
+    if (a.faces.size() != b.faces.size()) return a.faces.size() > b.faces.size();
     return a.faces.front() < b.faces.front();
   });
   return tasks;

@@ -51,7 +51,7 @@ struct PartCheck {
   bool depth_capped = false;  // would be split but for IterationParams::max_depth
 };
 
-// The connected parts of an initial labeling, ordered by smallest face, at depth 0.
+// The connected parts of an initial labeling at depth 0, largest first (ties by smallest face).
 std::vector<PartTask> initial_part_tasks(const Topology& topo,
                                          const std::vector<int32_t>& initial_parts);
 // Sec. 3.2.1: convexity (Eq. 5) and the guards that decide whether a split is tried.
