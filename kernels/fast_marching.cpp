@@ -19,6 +19,15 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // and modellers, and the fallback stays correct (only less accurate).
 constexpr int kMaxUnfoldings = 12;
 
+// Sizes v to at least n elements, leaving their values unspecified. Storage too small is
+// released before the new one is taken, so the two never coexist.
+template <typename T>
+void grow(std::vector<T>& v, size_t n) {
+  if (v.size() >= n) return;
+  if (v.capacity() < n) std::vector<T>().swap(v);
+  v.resize(n);
+}
+
 struct V2 {
   double x = 0.0, y = 0.0;
 };
@@ -168,26 +177,37 @@ void FastMarching::finish_region() {
   }
   const size_t m = region_vertices_.size();
   const size_t nrf = region_faces_.size();
-  corners_.assign(3 * nrf, Corner{});
-  unfold_.assign(3 * nrf, Unfolding{});
+  const auto corner_geometry = [this](const Tri& t, int i) {
+    Corner c;
+    const Vec3& pv = mesh_.position(t[i]);
+    const Vec3 ea = mesh_.position(t[(i + 1) % 3]) - pv;
+    const Vec3 eb = mesh_.position(t[(i + 2) % 3]) - pv;
+    c.aa = ea.squaredNorm();
+    c.bb = eb.squaredNorm();
+    c.ab = ea.dot(eb);
+    c.la = std::sqrt(c.aa);
+    c.lb = std::sqrt(c.bb);
+    c.obtuse = c.ab < -1e-12 * c.la * c.lb;
+    return c;
+  };
+  // The obtuse corners and their unfoldings, in corner order; a first pass, so that the
+  // geometry table below is allocated once at its final size.
+  std::vector<ObtuseCorner> obtuse;
+  int32_t num_virtual = 0;
   for (size_t lf = 0; lf < nrf; ++lf) {
     const int32_t f = region_faces_[lf];
     const Tri& t = mesh_.triangle(f);
     for (int i = 0; i < 3; ++i) {
-      Corner& c = corners_[3 * lf + static_cast<size_t>(i)];
-      const Vec3& pv = mesh_.position(t[i]);
-      const Vec3 ea = mesh_.position(t[(i + 1) % 3]) - pv;
-      const Vec3 eb = mesh_.position(t[(i + 2) % 3]) - pv;
-      c.aa = ea.squaredNorm();
-      c.bb = eb.squaredNorm();
-      c.ab = ea.dot(eb);
-      c.la = std::sqrt(c.aa);
-      c.lb = std::sqrt(c.bb);
-      c.obtuse = c.ab < -1e-12 * c.la * c.lb;
-      if (c.obtuse) {
-        unfold_corner(f, i, c, unfold_[3 * lf + static_cast<size_t>(i)]);
-        if (c.w >= 0) c.w = local_[static_cast<size_t>(c.w)];
+      Corner c = corner_geometry(t, i);
+      if (!c.obtuse) continue;
+      ObtuseCorner o;
+      o.corner = static_cast<int32_t>(3 * lf) + i;
+      unfold_corner(f, i, c, o.unfolding);
+      if (c.w >= 0) {
+        o.w = local_[static_cast<size_t>(c.w)];
+        o.virt = static_cast<int32_t>(3 * nrf) + num_virtual++;
       }
+      obtuse.push_back(o);
     }
   }
   // The update lists: each face corner is listed at its two other corners, and twice at
@@ -199,8 +219,8 @@ void FastMarching::finish_region() {
     }
   }
   fill_.assign(m, 0);  // virtual entries per vertex
-  for (const Corner& c : corners_) {
-    if (c.w >= 0) fill_[static_cast<size_t>(c.w)] += 2;
+  for (const ObtuseCorner& o : obtuse) {
+    if (o.w >= 0) fill_[static_cast<size_t>(o.w)] += 2;
   }
   for (size_t u = 0; u < m; ++u) {
     const int32_t incident = update_offsets_[u + 1];
@@ -209,61 +229,65 @@ void FastMarching::finish_region() {
   }
   // Every listed entry is written below; the buffers only grow, so a solver reused across
   // parts does not clear them again.
-  const size_t listed = static_cast<size_t>(update_offsets_[m]);
-  if (updates_.size() < listed) {
-    updates_.resize(listed);
-    solve_args_.resize(listed);
-  }
+  grow(updates_, static_cast<size_t>(update_offsets_[m]));
+  grow(geometry_, 3 * nrf + static_cast<size_t>(num_virtual));
+  TriangleGeometry* geometry = geometry_.data();
+  size_t next_obtuse = 0;
   int32_t lv[3];
+  const ObtuseCorner* oc[3];  // per corner of the face: its obtuse record, or null
   for (size_t lf = 0; lf < nrf; ++lf) {
     const Tri& t = mesh_.triangle(region_faces_[lf]);
-    for (int i = 0; i < 3; ++i) lv[i] = local_[static_cast<size_t>(t[i])];
+    for (int i = 0; i < 3; ++i) {
+      lv[i] = local_[static_cast<size_t>(t[i])];
+      const int32_t k = static_cast<int32_t>(3 * lf) + i;
+      const Corner c = corner_geometry(t, i);
+      oc[i] = nullptr;
+      if (next_obtuse < obtuse.size() && obtuse[next_obtuse].corner == k) {
+        oc[i] = &obtuse[next_obtuse++];
+      }
+      TriangleGeometry& g = geometry[k];
+      if (oc[i] != nullptr && oc[i]->w >= 0) {
+        const Unfolding& uf = oc[i]->unfolding;
+        const double lw = std::sqrt(uf.ww);
+        g = TriangleGeometry{{lw, c.la}, c.aa, uf.aw, uf.ww};                      // (v, a, w)
+        geometry[oc[i]->virt] = TriangleGeometry{{c.lb, lw}, uf.ww, uf.wb, c.bb};  // (v, w, b)
+      } else {
+        g = TriangleGeometry{{c.lb, c.la}, c.aa, c.ab, c.bb};
+      }
+    }
     for (int iu = 0; iu < 3; ++iu) {
       const size_t u = static_cast<size_t>(lv[iu]);
       for (int j = 0; j < 3; ++j) {
         if (j == iu) continue;
-        const Corner& c = corners_[3 * lf + static_cast<size_t>(j)];
-        const Unfolding& uf = unfold_[3 * lf + static_cast<size_t>(j)];
+        const int32_t k = static_cast<int32_t>(3 * lf) + j;
         const int32_t a = lv[(j + 1) % 3];
         const int32_t b = lv[(j + 2) % 3];
         const bool u_is_a = iu == (j + 1) % 3;
-        const double l = u_is_a ? c.la : c.lb;
-        const size_t at = static_cast<size_t>(fill_[u]++);
-        CornerUpdate& e = updates_[at];
-        SolveArgs& g = solve_args_[at];
-        e = CornerUpdate{lv[j], -1, l};
-        if (!c.obtuse) {
+        CornerUpdate& e = updates_[static_cast<size_t>(fill_[u]++)];
+        e = CornerUpdate{lv[j], u_is_a ? -1 : -2, k};  // edge updates only
+        if (oc[j] == nullptr) {
           e.other = u_is_a ? 2 * b + 1 : 2 * a;
-          g = SolveArgs{c.aa, c.ab, c.bb, c.la, c.lb};
-        } else if (c.w >= 0 && u_is_a) {  // the virtual triangle (v, a, w)
-          e.other = 2 * c.w + 1;
-          g = SolveArgs{c.aa, uf.aw, uf.ww, c.la, std::sqrt(uf.ww)};
-        } else if (c.w >= 0) {  // the virtual triangle (v, w, b)
-          e.other = 2 * c.w;
-          g = SolveArgs{uf.ww, uf.wb, c.bb, std::sqrt(uf.ww), c.lb};
-        } else {
-          g = SolveArgs{};  // edge updates only
+        } else if (oc[j]->w >= 0 && u_is_a) {  // the virtual triangle (v, a, w)
+          e.other = 2 * oc[j]->w + 1;
+        } else if (oc[j]->w >= 0) {  // the virtual triangle (v, w, b)
+          e.other = 2 * oc[j]->w;
+          e.geometry = oc[j]->virt;
         }
       }
     }
   }
-  for (size_t k = 0; k < corners_.size(); ++k) {
-    const Corner& c = corners_[k];
-    if (c.w < 0) continue;
-    const Unfolding& uf = unfold_[k];
-    const size_t lf = k / 3;
-    const size_t j = k % 3;
+  for (const ObtuseCorner& o : obtuse) {
+    if (o.w < 0) continue;
+    const size_t lf = static_cast<size_t>(o.corner) / 3;
+    const int j = o.corner % 3;
     const Tri& t = mesh_.triangle(region_faces_[lf]);
     const int32_t x = local_[static_cast<size_t>(t[j])];
     const int32_t a = local_[static_cast<size_t>(t[(j + 1) % 3])];
     const int32_t b = local_[static_cast<size_t>(t[(j + 2) % 3])];
-    const double lw = std::sqrt(uf.ww);
-    const size_t at = static_cast<size_t>(fill_[static_cast<size_t>(c.w)]);
-    fill_[static_cast<size_t>(c.w)] += 2;
-    updates_[at] = CornerUpdate{x, 2 * a, lw};  // (v, a, w): w is q
-    solve_args_[at] = SolveArgs{c.aa, uf.aw, uf.ww, c.la, lw};
-    updates_[at + 1] = CornerUpdate{x, 2 * b + 1, kInf};  // (v, w, b): w is p
-    solve_args_[at + 1] = SolveArgs{uf.ww, uf.wb, c.bb, lw, c.lb};
+    const size_t at = static_cast<size_t>(fill_[static_cast<size_t>(o.w)]);
+    fill_[static_cast<size_t>(o.w)] += 2;
+    updates_[at] = CornerUpdate{x, 2 * a, o.corner};        // (v, a, w): w is q
+    updates_[at + 1] = CornerUpdate{x, 2 * b + 1, o.virt};  // (v, w, b): w is p
   }
   state_.resize(m);
   from_.resize(m);
@@ -418,7 +442,7 @@ void FastMarching::march(const std::vector<int32_t>& sources) {
   State* st = state_.data();
   int32_t* from = from_.data();
   const CornerUpdate* updates = updates_.data();
-  const SolveArgs* args = solve_args_.data();
+  const TriangleGeometry* geometry = geometry_.data();
   const int32_t* offsets = update_offsets_.data();
   while (!heap_.empty()) {
     const int32_t u = pop();
@@ -430,23 +454,24 @@ void FastMarching::march(const std::vector<int32_t>& sources) {
       const CornerUpdate& e = updates[k];
       State& sx = st[e.x];
       if (sx.heap == kAccepted) continue;
+      const TriangleGeometry& g = geometry[e.geometry];
+      const int u_is_p = e.other & 1;
+      const double l = g.len[u_is_p];
       double best = sx.dist;
       int32_t up = -1;
-      if (du + e.l < best) {
-        best = du + e.l;
+      if (du + l < best) {
+        best = du + l;
         up = u;
       }
       if (e.other >= 0) {
         const int32_t o = e.other >> 1;
         const State& so = st[o];
         if (so.heap == kAccepted && so.source == su) {
-          const SolveArgs& g = args[k];
-          const bool u_is_p = (e.other & 1) != 0;
-          const int32_t p = u_is_p ? u : o;
-          const int32_t q = u_is_p ? o : u;
+          const int32_t p = u_is_p != 0 ? u : o;
+          const int32_t q = u_is_p != 0 ? o : u;
           bool prefer_first = true;
-          const double tt = solve(st[p].dist, st[q].dist, g.pp, g.pq, g.qq, g.lp, g.lq,
-                                  prefer_first);
+          const double tt =
+              solve(st[p].dist, st[q].dist, g.pp, g.pq, g.qq, g.len[1], g.len[0], prefer_first);
           if (tt < best) {
             best = tt;
             up = prefer_first ? p : q;

@@ -86,9 +86,8 @@ class FastMarching {
   const Topology& topology() const { return topo_; }
 
  private:
-  // Precomputed geometry of one face corner (vertex v = corner i, a = corner i+1,
-  // b = corner i+2), in the Gram form the update needs, and the unfolding of an obtuse corner.
-  // Only used while the region is being set up.
+  // Geometry of one face corner (vertex v = corner i, a = corner i+1, b = corner i+2) and the
+  // unfolding of an obtuse corner, as computed while the region is being set up.
   struct Corner {
     double la = 0.0, lb = 0.0;            // |va|, |vb|
     double aa = 0.0, ab = 0.0, bb = 0.0;  // Gram entries of (a - v, b - v)
@@ -98,22 +97,36 @@ class FastMarching {
   struct Unfolding {
     double ww = 0.0, aw = 0.0, wb = 0.0;  // |vw'|^2, (a-v).(w'-v), (w'-v).(b-v)
   };
+  // The geometry of one triangle update at a vertex x with supporting vertices p and q, in the
+  // Gram form the local solver takes. A region face corner has one, shared by its two corner
+  // updates (p = a, q = b); an obtuse corner whose unfolding found a vertex w has one per
+  // virtual triangle, (x, a, w) in the corner's own slot and (x, w, b) past the corners.
+  struct TriangleGeometry {
+    double len[2] = {0.0, 0.0};           // |xq|, |xp|: the edge update from u reads len[u is p]
+    double pp = 0.0, pq = 0.0, qq = 0.0;  // Gram entries of (p - x, q - x)
+  };
   // What accepting a vertex u does to one corner x of a region face: the edge update from u
   // and at most one triangle update through supporting vertices p and q, one of them u.
   // Only the updates that involve u are listed: those without u ran when their last
   // supporting vertex was accepted and cannot lower x further. Vertices are local indices
-  // (positions in region_vertices_). A vertex that is the virtual vertex of a corner's
-  // unfolding has two entries for it, one per virtual triangle, the second without the
-  // edge update (l = +inf).
+  // (positions in region_vertices_). The edge update's length |ux| is the geometry's |xp|
+  // when u is p, else |xq| (along the unfolded segment for a virtual vertex). A vertex that is
+  // the virtual vertex of a corner's unfolding has two entries for it, one per virtual
+  // triangle, listed one after the other: the second repeats the first's edge update, which
+  // then cannot lower x again.
   struct CornerUpdate {
-    int32_t x = -1;      // the vertex updated
-    int32_t other = -1;  // 2 * (the supporting vertex that is not u) + (1 if u is p); -1: none
-    double l = 0.0;      // |ux| (along the unfolded segment for a virtual vertex)
+    int32_t x = -1;  // the vertex updated
+    // 2 * (the supporting vertex that is not u) + (1 if u is p); without a triangle update
+    // (an obtuse corner with no unfolding) -1 if u is p, -2 if u is q.
+    int32_t other = -2;
+    int32_t geometry = -1;  // index into geometry_
   };
-  // The triangle update's geometry, apart since only some corner updates reach it.
-  struct SolveArgs {
-    double pp = 0.0, pq = 0.0, qq = 0.0;  // Gram entries of (p - x, q - x)
-    double lp = 0.0, lq = 0.0;            // |xp|, |xq|
+  // An obtuse region face corner found while the region is being set up.
+  struct ObtuseCorner {
+    int32_t corner = -1;  // 3 * (position in region_faces_) + corner
+    int32_t w = -1;       // local index of the unfolding's virtual vertex; -1 if none
+    int32_t virt = -1;    // index into geometry_ of the triangle (x, w, b); -1 if none
+    Unfolding unfolding;
   };
   // Per region vertex during a run.
   struct State {
@@ -146,16 +159,15 @@ class FastMarching {
   std::vector<int32_t> local_;  // #V: index into region_vertices_, -1 outside the region
   std::vector<int32_t> region_faces_;
   std::vector<int32_t> region_vertices_;
-  // Region set-up scratch: 3 per region face, in region_faces_ order.
-  std::vector<Corner> corners_;
-  std::vector<Unfolding> unfold_;
-  std::vector<int32_t> fill_;
+  std::vector<int32_t> fill_;  // region set-up scratch, per region vertex
   // For each region vertex u (local), the updates accepting u triggers, in CSR form: the
   // corners of its region faces (faces ascending, corners in face order), then the corners
   // whose unfolding found u.
   std::vector<int32_t> update_offsets_;
   std::vector<CornerUpdate> updates_;
-  std::vector<SolveArgs> solve_args_;  // parallel to updates_
+  // The triangle updates' geometry: 3 per region face (region_faces_ order), then one per
+  // obtuse corner with an unfolding.
+  std::vector<TriangleGeometry> geometry_;
 
   std::vector<State> state_;    // per region vertex
   std::vector<int32_t> from_;   // per region vertex: upwind (local), -1 if none
