@@ -62,18 +62,32 @@ void parallel_for_each_fed(std::vector<T> items, const Body& body) {
     body(item, feed);
   }
 #else
-  parallel_detail::release();
-  tbb::this_task_arena::isolate([&] {
-    tbb::parallel_for_each(items.begin(), items.end(), [&](T& item, tbb::feeder<T>& feeder) {
+  // oneTBB copies the loop body into the tasks other threads run; the copy acquires before
+  // reading its source (TSan cannot see oneTBB's own hand-off) and releases after.
+  struct Each {
+    const Body* body;
+    explicit Each(const Body* b) : body(b) {}
+    Each(const Each& other) : body((parallel_detail::acquire(), other.body)) {
+      parallel_detail::release();
+    }
+    Each& operator=(const Each&) = delete;
+    void operator()(T& item, tbb::feeder<T>& feeder) const {
       parallel_detail::acquire();
       const auto feed = [&feeder](T&& next) {
         parallel_detail::release();
         feeder.add(std::move(next));
       };
-      body(item, feed);
+      (*body)(item, feed);
       parallel_detail::release();
-    });
-  });
+    }
+  };
+  // Plain pointers for the range: oneTBB's own code then does all the stepping through it.
+  // Everything the tasks read, the body wrapper included, is written before the release.
+  T* const first = items.data();
+  T* const last = first + items.size();
+  const Each each(&body);
+  parallel_detail::release();
+  tbb::this_task_arena::isolate([&] { tbb::parallel_for_each(first, last, each); });
   parallel_detail::acquire();
 #endif
 }
