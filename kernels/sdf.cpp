@@ -396,11 +396,15 @@ SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& p
                      }));
 }
 
-SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& params) {
-  validate(mesh, topo, params);
+RayCasterOptions sdf_caster_options(const SdfParams& params) {
   RayCasterOptions options;
   options.skip_offset = params.self_hit_offset;
-  const RayCaster caster(mesh, options);
+  return options;
+}
+
+SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& params) {
+  validate(mesh, topo, params);
+  const RayCaster caster(mesh, sdf_caster_options(params));
   return compute_sdf(mesh, topo, params, caster);
 }
 

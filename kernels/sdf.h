@@ -57,6 +57,10 @@ SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& p
 SdfResult compute_sdf(const Mesh& mesh, const Topology& topo, const SdfParams& params,
                       const SdfRayFunction& cast);
 
+// The options of the ray caster compute_sdf(mesh, topo, params) builds, for callers that
+// build it themselves (e.g. alongside the topology).
+RayCasterOptions sdf_caster_options(const SdfParams& params);
+
 // nsdf = log((sdf - min) / (max - min) * alpha + 1) / log(alpha + 1) (Shapira 2008).
 // When max == min (or the input is empty) every value is 0. alpha must be > 0.
 std::vector<double> normalize_sdf(const std::vector<double>& raw, double alpha);

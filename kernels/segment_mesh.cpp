@@ -6,11 +6,14 @@
 #include "kernels/local_depth.h"
 #include "kernels/merge.h"
 #include "kernels/mesh_energy.h"
+#include "kernels/parallel.h"
 #include "kernels/sdf.h"
 #include "kernels/segments.h"
 #include "kernels/topology.h"
 
+#include <algorithm>
 #include <chrono>
+#include <optional>
 
 namespace cefm {
 namespace {
@@ -70,21 +73,52 @@ Segmentation segment_mesh(const Mesh& mesh, const Params& params, Stage stage) {
   if (mesh.num_faces() == 0) throw std::invalid_argument("segment_mesh: the mesh has no faces");
   Stopwatch clock;
 
-  // Geometry and connectivity shared by every stage.
-  const Topology topo = build_topology(mesh);
+  // Geometry and connectivity shared by every stage, and the SDF's ray-casting scene: both
+  // depend on the mesh only, so they are built side by side.
+  Topology topo;
+  std::optional<RayCaster> caster;
+  parallel_for(2, 1, [&](size_t begin, size_t end) {
+    for (size_t task = begin; task < end; ++task) {
+      if (task == 0) {
+        topo = build_topology(mesh);
+      } else {
+        caster.emplace(mesh, sdf_caster_options(params.sdf));
+      }
+    }
+  });
   out.seconds.topology = clock.lap();
 
   // Sec. 3.1: shape diameter function, raw and normalised.
-  SdfResult sdf = compute_sdf(mesh, topo, params.sdf);
+  SdfResult sdf = compute_sdf(mesh, topo, params.sdf, *caster);
+  caster.reset();
   if (sdf.faces_without_hits == mesh.num_faces()) out.warnings.push_back(kNoSdfWarning);
   out.seconds.sdf = clock.lap();
 
-  // GMM, graph cut, connected parts.
-  InitialLabels initial = initial_labels_from_sdf(topo, sdf.normalized, params, &out.seconds);
+  // GMM, graph cut, connected parts; for the full method, local depth (Sec. 3.2.2, needed
+  // by the splits and the final merge) alongside them, since it depends on the mesh only.
+  const bool full = stage != Stage::kInitial;
+  InitialLabels initial;
+  std::vector<double> ld;
+  StageSeconds initial_seconds;
+  parallel_for(full ? 2 : 1, 1, [&](size_t begin, size_t end) {
+    for (size_t task = begin; task < end; ++task) {
+      if (task == 0) {
+        initial = initial_labels_from_sdf(topo, sdf.normalized, params, &initial_seconds);
+      } else {
+        ld = local_depth(mesh, topo, params.local_depth);
+      }
+    }
+  });
+  out.seconds.gmm = initial_seconds.gmm;
+  out.seconds.graph_cut = initial_seconds.graph_cut;
+  out.seconds.parts = initial_seconds.parts;
+  // What local depth added to the wall clock (nothing when a thread was free for it).
+  const double local_depth_wall =
+      std::max(0.0, clock.lap() - initial_seconds.gmm - initial_seconds.graph_cut -
+                        initial_seconds.parts);
   out.clusters = initial.clusters;
   out.initial_parts = initial.num_parts;
   out.initial_labels = std::move(initial.parts);
-  clock.lap();
 
   if (stage == Stage::kInitial) {
     out.labels = out.initial_labels;
@@ -95,7 +129,6 @@ Segmentation segment_mesh(const Mesh& mesh, const Params& params, Stage stage) {
     // no part changes.
     // Then cefm's own final merge across boundaries that are not concave (MergeParams).
     HeuristicLog log;
-    const std::vector<double> ld = local_depth(mesh, topo, params.local_depth);
     out.labels =
         heuristic_segmentation(mesh, topo, out.initial_labels, sdf.normalized, ld, params, &log);
     out.labels = merge_assembled_parts(mesh, topo, out.labels, ld, params, &log);
@@ -104,7 +137,7 @@ Segmentation segment_mesh(const Mesh& mesh, const Params& params, Stage stage) {
     for (const HeuristicPart& p : log.parts) {
       out.parts.push_back({static_cast<int32_t>(p.faces.size()), p.area, p.convexity, p.depth});
     }
-    out.seconds.heuristic = clock.lap();
+    out.seconds.heuristic = local_depth_wall + clock.lap();
   }
   out.sdf_raw = std::move(sdf.raw);
   out.sdf_normalized = std::move(sdf.normalized);

@@ -26,6 +26,9 @@ struct PartSummary {
   int depth = 0;           // number of heuristic splits that made the part (0: initial)
 };
 
+// Wall-clock seconds per stage. `topology` includes the SDF's ray-casting scene, built
+// alongside it; `heuristic` includes local depth, which runs alongside GMM, graph cut and
+// parts and adds only what it does not overlap.
 struct StageSeconds {
   double topology = 0, sdf = 0, gmm = 0, graph_cut = 0, parts = 0, heuristic = 0;
   double total() const { return topology + sdf + gmm + graph_cut + parts + heuristic; }
