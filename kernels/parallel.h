@@ -6,12 +6,15 @@
 // which case it runs in order on the calling thread. Bodies must write only to their own
 // range, so results never depend on the thread count.
 //
+// `parallel_invoke(a, b)` runs a() and b() as a two-item parallel_for: side by side when a
+// thread is free, a then b under CEFM_SERIAL.
+//
 // `parallel_for_each_fed(items, body)` calls body(item, feed) for every item and for every
 // item a body passes to feed(T&&), in any order and on any thread; bodies must not share
 // unguarded state. Under CEFM_SERIAL it runs in order on the calling thread (items in
 // order, fed items after them, first fed first).
 //
-// Under ThreadSanitizer both tell TSan about their fork and join (Debian's oneTBB is not
+// Under ThreadSanitizer the loops tell TSan about their fork and join (Debian's oneTBB is not
 // instrumented, so TSan cannot see them): everything written before the call happens before
 // every chunk (every body, and everything a body wrote before feeding an item happens before
 // that item's body), and every chunk before the return. A chunk that touches another
@@ -40,8 +43,8 @@ namespace cefm {
 
 namespace parallel_detail {
 #if defined(__SANITIZE_THREAD__)
-// The happens-before token of parallel_for_each_fed: every body acquires it when it starts
-// and releases it when it ends or feeds an item.
+// The happens-before token of the loops below: every chunk or body acquires it when it
+// starts and releases it when it ends or hands work on.
 inline char token = 0;
 inline void acquire() { __tsan_acquire(&token); }
 inline void release() { __tsan_release(&token); }
@@ -110,27 +113,26 @@ void parallel_for(std::size_t n, std::size_t grain, const Body& body) {
   // and every chunk acquires before touching either. Chunks
   // that overlap in time stay unordered, so a chunk that strays into another's range is
   // reported.
-  static char token = 0;
   struct Chunk {
     const Body* body;
     explicit Chunk(const Body* b) : body(b) {}
     // The acquire comes first, before the member is written: the task's memory may be one
     // oneTBB's pool recycled from a chunk another thread ran.
-    Chunk(const Chunk& other) : body((__tsan_acquire(&token), other.body)) {
-      __tsan_release(&token);
+    Chunk(const Chunk& other) : body((parallel_detail::acquire(), other.body)) {
+      parallel_detail::release();
     }
     Chunk& operator=(const Chunk&) = delete;
     void operator()(const tbb::blocked_range<std::size_t>& r) const {
-      __tsan_acquire(&token);
+      parallel_detail::acquire();
       (*body)(r.begin(), r.end());
-      __tsan_release(&token);
+      parallel_detail::release();
     }
   };
-  __tsan_release(&token);
+  parallel_detail::release();
   tbb::this_task_arena::isolate([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), Chunk(&body));
   });
-  __tsan_acquire(&token);
+  parallel_detail::acquire();
 #else
   tbb::this_task_arena::isolate([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
@@ -138,6 +140,19 @@ void parallel_for(std::size_t n, std::size_t grain, const Body& body) {
   });
 #endif
 #endif
+}
+
+template <typename A, typename B>
+void parallel_invoke(const A& a, const B& b) {
+  parallel_for(2, 1, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t task = begin; task < end; ++task) {
+      if (task == 0) {
+        a();
+      } else {
+        b();
+      }
+    }
+  });
 }
 
 }  // namespace cefm

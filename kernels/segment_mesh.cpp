@@ -77,15 +77,8 @@ Segmentation segment_mesh(const Mesh& mesh, const Params& params, Stage stage) {
   // depend on the mesh only, so they are built side by side.
   Topology topo;
   std::optional<RayCaster> caster;
-  parallel_for(2, 1, [&](size_t begin, size_t end) {
-    for (size_t task = begin; task < end; ++task) {
-      if (task == 0) {
-        topo = build_topology(mesh);
-      } else {
-        caster.emplace(mesh, sdf_caster_options(params.sdf));
-      }
-    }
-  });
+  parallel_invoke([&] { topo = build_topology(mesh); },
+                  [&] { caster.emplace(mesh, sdf_caster_options(params.sdf)); });
   out.seconds.topology = clock.lap();
 
   // Sec. 3.1: shape diameter function, raw and normalised.
@@ -100,15 +93,11 @@ Segmentation segment_mesh(const Mesh& mesh, const Params& params, Stage stage) {
   InitialLabels initial;
   std::vector<double> ld;
   StageSeconds initial_seconds;
-  parallel_for(full ? 2 : 1, 1, [&](size_t begin, size_t end) {
-    for (size_t task = begin; task < end; ++task) {
-      if (task == 0) {
-        initial = initial_labels_from_sdf(topo, sdf.normalized, params, &initial_seconds);
-      } else {
-        ld = local_depth(mesh, topo, params.local_depth);
-      }
-    }
-  });
+  parallel_invoke(
+      [&] { initial = initial_labels_from_sdf(topo, sdf.normalized, params, &initial_seconds); },
+      [&] {
+        if (full) ld = local_depth(mesh, topo, params.local_depth);
+      });
   out.seconds.gmm = initial_seconds.gmm;
   out.seconds.graph_cut = initial_seconds.graph_cut;
   out.seconds.parts = initial_seconds.parts;
