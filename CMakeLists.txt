@@ -45,9 +45,9 @@ else()
                         INTERFACE_INCLUDE_DIRECTORIES "${STB_INCLUDE_DIR}")
 endif()
 
-add_subdirectory(kernels)
-add_subdirectory(io)
-add_subdirectory(pipeline)
+add_subdirectory(src)
+add_subdirectory(testing)
+add_subdirectory(app)
 
 if(CEFM_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)

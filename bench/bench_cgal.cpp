@@ -7,8 +7,8 @@
 // BM_CefmVsCgal runs both methods back to back in every iteration and reports each one's
 // time and their ratio, so the ratio comes from one process under the same machine load.
 #include "bench/bench_common.h"
-#include "kernels/params.h"
-#include "kernels/segment_mesh.h"
+#include <cefm/params.h>
+#include "method/segment_mesh.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -33,7 +33,7 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 using FaceIndex = SurfaceMesh::Face_index;
 
-// CGAL's documented defaults (CGAL 5.5 manual, Triangulated Surface Mesh Segmentation).
+// CGAL's documented defaults (CGAL 5.5 manual, Triangulated Surface TriMesh Segmentation).
 constexpr double kCgalConeAngle = 2.0 / 3.0 * CGAL_PI;
 constexpr std::size_t kCgalRays = 25;
 constexpr std::size_t kCgalClusters = 5;

@@ -6,9 +6,9 @@
 #pragma once
 
 #include "io/mesh_io.h"
-#include "kernels/mesh.h"
-#include "kernels/params.h"
-#include "kernels/segment_mesh.h"
+#include "core/tri_mesh.h"
+#include <cefm/params.h>
+#include "method/segment_mesh.h"
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
@@ -30,7 +30,7 @@
 namespace cefm::bench {
 
 struct BenchMesh {
-  Mesh mesh;          // repaired, ready for segment_mesh
+  TriMesh mesh;          // repaired, ready for segment_mesh
   std::string name;   // e.g. "psb 61" or "revolution"
   std::string error;  // non-empty: the mesh could not be prepared (benchmarks skip)
 };
@@ -105,7 +105,7 @@ inline const BenchMesh& psb_mesh(int id) {
     return *slot;
   }
   try {
-    const Mesh raw(std::move(loaded.value().positions), std::move(loaded.value().triangles));
+    const TriMesh raw(std::move(loaded.value().positions), std::move(loaded.value().triangles));
     slot->mesh = repair_for_segmentation(raw).mesh;
   } catch (const std::exception& e) {
     slot->error = path + ": " + e.what();
@@ -140,7 +140,7 @@ inline double revolution_radius(double t) {
 
 // Closed, manifold, outward-oriented surface of revolution about z (length 3) with
 // 2 * around * (along - 1) faces: `along` steps pole to pole, `around` vertices per ring.
-inline Mesh revolution(int around, int along) {
+inline TriMesh revolution(int around, int along) {
   const double length = 3.0;
   std::vector<Vec3> positions;
   std::vector<Tri> triangles;
@@ -169,7 +169,7 @@ inline Mesh revolution(int around, int along) {
   for (int k = 0; k < around; ++k) {
     triangles.push_back({top, ring(along - 1, k), ring(along - 1, k + 1)});
   }
-  return Mesh(std::move(positions), std::move(triangles));
+  return TriMesh(std::move(positions), std::move(triangles));
 }
 
 // The revolution shape with about `faces` faces, triangles near-equilateral at the bulges.
@@ -187,7 +187,7 @@ inline const BenchMesh& revolution_mesh(int64_t faces) {
 }
 
 // Midpoint 1-to-4 subdivision (same shape, 4x faces; orientation kept).
-inline Mesh subdivide_midpoint(const Mesh& mesh) {
+inline TriMesh subdivide_midpoint(const TriMesh& mesh) {
   std::vector<Vec3> positions = mesh.positions();
   std::vector<Tri> triangles;
   triangles.reserve(4 * static_cast<size_t>(mesh.num_faces()));
@@ -207,7 +207,7 @@ inline Mesh subdivide_midpoint(const Mesh& mesh) {
     triangles.push_back({ca, bc, t[2]});
     triangles.push_back({ab, bc, ca});
   }
-  return Mesh(std::move(positions), std::move(triangles));
+  return TriMesh(std::move(positions), std::move(triangles));
 }
 
 // The PSB mesh nearest `faces` faces subdivided `levels` times (cached).

@@ -14,12 +14,12 @@
 #include <vector>
 
 #include "io/mesh_io.h"
-#include "kernels/fast_marching.h"
-#include "kernels/local_depth.h"
-#include "kernels/params.h"
-#include "kernels/shapes.h"
-#include "kernels/split.h"
-#include "kernels/topology.h"
+#include "geometry/fast_marching.h"
+#include "method/local_depth.h"
+#include <cefm/params.h>
+#include "testing/shapes.h"
+#include "method/split.h"
+#include "core/topology.h"
 
 namespace {
 
@@ -27,7 +27,7 @@ using namespace cefm;
 
 struct Input {
   std::string error;
-  Mesh mesh;
+  TriMesh mesh;
   Topology topo;
   std::vector<double> local_depth;
   bool sphere = false;
@@ -46,7 +46,7 @@ const Input& psb_input() {
       out->error = loaded.error().message();
       return out;
     }
-    out->mesh = Mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
+    out->mesh = TriMesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
     out->topo = build_topology(out->mesh);
     out->local_depth = local_depth(out->mesh, out->topo, LocalDepthParams{});
     return out;

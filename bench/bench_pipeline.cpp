@@ -4,8 +4,8 @@
 // run (ms) as segment_mesh measures it, and the part count. The mesh is read and repaired
 // outside the timed loop; the result is checked once (bench_common.h) before timing.
 #include "bench/bench_common.h"
-#include "kernels/params.h"
-#include "kernels/segment_mesh.h"
+#include <cefm/params.h>
+#include "method/segment_mesh.h"
 
 #include <benchmark/benchmark.h>
 

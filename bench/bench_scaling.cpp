@@ -8,8 +8,8 @@
 // revolution shape with CEFM_BENCH_WRITE_FACES faces (default 1,000,000) to that path as OFF,
 // so `cefm segment` can be measured on exactly the benchmarked mesh (scripts/bench.sh).
 #include "bench/bench_common.h"
-#include "kernels/params.h"
-#include "kernels/segment_mesh.h"
+#include <cefm/params.h>
+#include "method/segment_mesh.h"
 
 #include <benchmark/benchmark.h>
 
@@ -84,7 +84,7 @@ BENCHMARK(BM_ScalingPsb)
     ->UseRealTime();
 
 // A plain ASCII OFF, coordinates with round-trip precision.
-bool write_off(const std::string& path, const Mesh& mesh) {
+bool write_off(const std::string& path, const TriMesh& mesh) {
   std::FILE* out = std::fopen(path.c_str(), "w");
   if (!out) return false;
   bool ok = std::fprintf(out, "OFF\n%d %d 0\n", mesh.num_vertices(), mesh.num_faces()) > 0;

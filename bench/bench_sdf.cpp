@@ -2,10 +2,10 @@
 // faces and on an icosphere, with one and two threads; and the bare Embree ray paths (single
 // rays, 4/8/16-wide packets, 1M streams) on the same cones.
 #include "io/mesh_io.h"
-#include "kernels/ray_caster.h"
-#include "kernels/sdf.h"
-#include "kernels/shapes.h"
-#include "kernels/topology.h"
+#include "geometry/ray_caster.h"
+#include "method/sdf.h"
+#include "testing/shapes.h"
+#include "core/topology.h"
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
@@ -22,14 +22,14 @@ namespace {
 using namespace cefm;
 
 struct Prepared {
-  Mesh mesh;
+  TriMesh mesh;
   Topology topo;
   std::unique_ptr<RayCaster> caster;         // exact skip by Embree's filter (skip_offset 0)
   std::unique_ptr<RayCaster> offset_caster;  // the SDF's own: skip_offset = self_hit_offset
   std::string error;
 };
 
-// Mesh 0 is a level-5 icosphere (20,480 faces); others are PSB ids.
+// TriMesh 0 is a level-5 icosphere (20,480 faces); others are PSB ids.
 const Prepared& prepared(int id) {
   static std::map<int, std::unique_ptr<Prepared>> cache;
   auto& slot = cache[id];
@@ -48,7 +48,7 @@ const Prepared& prepared(int id) {
       slot->error = loaded.error().message();
       return *slot;
     }
-    slot->mesh = Mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
+    slot->mesh = TriMesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
   }
   slot->topo = build_topology(slot->mesh);
   slot->caster = std::make_unique<RayCaster>(slot->mesh);

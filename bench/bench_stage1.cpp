@@ -2,13 +2,13 @@
 // on a PSB mesh's initial cut problem (k = 3) with each max-flow back end, connected parts.
 // The two back ends are checked once to give identical labels.
 #include "io/mesh_io.h"
-#include "kernels/gmm.h"
-#include "kernels/graph_cut.h"
-#include "kernels/mesh_energy.h"
-#include "kernels/params.h"
-#include "kernels/sdf.h"
-#include "kernels/segments.h"
-#include "kernels/topology.h"
+#include "method/gmm.h"
+#include "geometry/graph_cut.h"
+#include "method/cut_energy.h"
+#include <cefm/params.h>
+#include "method/sdf.h"
+#include "method/parts.h"
+#include "core/topology.h"
 
 #include <benchmark/benchmark.h>
 
@@ -85,7 +85,7 @@ const Stage1Input& stage1_input(int id) {
     slot->error = loaded.error().message();
     return *slot;
   }
-  const Mesh mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
+  const TriMesh mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
   const Params params;
   slot->topo = build_topology(mesh);
   slot->nsdf = compute_sdf(mesh, slot->topo, params.sdf).normalized;

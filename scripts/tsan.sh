@@ -4,9 +4,9 @@
 # renderer) into build-tsan/ (or $CEFM_TSAN_BUILD_DIR) with -DCEFM_TSAN=ON and runs them with
 # oneTBB held to two threads. Any report fails the run (halt_on_error).
 #
-# What is covered: every loop of cefm::parallel_for (kernels/parallel.h), which tells TSan
+# What is covered: every loop of cefm::parallel_for (src/core/parallel.h), which tells TSan
 # about its fork and join, so a chunk that reads or writes another chunk's range is reported.
-# What is not: the flow graph of pipeline/flow.cpp. Debian's libtbb is not built with
+# What is not: the flow graph of app/flow.cpp. Debian's libtbb is not built with
 # -fsanitize=thread, so TSan cannot see oneTBB pass a message from one node's thread to the
 # next; every message looks like a race (several hundred reports per run of test_flow, none
 # traced to cefm). Its determinism is checked instead by test_flow (labels identical for 1, 2

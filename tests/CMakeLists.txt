@@ -1,13 +1,14 @@
 include(GoogleTest)
 
 # cefm_add_test(NAME SOURCES... LABELS label... [LIBS lib...]): one GoogleTest executable
-# linked to cefm_kernels (plus LIBS, e.g. cefm_io or cefm_pipeline), every case registered
+# linked to the library with its internal headers and the test shapes (plus LIBS, e.g.
+# cefm_app), every case registered
 # with CTest under the given labels. Its main is test_main.cpp: CEFM_TEST_THREADS=N in the
 # environment limits the run to N oneTBB threads.
 function(cefm_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LABELS;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
-  target_link_libraries(${name} PRIVATE cefm_kernels GTest::gtest TBB::tbb
+  target_link_libraries(${name} PRIVATE cefm_internal cefm_testing GTest::gtest TBB::tbb
                         cefm_options ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE CEFM_DATA_DIR="${CEFM_DATA_DIR}"
@@ -19,26 +20,26 @@ endfunction()
 cefm_add_test(test_mesh SOURCES test_mesh.cpp LABELS unit)
 cefm_add_test(test_fast_marching SOURCES test_fast_marching.cpp test_split.cpp LABELS unit)
 cefm_add_test(test_metrics SOURCES test_metrics.cpp LABELS unit)
-cefm_add_test(test_metrics_psb SOURCES test_metrics_psb.cpp LABELS psb LIBS cefm_io)
+cefm_add_test(test_metrics_psb SOURCES test_metrics_psb.cpp LABELS psb LIBS)
 cefm_add_test(test_sdf SOURCES test_sdf.cpp LABELS unit)
 cefm_add_test(test_stage2_geom SOURCES test_convexity.cpp test_local_depth.cpp LABELS unit)
 cefm_add_test(test_stage1 SOURCES test_gmm.cpp test_graph_cut.cpp test_segments.cpp LABELS unit)
-cefm_add_test(test_sdf_cgal SOURCES test_sdf_cgal.cpp LABELS psb-slow LIBS cefm_io CGAL::CGAL)
-cefm_add_test(test_io SOURCES test_io.cpp LABELS io LIBS cefm_io)
-cefm_add_test(test_psb SOURCES test_psb.cpp LABELS psb LIBS cefm_pipeline cefm_io)
-cefm_add_test(test_gltf SOURCES test_gltf.cpp LABELS gltf LIBS cefm_pipeline cefm_io nlohmann_json::nlohmann_json)
+cefm_add_test(test_sdf_cgal SOURCES test_sdf_cgal.cpp LABELS psb-slow LIBS CGAL::CGAL)
+cefm_add_test(test_io SOURCES test_io.cpp LABELS io LIBS)
+cefm_add_test(test_psb SOURCES test_psb.cpp LABELS psb LIBS cefm_app)
+cefm_add_test(test_gltf SOURCES test_gltf.cpp LABELS gltf LIBS cefm_app nlohmann_json::nlohmann_json)
 cefm_add_test(test_bad_inputs SOURCES test_bad_inputs.cpp LABELS io LIBS nlohmann_json::nlohmann_json)
 if(TARGET test_bad_inputs)
   add_dependencies(test_bad_inputs cefm)
 endif()
-cefm_add_test(test_render SOURCES test_render.cpp LABELS unit LIBS cefm_pipeline cefm_io embree)
-cefm_add_test(test_flow SOURCES test_flow.cpp LABELS pipeline LIBS cefm_pipeline cefm_io)
-cefm_add_test(test_batch_crash SOURCES test_batch_crash.cpp LABELS pipeline LIBS cefm_io nlohmann_json::nlohmann_json)
+cefm_add_test(test_render SOURCES test_render.cpp LABELS unit LIBS cefm_app embree)
+cefm_add_test(test_flow SOURCES test_flow.cpp LABELS pipeline LIBS cefm_app)
+cefm_add_test(test_batch_crash SOURCES test_batch_crash.cpp LABELS pipeline LIBS nlohmann_json::nlohmann_json)
 if(TARGET test_batch_crash)
   add_dependencies(test_batch_crash cefm)
 endif()
 cefm_add_test(test_merge SOURCES test_merge.cpp LABELS unit)
-cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_pipeline cefm_io nlohmann_json::nlohmann_json)
+cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_app nlohmann_json::nlohmann_json)
 # GCC 12 reports a false maybe-uninitialized inside CGAL's SDF_calculation.h (a
 # boost::optional) at some optimisation levels; it is CGAL's code, not cefm's.
 if(TARGET test_sdf_cgal AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -51,5 +52,5 @@ set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIM
 # The ThreadSanitizer lane's self-check (scripts/tsan.sh): a clean and a racy parallel loop.
 if(CEFM_TSAN)
   add_executable(tsan_canary tsan_canary.cpp)
-  target_link_libraries(tsan_canary PRIVATE cefm_kernels TBB::tbb cefm_options)
+  target_link_libraries(tsan_canary PRIVATE cefm_internal TBB::tbb cefm_options)
 endif()

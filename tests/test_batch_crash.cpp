@@ -6,7 +6,7 @@
 // Inputs are analytic meshes written to a temporary folder (so the tests run without data),
 // plus the smallest PSB meshes when CEFM_DATA_DIR/psb/off is present.
 #include "io/mesh_io.h"
-#include "kernels/shapes.h"
+#include "testing/shapes.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -51,7 +51,7 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-void write_off(const fs::path& p, const Mesh& m) {
+void write_off(const fs::path& p, const TriMesh& m) {
   std::string s = "OFF\n" + std::to_string(m.num_vertices()) + " " +
                   std::to_string(m.num_faces()) + " 0\n";
   char buf[128];
@@ -214,7 +214,7 @@ class BatchCrash : public ::testing::Test {
       for (const std::string& f : kFormats) outputs_.insert(fs::path(in).stem().string() + "." + f);
     }
   }
-  void add(const std::string& name, const Mesh& m) {
+  void add(const std::string& name, const TriMesh& m) {
     const fs::path p = dir_ / "in" / (name + ".off");
     write_off(p, m);
     inputs_.push_back(p.string());

@@ -1,8 +1,8 @@
-#include "kernels/convexity.h"
+#include "method/convexity.h"
 
-#include "kernels/convex_hull.h"
-#include "kernels/shapes.h"
-#include "kernels/topology.h"
+#include "geometry/convex_hull.h"
+#include "testing/shapes.h"
+#include "core/topology.h"
 
 #include <gtest/gtest.h>
 
@@ -18,13 +18,13 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::vector<int32_t> all_faces(const Mesh& m) {
+std::vector<int32_t> all_faces(const TriMesh& m) {
   std::vector<int32_t> f(static_cast<size_t>(m.num_faces()));
   std::iota(f.begin(), f.end(), 0);
   return f;
 }
 
-std::vector<int32_t> faces_where(const Mesh& m, const std::function<bool(const Vec3&)>& keep) {
+std::vector<int32_t> faces_where(const TriMesh& m, const std::function<bool(const Vec3&)>& keep) {
   std::vector<int32_t> out;
   for (int32_t f = 0; f < m.num_faces(); ++f) {
     const Tri& t = m.triangle(f);
@@ -34,7 +34,7 @@ std::vector<int32_t> faces_where(const Mesh& m, const std::function<bool(const V
   return out;
 }
 
-PartConvexity whole(const Mesh& m) { return part_convexity(m, build_topology(m), all_faces(m)); }
+PartConvexity whole(const TriMesh& m) { return part_convexity(m, build_topology(m), all_faces(m)); }
 
 TEST(Convexity, CubeAndIcosphereAreConvex) {
   for (int n : {1, 3}) {
@@ -45,7 +45,7 @@ TEST(Convexity, CubeAndIcosphereAreConvex) {
     EXPECT_NEAR(c.hull_volume, 1.0, 1e-12);
     EXPECT_NEAR(c.convexity, 1.0, 1e-3);
   }
-  const Mesh s = icosphere(3, 2.0);
+  const TriMesh s = icosphere(3, 2.0);
   const PartConvexity c = whole(s);
   EXPECT_FALSE(c.degenerate);
   EXPECT_NEAR(c.volume, signed_volume(s), 1e-9);
@@ -86,7 +86,7 @@ TEST(Convexity, TorusMatchesAnalyticRatio) {
 
 TEST(Convexity, OpenBoxIsClosedAlongItsRim) {
   // A box without its top (+z) face group: one loop, closed by a planar fan.
-  const Mesh b = box(1, 1, 1, 2);
+  const TriMesh b = box(1, 1, 1, 2);
   const auto part = faces_where(b, [](const Vec3& c) { return c.z() < 1.0 - 1e-9; });
   const PartConvexity c = part_convexity(b, build_topology(b), part);
   EXPECT_EQ(c.boundary_loops, 1);
@@ -103,7 +103,7 @@ TEST(Convexity, OpenBoxIsClosedAlongItsRim) {
 TEST(Convexity, CylinderCutAndTubeWithTwoLoops) {
   const int seg = 32;
   const double polygon = 0.5 * seg * std::sin(2 * kPi / seg);  // area of the inscribed 32-gon
-  const Mesh cyl = cylinder(1.0, 2.0, seg, 4);
+  const TriMesh cyl = cylinder(1.0, 2.0, seg, 4);
   const Topology topo = build_topology(cyl);
   const auto lower = faces_where(cyl, [](const Vec3& c) { return c.z() < 1.0; });
   const PartConvexity h = part_convexity(cyl, topo, lower);
@@ -122,7 +122,7 @@ TEST(Convexity, CylinderCutAndTubeWithTwoLoops) {
 TEST(Convexity, PinchedBoundarySplitsIntoTwoLoops) {
   // Remove two diagonally opposite top quads of a 2x2-split box: the holes touch at the top
   // centre vertex, so the boundary visits it twice.
-  const Mesh b = box(1, 1, 1, 2);
+  const TriMesh b = box(1, 1, 1, 2);
   const auto part = faces_where(b, [](const Vec3& c) {
     if (c.z() < 1.0 - 1e-9) return true;
     return (c.x() < 0.5) != (c.y() < 0.5);
@@ -134,7 +134,7 @@ TEST(Convexity, PinchedBoundarySplitsIntoTwoLoops) {
 }
 
 TEST(Convexity, IcosphereHemispheres) {
-  const Mesh s = icosphere(3, 1.0);
+  const TriMesh s = icosphere(3, 1.0);
   const Topology topo = build_topology(s);
   const double total = signed_volume(s);
   const auto upper = faces_where(s, [](const Vec3& c) { return c.z() > 1e-12; });
@@ -167,7 +167,7 @@ TEST(Convexity, IcosphereHemispheres) {
 }
 
 TEST(Convexity, FlatAndTinyPartsAreDegenerate) {
-  const Mesh g = grid(2, 1, 8, 4);
+  const TriMesh g = grid(2, 1, 8, 4);
   const Topology topo = build_topology(g);
   const PartConvexity c = part_convexity(g, topo, all_faces(g));
   EXPECT_TRUE(c.degenerate);
@@ -184,20 +184,20 @@ TEST(Convexity, FlatAndTinyPartsAreDegenerate) {
   // threshold 1e-12 * diag^3 ~ 1.1e-11); bent by 1e-6 it is not.
   std::vector<Vec3> p = g.positions();
   p[10].z() = 1e-12;
-  const Mesh bent(p, g.triangles());
+  const TriMesh bent(p, g.triangles());
   const PartConvexity b = part_convexity(bent, build_topology(bent), all_faces(bent));
   EXPECT_TRUE(b.degenerate);
   p[10].z() = 1e-6;
-  const Mesh tent(p, g.triangles());
+  const TriMesh tent(p, g.triangles());
   EXPECT_FALSE(part_convexity(tent, build_topology(tent), all_faces(tent)).degenerate);
   EXPECT_THROW(part_convexity(g, topo, {g.num_faces()}), std::invalid_argument);
 }
 
 TEST(Convexity, InvariantUnderSimilarity) {
-  const Mesh l = l_solid(2);
+  const TriMesh l = l_solid(2);
   const Eigen::Matrix3d rot =
       Eigen::AngleAxisd(0.9, Vec3(1, 2, 3).normalized()).toRotationMatrix();
-  const Mesh t = transformed(l, rot, 3.0, Vec3(10, -4, 7));
+  const TriMesh t = transformed(l, rot, 3.0, Vec3(10, -4, 7));
   const PartConvexity a = whole(l), b = whole(t);
   EXPECT_NEAR(a.convexity, b.convexity, 1e-9);
   EXPECT_NEAR(b.volume, 27.0 * a.volume, 1e-8);
@@ -205,7 +205,7 @@ TEST(Convexity, InvariantUnderSimilarity) {
 
 TEST(Convexity, BatchEqualsSingle) {
   // Torus cut into four quadrants about z plus an L solid, as one mesh with five parts.
-  const Mesh m = concatenate({torus(2.0, 0.5, 32, 16),
+  const TriMesh m = concatenate({torus(2.0, 0.5, 32, 16),
                               transformed(l_solid(2), Eigen::Matrix3d::Identity(), 1.0,
                                           Vec3(5, 0, 0))});
   const Topology topo = build_topology(m);

@@ -7,14 +7,14 @@
 #include <stdexcept>
 #include <vector>
 
-#include "kernels/fast_marching.h"
-#include "kernels/shapes.h"
-#include "kernels/topology.h"
+#include "geometry/fast_marching.h"
+#include "testing/shapes.h"
+#include "core/topology.h"
 
 namespace cefm {
 namespace {
 
-int32_t nearest_vertex(const Mesh& mesh, const Vec3& p) {
+int32_t nearest_vertex(const TriMesh& mesh, const Vec3& p) {
   int32_t best = 0;
   for (int32_t v = 1; v < mesh.num_vertices(); ++v) {
     if ((mesh.position(v) - p).norm() < (mesh.position(best) - p).norm()) best = v;
@@ -24,7 +24,7 @@ int32_t nearest_vertex(const Mesh& mesh, const Vec3& p) {
 
 // Mean of |d - exact| / exact over vertices with exact > min_exact.
 template <typename Exact>
-double mean_relative_error(const Mesh& mesh, const std::vector<double>& d, double min_exact,
+double mean_relative_error(const TriMesh& mesh, const std::vector<double>& d, double min_exact,
                            Exact exact) {
   double sum = 0.0;
   int n = 0;
@@ -39,7 +39,7 @@ double mean_relative_error(const Mesh& mesh, const std::vector<double>& d, doubl
 
 using Update = FastMarching::Update;
 
-double grid_error(const Mesh& mesh, int32_t src, Update update = Update::kPlaneWave) {
+double grid_error(const TriMesh& mesh, int32_t src, Update update = Update::kPlaneWave) {
   const Topology topo = build_topology(mesh);
   FastMarching fm(mesh, topo, update);
   const std::vector<double> d = fm.run({src});
@@ -49,7 +49,7 @@ double grid_error(const Mesh& mesh, int32_t src, Update update = Update::kPlaneW
 }
 
 double sphere_error(int levels, Update update = Update::kPlaneWave) {
-  const Mesh mesh = icosphere(levels, 1.0);
+  const TriMesh mesh = icosphere(levels, 1.0);
   const Topology topo = build_topology(mesh);
   FastMarching fm(mesh, topo, update);
   const std::vector<double> d = fm.run({0});
@@ -61,7 +61,7 @@ double sphere_error(int levels, Update update = Update::kPlaneWave) {
 
 TEST(FastMarching, FlatGridMatchesEuclideanDistance) {
   // The plane wave is first order with its largest error near the point source.
-  const Mesh mesh = grid(2.0, 2.0, 160, 160);
+  const TriMesh mesh = grid(2.0, 2.0, 160, 160);
   const int32_t src = nearest_vertex(mesh, Vec3(1.0, 1.0, 0.0));
   EXPECT_LT(grid_error(mesh, src), 0.01);
   // The point-source front is exact on a flat mesh.
@@ -73,7 +73,7 @@ TEST(FastMarching, ObtuseShearedGridMatchesEuclideanDistance) {
   // obtuse corners go through the unfolding step.
   Eigen::Matrix3d shear = Eigen::Matrix3d::Identity();
   shear(0, 1) = 1.5;
-  const Mesh mesh = transformed(grid(2.0, 2.0, 80, 80), shear, 1.0, Vec3::Zero());
+  const TriMesh mesh = transformed(grid(2.0, 2.0, 80, 80), shear, 1.0, Vec3::Zero());
   const Topology topo = build_topology(mesh);
   int obtuse = 0;
   for (int32_t f = 0; f < mesh.num_faces(); ++f) {
@@ -99,14 +99,14 @@ TEST(FastMarching, IcosphereMatchesGreatCircleDistance) {
 TEST(FastMarching, ErrorShrinksUnderRefinement) {
   EXPECT_LT(sphere_error(5), sphere_error(3));
   EXPECT_LT(sphere_error(5, Update::kPointSource), sphere_error(3, Update::kPointSource));
-  const Mesh coarse = grid(2.0, 2.0, 16, 16);
-  const Mesh fine = grid(2.0, 2.0, 64, 64);
+  const TriMesh coarse = grid(2.0, 2.0, 16, 16);
+  const TriMesh fine = grid(2.0, 2.0, 64, 64);
   EXPECT_LT(grid_error(fine, nearest_vertex(fine, Vec3(0.5, 0.5, 0.0))),
             grid_error(coarse, nearest_vertex(coarse, Vec3(0.5, 0.5, 0.0))));
 }
 
 TEST(FastMarching, ZeroAtSourcesAndNeverBelowEuclidean) {
-  for (const Mesh& mesh : {icosphere(3, 2.0), grid(1.0, 3.0, 10, 30), torus(2.0, 0.5, 40, 16)}) {
+  for (const TriMesh& mesh : {icosphere(3, 2.0), grid(1.0, 3.0, 10, 30), torus(2.0, 0.5, 40, 16)}) {
     for (Update update : {Update::kPlaneWave, Update::kPointSource}) {
       const Topology topo = build_topology(mesh);
       FastMarching fm(mesh, topo, update);
@@ -126,7 +126,7 @@ TEST(FastMarching, ZeroAtSourcesAndNeverBelowEuclidean) {
 }
 
 TEST(FastMarching, MultiSourceIsMinimumOfSingleSources) {
-  const Mesh mesh = icosphere(3);
+  const TriMesh mesh = icosphere(3);
   const Topology topo = build_topology(mesh);
   FastMarching fm(mesh, topo);
   const std::vector<double> d0 = fm.run({5});
@@ -139,7 +139,7 @@ TEST(FastMarching, MultiSourceIsMinimumOfSingleSources) {
 }
 
 TEST(FastMarching, RegionLeavesOutsideAtInfinityAndOnlyLengthens) {
-  const Mesh mesh = grid(2.0, 1.0, 40, 20);
+  const TriMesh mesh = grid(2.0, 1.0, 40, 20);
   const Topology topo = build_topology(mesh);
   FastMarching fm(mesh, topo);
   const int32_t src = nearest_vertex(mesh, Vec3(0.2, 0.5, 0.0));
@@ -173,7 +173,7 @@ TEST(FastMarching, RegionLeavesOutsideAtInfinityAndOnlyLengthens) {
 
 TEST(FastMarching, RegionAroundAHoleGoesAround) {
   // A square hole in the middle of a sheet: the distance across it grows to the detour.
-  const Mesh mesh = grid(3.0, 3.0, 60, 60);
+  const TriMesh mesh = grid(3.0, 3.0, 60, 60);
   const Topology topo = build_topology(mesh);
   std::vector<int32_t> faces;
   for (int32_t f = 0; f < mesh.num_faces(); ++f) {
@@ -194,7 +194,7 @@ TEST(FastMarching, AcceptedOrderAndUpwindAreCausal) {
   Eigen::Matrix3d shear = Eigen::Matrix3d::Identity();
   shear(0, 1) = 1.2;
   for (const bool sheared : {false, true}) {
-    const Mesh mesh =
+    const TriMesh mesh =
         sheared ? transformed(grid(1.0, 1.0, 20, 20), shear, 1.0, Vec3::Zero()) : icosphere(3);
     int neighbours = 0;
     const Topology topo = build_topology(mesh);
@@ -233,7 +233,7 @@ TEST(FastMarching, AcceptedOrderAndUpwindAreCausal) {
 }
 
 TEST(FastMarching, ReusedSolverGivesIdenticalRuns) {
-  const Mesh mesh = torus(2.0, 0.7, 30, 12);
+  const TriMesh mesh = torus(2.0, 0.7, 30, 12);
   const Topology topo = build_topology(mesh);
   FastMarching fm(mesh, topo);
   const std::vector<double> first = fm.run({3});

@@ -2,10 +2,10 @@
 // one bad input never stops the others, shards partition the input list, outputs are whole.
 #include "io/mesh_io.h"
 #include "io/writers.h"
-#include "kernels/shapes.h"
-#include "pipeline/batch.h"
-#include "pipeline/flow.h"
-#include "pipeline/segment_job.h"
+#include "testing/shapes.h"
+#include "app/batch.h"
+#include "app/flow.h"
+#include "app/segment_job.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -22,7 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string off_text(const Mesh& m) {
+std::string off_text(const TriMesh& m) {
   std::string s = "OFF\n" + std::to_string(m.num_vertices()) + " " +
                   std::to_string(m.num_faces()) + " 0\n";
   char buf[128];
@@ -45,7 +45,7 @@ class FlowTest : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "in");
     // Shapes with parts: a dumbbell-like chain of spheres, a torus, an L, a box.
-    const Mesh chain = concatenate({icosphere(3, 1.0), icosphere(3, 0.6, Vec3(2.5, 0, 0))});
+    const TriMesh chain = concatenate({icosphere(3, 1.0), icosphere(3, 0.6, Vec3(2.5, 0, 0))});
     write("a_chain.off", chain);
     write("b_torus.off", torus(2.0, 0.6, 48, 24));
     write("c_lsolid.off", l_solid(6));
@@ -59,7 +59,7 @@ class FlowTest : public ::testing::Test {
     std::sort(inputs_.begin(), inputs_.end());
   }
   void TearDown() override { fs::remove_all(dir_); }
-  void write(const std::string& name, const Mesh& m) {
+  void write(const std::string& name, const TriMesh& m) {
     const fs::path p = dir_ / "in" / name;
     std::ofstream(p) << off_text(m);
     inputs_.push_back(p.string());

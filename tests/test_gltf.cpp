@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "io/gltf.h"
-#include "kernels/shapes.h"
-#include "pipeline/segment_job.h"
+#include "testing/shapes.h"
+#include "app/segment_job.h"
 
 namespace cefm::io {
 namespace {
@@ -479,7 +479,7 @@ TEST(GltfWrite, PrimitivePerPartKeepsEveryFaceAndItsLabel) {
 }
 
 TEST(GltfWrite, PlainMeshAsGlb) {
-  const Mesh box = cefm::box(1, 2, 3);
+  const TriMesh box = cefm::box(1, 2, 3);
   std::vector<int32_t> labels(static_cast<size_t>(box.num_faces()));
   for (size_t f = 0; f < labels.size(); ++f) labels[f] = static_cast<int32_t>(f % 3);
   const fs::path out = fs::path(CEFM_BINARY_DIR) / "test_gltf_box.glb";

@@ -1,6 +1,6 @@
 // EM for 1-D Gaussian mixtures: recovery of seeded synthetic mixtures, determinism,
 // degenerate input, BIC choice of k.
-#include "kernels/gmm.h"
+#include "method/gmm.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // Alpha-expansion and max flow against brute force on small random graphs; the two max-flow
 // back ends against each other; the mesh energy of Eqs. 1-4 on a folded sheet.
-#include "kernels/graph_cut.h"
-#include "kernels/mesh_energy.h"
-#include "kernels/shapes.h"
-#include "kernels/topology.h"
+#include "geometry/graph_cut.h"
+#include "method/cut_energy.h"
+#include "testing/shapes.h"
+#include "core/topology.h"
 
 #include <gtest/gtest.h>
 
@@ -232,8 +232,8 @@ TEST(MaxFlow, BackendsAgreeOnLargerSparseGraphs) {
 
 // A unit-spaced sheet [0,2] x [0,1] whose half x > 1 is folded up by `angle` about the line
 // x = 1: a valley (concave crease) seen from the +z side its normals face.
-Mesh folded_sheet(int n, double angle) {
-  const Mesh flat = grid(2.0, 1.0, 2 * n, n);
+TriMesh folded_sheet(int n, double angle) {
+  const TriMesh flat = grid(2.0, 1.0, 2 * n, n);
   std::vector<Vec3> positions = flat.positions();
   for (auto& p : positions) {
     if (p.x() > 1.0) {
@@ -241,7 +241,7 @@ Mesh folded_sheet(int n, double angle) {
       p = Vec3(1.0 + t * std::cos(angle), p.y(), t * std::sin(angle));
     }
   }
-  return Mesh(positions, flat.triangles());
+  return TriMesh(positions, flat.triangles());
 }
 
 TEST(MeshEnergy, WeightsFollowEquationsTwoToFour) {

@@ -1,7 +1,7 @@
-#include "kernels/local_depth.h"
+#include "method/local_depth.h"
 
-#include "kernels/shapes.h"
-#include "kernels/topology.h"
+#include "testing/shapes.h"
+#include "core/topology.h"
 
 #include <gtest/gtest.h>
 
@@ -17,14 +17,14 @@ namespace {
 
 // Grid [0,2]x[0,1] with 20 x 10 quads (cell 0.1), lifted to z = height(x, y). Normals +z.
 template <typename Height>
-Mesh lifted_grid(const Height& height) {
-  const Mesh g = grid(2.0, 1.0, 20, 10);
+TriMesh lifted_grid(const Height& height) {
+  const TriMesh g = grid(2.0, 1.0, 20, 10);
   std::vector<Vec3> p = g.positions();
   for (Vec3& q : p) q.z() = height(q.x(), q.y());
-  return Mesh(p, g.triangles());
+  return TriMesh(p, g.triangles());
 }
 
-std::vector<double> depth(const Mesh& m) {
+std::vector<double> depth(const TriMesh& m) {
   return local_depth(m, build_topology(m), LocalDepthParams{});
 }
 
@@ -32,7 +32,7 @@ bool on_crease(const Vec3& p) { return std::abs(p.x() - 1.0) < 1e-12; }
 
 TEST(LocalDepth, VGrooveIsPositiveOnTheCrease) {
   const double slope = 0.5;
-  const Mesh m = lifted_grid([&](double x, double) { return slope * std::abs(x - 1.0); });
+  const TriMesh m = lifted_grid([&](double x, double) { return slope * std::abs(x - 1.0); });
   const std::vector<double> ld = depth(m);
   int crease = 0;
   for (int32_t v = 0; v < m.num_vertices(); ++v) {
@@ -56,7 +56,7 @@ TEST(LocalDepth, RidgeIsNonPositiveAndTipsAreNegative) {
   const double slope = 0.5;
   // A straight convex crease: its own neighbours lie in the tangent plane, so LD = 0 there,
   // and no vertex is positive.
-  const Mesh ridge = lifted_grid([&](double x, double) { return -slope * std::abs(x - 1.0); });
+  const TriMesh ridge = lifted_grid([&](double x, double) { return -slope * std::abs(x - 1.0); });
   const std::vector<double> ld = depth(ridge);
   for (int32_t v = 0; v < ridge.num_vertices(); ++v) {
     EXPECT_LE(ld[v], 1e-12) << v;
@@ -67,8 +67,8 @@ TEST(LocalDepth, RidgeIsNonPositiveAndTipsAreNegative) {
   // A tip (convex in every direction): the apex of a pyramid roof is strictly negative, the
   // apex of the same surface mirrored (a pit) strictly positive.
   auto pyramid = [&](double x, double y) { return -slope * (std::abs(x - 1) + std::abs(y - 0.5)); };
-  const Mesh roof = lifted_grid(pyramid);
-  const Mesh pit = lifted_grid([&](double x, double y) { return -pyramid(x, y); });
+  const TriMesh roof = lifted_grid(pyramid);
+  const TriMesh pit = lifted_grid([&](double x, double y) { return -pyramid(x, y); });
   const int32_t apex = 5 * 21 + 10;
   ASSERT_NEAR(roof.position(apex).x(), 1.0, 1e-12);
   ASSERT_NEAR(roof.position(apex).y(), 0.5, 1e-12);
@@ -77,11 +77,11 @@ TEST(LocalDepth, RidgeIsNonPositiveAndTipsAreNegative) {
 }
 
 TEST(LocalDepth, ClosedConvexShapesAreNegativeAndFlipSign) {
-  const Mesh tet = tetrahedron();
+  const TriMesh tet = tetrahedron();
   const std::vector<double> ld = depth(tet);
   std::vector<Tri> flipped;
   for (Tri t : tet.triangles()) flipped.push_back({t[0], t[2], t[1]});
-  const Mesh inside_out(tet.positions(), flipped);
+  const TriMesh inside_out(tet.positions(), flipped);
   const std::vector<double> inv = depth(inside_out);
   for (int v = 0; v < 4; ++v) {
     // Regular tetrahedron of edge 2 sqrt 2: each neighbour lies one edge's height below v
@@ -94,12 +94,12 @@ TEST(LocalDepth, ClosedConvexShapesAreNegativeAndFlipSign) {
 }
 
 TEST(LocalDepth, FlatGridIsZero) {
-  const Mesh g = grid(3.0, 2.0, 12, 8);
+  const TriMesh g = grid(3.0, 2.0, 12, 8);
   for (double d : depth(g)) EXPECT_NEAR(d, 0.0, 1e-12);
 }
 
 TEST(LocalDepth, RigidMotionInvariantAndLinearInScale) {
-  const Mesh t = torus(2.0, 0.5, 32, 16);
+  const TriMesh t = torus(2.0, 0.5, 32, 16);
   const std::vector<double> ld = depth(t);
   const Eigen::Matrix3d rot =
       Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
@@ -120,10 +120,10 @@ TEST(LocalDepth, RigidMotionInvariantAndLinearInScale) {
 }
 
 TEST(LocalDepth, IsolatedVertexGetsZeroAndBadRingsThrow) {
-  const Mesh tet = tetrahedron();
+  const TriMesh tet = tetrahedron();
   std::vector<Vec3> p = tet.positions();
   p.emplace_back(9, 9, 9);
-  const Mesh m(p, tet.triangles());
+  const TriMesh m(p, tet.triangles());
   const Topology topo = build_topology(m);
   const std::vector<double> ld = local_depth(m, topo, LocalDepthParams{});
   EXPECT_EQ(ld[4], 0.0);
@@ -135,7 +135,7 @@ TEST(LocalDepth, IsolatedVertexGetsZeroAndBadRingsThrow) {
 
 TEST(LocalDepth, RestrictedToAPart) {
   // Flat for x < 1, rising beyond: the crease is concave because of its right-hand side.
-  const Mesh m = lifted_grid(
+  const TriMesh m = lifted_grid(
       [](double x, double y) { return 0.5 * std::max(x - 1.0, 0.0) + 0.2 * y * y; });
   const Topology topo = build_topology(m);
   const std::vector<double> full = local_depth(m, topo, LocalDepthParams{});

@@ -1,11 +1,11 @@
 // The final merge: parts split across a smooth or convex boundary become one, parts that meet
 // at a concave crease stay apart, labels come out 0..m-1 by smallest face, and a second pass
 // changes nothing.
-#include "kernels/merge.h"
+#include "method/merge.h"
 
-#include "kernels/local_depth.h"
-#include "kernels/shapes.h"
-#include "kernels/topology.h"
+#include "method/local_depth.h"
+#include "testing/shapes.h"
+#include "core/topology.h"
 
 #include <gtest/gtest.h>
 
@@ -18,12 +18,12 @@
 namespace cefm {
 namespace {
 
-Vec3 centroid(const Mesh& m, int32_t f) {
+Vec3 centroid(const TriMesh& m, int32_t f) {
   const Tri& t = m.triangle(f);
   return (m.position(t[0]) + m.position(t[1]) + m.position(t[2])) / 3.0;
 }
 
-std::vector<int32_t> label_by(const Mesh& m, const std::function<int32_t(const Vec3&)>& label) {
+std::vector<int32_t> label_by(const TriMesh& m, const std::function<int32_t(const Vec3&)>& label) {
   std::vector<int32_t> out(static_cast<size_t>(m.num_faces()));
   for (int32_t f = 0; f < m.num_faces(); ++f) out[static_cast<size_t>(f)] = label(centroid(m, f));
   return out;
@@ -31,8 +31,8 @@ std::vector<int32_t> label_by(const Mesh& m, const std::function<int32_t(const V
 
 // A wide cylinder (radius 1, z in [0, 2]) with a narrow one (radius 0.5, z in [2, 4]) on its
 // top: the ring where the narrow one meets the annulus z = 2 is a 90-degree concave crease.
-Mesh stepped_cylinder() {
-  const Mesh c = cylinder(1.0, 4.0, 32, 4);
+TriMesh stepped_cylinder() {
+  const TriMesh c = cylinder(1.0, 4.0, 32, 4);
   std::vector<Vec3> p = c.positions();
   for (Vec3& v : p) {
     if (v.z() > 2.5) {
@@ -41,7 +41,7 @@ Mesh stepped_cylinder() {
     }
     if (std::abs(v.z() - 3.0) < 1e-9) v.z() = 2.0;
   }
-  return Mesh(std::move(p), c.triangles());
+  return TriMesh(std::move(p), c.triangles());
 }
 
 bool is_narrow(const Vec3& c) { return c.z() > 2.0 + 1e-6; }
@@ -58,12 +58,12 @@ const MergeParams::Criterion kCriteria[] = {MergeParams::Criterion::kConcaveFrac
                                             MergeParams::Criterion::kSignedAngle};
 
 struct Fixture {
-  explicit Fixture(Mesh m)
+  explicit Fixture(TriMesh m)
       : mesh(std::move(m)), topo(build_topology(mesh)), ld(local_depth(mesh, topo, {})) {}
   MergeResult merge(const std::vector<int32_t>& labels, const Params& p) const {
     return merge_parts(mesh, topo, labels, ld, p);
   }
-  Mesh mesh;
+  TriMesh mesh;
   Topology topo;
   std::vector<double> ld;
 };
@@ -160,7 +160,7 @@ TEST(Merge, SmoothSplitsMergeButTheCreaseStaysAndLabelsAreOrdered) {
 }
 
 TEST(Merge, SecondPassChangesNothing) {
-  for (const Mesh& m : {stepped_cylinder(), icosphere(3, 1.0), l_solid(4)}) {
+  for (const TriMesh& m : {stepped_cylinder(), icosphere(3, 1.0), l_solid(4)}) {
     const Fixture fx(m);
     // Many small pieces: a coarse grid of cells over the face centroids.
     const std::vector<int32_t> cells = label_by(fx.mesh, [](const Vec3& c) {

@@ -1,7 +1,7 @@
-// Mesh validation, repairs and topology on analytic meshes with known answers.
-#include "kernels/mesh.h"
-#include "kernels/shapes.h"
-#include "kernels/topology.h"
+// TriMesh validation, repairs and topology on analytic meshes with known answers.
+#include "core/tri_mesh.h"
+#include "testing/shapes.h"
+#include "core/topology.h"
 
 #include <gtest/gtest.h>
 
@@ -13,8 +13,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-TEST(Mesh, TetrahedronCounts) {
-  const Mesh m = tetrahedron();
+TEST(TriMesh, TetrahedronCounts) {
+  const TriMesh m = tetrahedron();
   const MeshCheck& c = m.check();
   EXPECT_EQ(c.vertices, 4);
   EXPECT_EQ(c.faces, 4);
@@ -28,9 +28,9 @@ TEST(Mesh, TetrahedronCounts) {
   EXPECT_NEAR(signed_volume(m), 8.0 / 3.0, 1e-12);
 }
 
-TEST(Mesh, UnitCubeVolumeAreaAndEdges) {
+TEST(TriMesh, UnitCubeVolumeAreaAndEdges) {
   for (int n : {1, 3}) {
-    const Mesh m = box(1, 1, 1, n);
+    const TriMesh m = box(1, 1, 1, n);
     const MeshCheck& c = m.check();
     EXPECT_EQ(c.faces, 12 * n * n);
     EXPECT_EQ(c.vertices, 6 * n * n + 2);
@@ -50,8 +50,8 @@ TEST(Mesh, UnitCubeVolumeAreaAndEdges) {
   }
 }
 
-TEST(Mesh, IcosphereAreaAndGenus) {
-  const Mesh m = icosphere(4, 2.0);
+TEST(TriMesh, IcosphereAreaAndGenus) {
+  const TriMesh m = icosphere(4, 2.0);
   EXPECT_EQ(m.num_faces(), 20 * 256);
   EXPECT_EQ(m.check().genus, 0);
   EXPECT_TRUE(m.check().closed);
@@ -64,15 +64,15 @@ TEST(Mesh, IcosphereAreaAndGenus) {
   }
 }
 
-TEST(Mesh, TorusHasGenusOne) {
-  const Mesh m = torus(3, 1, 80, 40);
+TEST(TriMesh, TorusHasGenusOne) {
+  const TriMesh m = torus(3, 1, 80, 40);
   EXPECT_EQ(m.check().euler_characteristic, 0);
   EXPECT_EQ(m.check().genus, 1);
   EXPECT_NEAR(signed_volume(m), 2 * kPi * kPi * 3, 2 * kPi * kPi * 3 * 0.01);
 }
 
-TEST(Mesh, LSolidHasConcaveEdgesOnlyAtTheInnerCorner) {
-  const Mesh m = l_solid(2);
+TEST(TriMesh, LSolidHasConcaveEdgesOnlyAtTheInnerCorner) {
+  const TriMesh m = l_solid(2);
   EXPECT_TRUE(m.check().closed && m.check().manifold);
   EXPECT_NEAR(signed_volume(m), 3.0, 1e-12);
   const Topology t = build_topology(m);
@@ -90,8 +90,8 @@ TEST(Mesh, LSolidHasConcaveEdgesOnlyAtTheInnerCorner) {
   EXPECT_EQ(concave, 2);  // height 1 split into two pieces
 }
 
-TEST(Mesh, GridIsOpenWithBoundary) {
-  const Mesh m = grid(1, 1, 4, 4);
+TEST(TriMesh, GridIsOpenWithBoundary) {
+  const TriMesh m = grid(1, 1, 4, 4);
   EXPECT_FALSE(m.check().closed);
   EXPECT_EQ(m.check().boundary_edges, 16);
   EXPECT_EQ(m.check().genus, -1);
@@ -100,20 +100,20 @@ TEST(Mesh, GridIsOpenWithBoundary) {
   for (EdgeKind k : t.edge_kinds) EXPECT_TRUE(k == EdgeKind::kFlat || k == EdgeKind::kBoundary);
 }
 
-TEST(Mesh, ConstructorRejectsWhatNoKernelCanUse) {
-  EXPECT_THROW(Mesh({Vec3(0, 0, 0), Vec3(1, 0, 0)}, {{0, 1, 2}}), MeshError);
-  EXPECT_THROW(Mesh({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, -1, 0)}, {{0, 1, -1}}), MeshError);
-  EXPECT_THROW(Mesh({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, NAN, 0)}, {{0, 1, 2}}), MeshError);
-  EXPECT_THROW(Mesh({Vec3(0, 0, 0), Vec3(INFINITY, 0, 0), Vec3(0, 1, 0)}, {{0, 1, 2}}),
+TEST(TriMesh, ConstructorRejectsWhatNoKernelCanUse) {
+  EXPECT_THROW(TriMesh({Vec3(0, 0, 0), Vec3(1, 0, 0)}, {{0, 1, 2}}), MeshError);
+  EXPECT_THROW(TriMesh({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, -1, 0)}, {{0, 1, -1}}), MeshError);
+  EXPECT_THROW(TriMesh({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, NAN, 0)}, {{0, 1, 2}}), MeshError);
+  EXPECT_THROW(TriMesh({Vec3(0, 0, 0), Vec3(INFINITY, 0, 0), Vec3(0, 1, 0)}, {{0, 1, 2}}),
                MeshError);
 }
 
-TEST(Mesh, ReportsDegenerateDuplicateAndNonManifold) {
+TEST(TriMesh, ReportsDegenerateDuplicateAndNonManifold) {
   // Two tetrahedra sharing one vertex (non-manifold vertex), plus a duplicate face and a
   // repeated-index face.
-  Mesh a = tetrahedron();
-  Mesh b = transformed(tetrahedron(), Eigen::Matrix3d::Identity(), 1.0, Vec3(2, 2, 2));
-  Mesh both = concatenate({a, b});
+  TriMesh a = tetrahedron();
+  TriMesh b = transformed(tetrahedron(), Eigen::Matrix3d::Identity(), 1.0, Vec3(2, 2, 2));
+  TriMesh both = concatenate({a, b});
   std::vector<Vec3> p = both.positions();
   std::vector<Tri> t = both.triangles();
   for (Tri& f : t)
@@ -122,7 +122,7 @@ TEST(Mesh, ReportsDegenerateDuplicateAndNonManifold) {
   p[4] = p[0];
   t.push_back(t[0]);         // duplicate
   t.push_back({1, 1, 2});    // repeated index
-  const Mesh m(p, t);
+  const TriMesh m(p, t);
   const MeshCheck& c = m.check();
   EXPECT_EQ(c.duplicate_faces, 1);
   EXPECT_EQ(c.repeated_index_faces, 1);
@@ -152,10 +152,10 @@ TEST(Mesh, ReportsDegenerateDuplicateAndNonManifold) {
   EXPECT_EQ(back[9], 0);  // touches vertices 1 and 2 of the first tetrahedron
 }
 
-TEST(Mesh, WeldMergesIdenticalPositionsOnly) {
+TEST(TriMesh, WeldMergesIdenticalPositionsOnly) {
   // Two triangles of a square given with unshared vertices.
   std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  const Mesh m(p, {{0, 1, 2}, {3, 4, 5}});
+  const TriMesh m(p, {{0, 1, 2}, {3, 4, 5}});
   EXPECT_EQ(m.check().boundary_edges, 6);
   const Repaired r = weld_vertices(m);
   EXPECT_EQ(r.changed, 2);
@@ -165,13 +165,13 @@ TEST(Mesh, WeldMergesIdenticalPositionsOnly) {
   EXPECT_EQ(t.face_neighbors[0][2], 1);
   // With a tolerance, nearly equal points merge as well.
   p[3] = Vec3(1e-9, 0, 0);
-  const Repaired tol = weld_vertices(Mesh(p, {{0, 1, 2}, {3, 4, 5}}), 1e-6);
+  const Repaired tol = weld_vertices(TriMesh(p, {{0, 1, 2}, {3, 4, 5}}), 1e-6);
   EXPECT_EQ(tol.mesh.num_vertices(), 4);
-  EXPECT_EQ(weld_vertices(Mesh(p, {{0, 1, 2}, {3, 4, 5}})).mesh.num_vertices(), 5);
+  EXPECT_EQ(weld_vertices(TriMesh(p, {{0, 1, 2}, {3, 4, 5}})).mesh.num_vertices(), 5);
 }
 
 TEST(Topology, AdjacencyRingsAndComponents) {
-  const Mesh m = icosphere(2);
+  const TriMesh m = icosphere(2);
   const Topology t = build_topology(m);
   EXPECT_EQ(t.num_components, 1);
   for (int32_t f = 0; f < t.num_faces(); ++f) {
@@ -190,7 +190,7 @@ TEST(Topology, AdjacencyRingsAndComponents) {
   k_ring(t, 0, 2, mark, ring);
   EXPECT_EQ(ring.size(), 16u);
   for (int32_t x : mark) EXPECT_EQ(x, -1);
-  const Mesh two = concatenate({icosphere(1), transformed(icosphere(1), Eigen::Matrix3d::Identity(),
+  const TriMesh two = concatenate({icosphere(1), transformed(icosphere(1), Eigen::Matrix3d::Identity(),
                                                           1.0, Vec3(5, 0, 0))});
   const Topology t2 = build_topology(two);
   EXPECT_EQ(t2.num_components, 2);
@@ -199,10 +199,10 @@ TEST(Topology, AdjacencyRingsAndComponents) {
 }
 
 TEST(Topology, RigidMotionKeepsAnglesAndAreas) {
-  const Mesh m = l_solid(1);
+  const TriMesh m = l_solid(1);
   const Eigen::Matrix3d R =
       Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
-  const Mesh r = transformed(m, R, 1.0, Vec3(10, -3, 2));
+  const TriMesh r = transformed(m, R, 1.0, Vec3(10, -3, 2));
   const Topology a = build_topology(m), b = build_topology(r);
   ASSERT_EQ(a.num_edges(), b.num_edges());
   for (int32_t e = 0; e < a.num_edges(); ++e) {

@@ -1,5 +1,5 @@
 // Segmentation metrics on small flat meshes whose answers follow from counting by hand.
-#include "kernels/metrics.h"
+#include "eval/metrics.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@ namespace {
 
 // Unit squares [0,w]x[0,h], each split into two triangles; faces are ordered row by row,
 // two per square, so face f lies in column (f / 2) % w.
-Mesh unit_grid(int w, int h) {
+TriMesh unit_grid(int w, int h) {
   std::vector<Vec3> p;
   std::vector<Tri> t;
   for (int j = 0; j <= h; ++j)
@@ -23,7 +23,7 @@ Mesh unit_grid(int w, int h) {
       t.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
       t.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
     }
-  return Mesh(std::move(p), std::move(t));
+  return TriMesh(std::move(p), std::move(t));
 }
 
 // Label faces by column: label = number of `splits` at or left of the column.
@@ -41,7 +41,7 @@ std::vector<int32_t> by_columns(int w, int h, const std::vector<int>& splits) {
 double pairs(double n) { return n * (n - 1.0) / 2.0; }
 
 TEST(Metrics, IdenticalSegmentationsScoreZero) {
-  const Mesh mesh = unit_grid(10, 3);
+  const TriMesh mesh = unit_grid(10, 3);
   const SegmentationEvaluator eval(mesh);
   const auto labels = by_columns(10, 3, {3, 7});
   const SegmentationScores s = eval.compare(labels, labels);
@@ -58,7 +58,7 @@ TEST(Metrics, IdenticalSegmentationsScoreZero) {
 }
 
 TEST(Metrics, RelabellingDoesNotChangeScores) {
-  const Mesh mesh = unit_grid(10, 3);
+  const TriMesh mesh = unit_grid(10, 3);
   const SegmentationEvaluator eval(mesh);
   const auto seg = by_columns(10, 3, {4});
   const auto ref = by_columns(10, 3, {2, 6});
@@ -78,7 +78,7 @@ TEST(Metrics, RelabellingDoesNotChangeScores) {
 // (0,0) = 4, (1,0) = 2, (1,1) = 4.
 TEST(Metrics, TwoShiftedCutsMatchHandCounts) {
   const int w = 10, h = 3;
-  const Mesh mesh = unit_grid(w, h);
+  const TriMesh mesh = unit_grid(w, h);
   const SegmentationEvaluator eval(mesh);
   const SegmentationScores s = eval.compare(by_columns(w, h, {4}), by_columns(w, h, {6}));
 
@@ -166,7 +166,7 @@ TEST(Metrics, NoCutOnEitherSideGivesNoCutDiscrepancy) {
 }
 
 TEST(Metrics, TwoTriangles) {
-  const Mesh mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{{0, 1, 2}}, {{0, 2, 3}}});
+  const TriMesh mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{{0, 1, 2}}, {{0, 2, 3}}});
   const SegmentationEvaluator eval(mesh);
   const SegmentationScores s = eval.compare({0, 1}, {0, 0});
   EXPECT_NEAR(s.ri, 1.0, 1e-12);  // the one pair of faces disagrees
@@ -181,7 +181,7 @@ TEST(Metrics, TwoTriangles) {
 }
 
 TEST(Metrics, PreparedComparisonsMatchOneOff) {
-  const Mesh mesh = unit_grid(8, 5);
+  const TriMesh mesh = unit_grid(8, 5);
   const SegmentationEvaluator eval(mesh);
   const auto a = by_columns(8, 5, {1, 5});
   const auto b = by_columns(8, 5, {3});

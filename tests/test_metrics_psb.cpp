@@ -2,7 +2,7 @@
 // (psb/segeval-reference.tsv: segEval run on the PSB development subset and on synthetic
 // edge cases) to 1e-6 in every column.
 #include "io/mesh_io.h"
-#include "kernels/metrics.h"
+#include "eval/metrics.h"
 
 #include <gtest/gtest.h>
 
@@ -71,7 +71,7 @@ TEST(MetricsPsb, ReproducesSegEvalReference) {
     const std::string model = std::to_string(id);
     auto loaded = io::read_mesh((psb_dir() / "off" / (model + ".off")).string());
     ASSERT_TRUE(loaded.ok()) << loaded.error().message();
-    const Mesh mesh(loaded.value().positions, loaded.value().triangles);
+    const TriMesh mesh(loaded.value().positions, loaded.value().triangles);
     const SegmentationEvaluator eval(mesh);
     std::map<std::string, SegmentationEvaluator::Prepared> prepared;
     auto get = [&](const std::string& name) -> const SegmentationEvaluator::Prepared& {

@@ -1,8 +1,8 @@
 // The benchmark runner on the PSB development subset: id lists, categories, human mode, and
 // reuse mode scoring a human segmentation copied into a results folder.
 #include "io/mesh_io.h"
-#include "kernels/metrics.h"
-#include "pipeline/psb.h"
+#include "eval/metrics.h"
+#include "eval/psb.h"
 
 #include <gtest/gtest.h>
 
@@ -109,7 +109,7 @@ TEST(Psb, HumanModeOnFirstHumans) {
   const auto refs = psb_human_segmentations(*layout, 1);
   auto loaded = io::read_mesh((psb_dir() / "off" / "1.off").string());
   ASSERT_TRUE(loaded.ok());
-  const Mesh mesh(loaded.value().positions, loaded.value().triangles);
+  const TriMesh mesh(loaded.value().positions, loaded.value().triangles);
   const SegmentationEvaluator eval(mesh);
   std::vector<SegmentationEvaluator::Prepared> p;
   for (const auto& path : refs) p.push_back(eval.prepare(io::read_seg(path).value()));
@@ -154,7 +154,7 @@ TEST(Psb, ReuseModeScoresCopiedHumanSegmentation) {
   const auto refs = psb_human_segmentations(*layout, 21);
   auto loaded = io::read_mesh((psb_dir() / "off" / "21.off").string());
   ASSERT_TRUE(loaded.ok());
-  const Mesh mesh(loaded.value().positions, loaded.value().triangles);
+  const TriMesh mesh(loaded.value().positions, loaded.value().triangles);
   const auto labels = io::read_seg((results / "21.seg").string()).value();
   double hd = 0.0, ri = 0.0, gce = 0.0;
   for (const auto& path : refs) {

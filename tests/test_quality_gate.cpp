@@ -2,8 +2,8 @@
 // than the values recorded in tests/quality_baseline.json (1 - Rand index, cut discrepancy
 // and Hamming distance, each within 0.005). A change that improves them records the new
 // values in that file in the same commit, so quality only goes up.
-#include "pipeline/psb.h"
-#include "pipeline/segment_job.h"
+#include "eval/psb.h"
+#include "app/segment_job.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

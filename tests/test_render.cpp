@@ -3,11 +3,11 @@
 // thread counts, and contact sheets of meshes and of PSB results.
 #include "io/mesh_io.h"
 #include "io/png.h"
-#include "kernels/render.h"
-#include "kernels/shapes.h"
-#include "pipeline/cli.h"
-#include "pipeline/render_cmd.h"
-#include "pipeline/segment_job.h"
+#include "render/render.h"
+#include "testing/shapes.h"
+#include "app/cli.h"
+#include "app/render_cmd.h"
+#include "app/segment_job.h"
 
 #include <embree3/rtcore.h>
 #include <gtest/gtest.h>
@@ -45,7 +45,7 @@ fs::path scratch_dir(const std::string& name) {
   return dir;
 }
 
-void write_off(const fs::path& path, const Mesh& mesh) {
+void write_off(const fs::path& path, const TriMesh& mesh) {
   std::ofstream out(path);
   out << "OFF\n" << mesh.num_vertices() << " " << mesh.num_faces() << " 0\n";
   out.precision(17);
@@ -58,7 +58,7 @@ void write_labels(const fs::path& path, const std::vector<int32_t>& labels) {
   for (int32_t l : labels) out << l << "\n";
 }
 
-std::vector<int32_t> halves_by_x(const Mesh& mesh, double split) {
+std::vector<int32_t> halves_by_x(const TriMesh& mesh, double split) {
   std::vector<int32_t> labels;
   for (const Tri& t : mesh.triangles()) {
     const double cx =
@@ -99,7 +99,7 @@ TEST(RenderCamera, ViewsLookAlongTheirAxes) {
 }
 
 TEST(Render, SphereIsACentredDiscOfTheProjectedRadius) {
-  const Mesh sphere = icosphere(4, 1.0, Vec3(0.3, -0.2, 0.5));
+  const TriMesh sphere = icosphere(4, 1.0, Vec3(0.3, -0.2, 0.5));
   RenderOptions o;
   o.width = 200;
   o.height = 200;
@@ -137,7 +137,7 @@ TEST(Render, SphereIsACentredDiscOfTheProjectedRadius) {
 }
 
 TEST(Render, FaceIdsAreTheFacesEmbreeHits) {
-  const Mesh torus_mesh = torus(1.0, 0.35, 48, 24);
+  const TriMesh torus_mesh = torus(1.0, 0.35, 48, 24);
   RenderOptions o;
   o.width = 64;
   o.height = 48;
@@ -214,7 +214,7 @@ TEST(Render, FaceIdsAreTheFacesEmbreeHits) {
 }
 
 TEST(Render, TwoHalvesGetDifferentColoursAndADarkBoundary) {
-  const Mesh b = box(1.0, 1.0, 1.0, 8);
+  const TriMesh b = box(1.0, 1.0, 1.0, 8);
   const std::vector<int32_t> labels = halves_by_x(b, 0.5);
   const auto palette = part_palette(b, labels);
   ASSERT_EQ(palette.size(), 2u);
@@ -246,7 +246,7 @@ TEST(Render, TwoHalvesGetDifferentColoursAndADarkBoundary) {
 }
 
 TEST(Render, ASegmentationCanBeColouredLikeAnother) {
-  const Mesh b = box(3.0, 1.0, 1.0, 6);
+  const TriMesh b = box(3.0, 1.0, 1.0, 6);
   const std::vector<int32_t> halves = halves_by_x(b, 1.5);
   std::vector<int32_t> thirds;
   for (const Tri& t : b.triangles()) {
@@ -298,7 +298,7 @@ TEST(Render, ColouringSeparatesNeighboursAndTheirNeighbours) {
 }
 
 TEST(RenderPng, DecodesToTheRequestedSizeAndIsDeterministic) {
-  const Mesh b = box(1.0, 2.0, 0.5, 4);
+  const TriMesh b = box(1.0, 2.0, 0.5, 4);
   const std::vector<int32_t> labels = halves_by_x(b, 0.5);
   RenderOptions o;
   o.width = 96;
@@ -333,7 +333,7 @@ TEST(RenderPng, DecodesToTheRequestedSizeAndIsDeterministic) {
 
 TEST(RenderCmd, WritesAPngAndRejectsLabelsOfTheWrongLength) {
   const fs::path dir = scratch_dir("cmd");
-  const Mesh b = box(1.0, 1.0, 1.0, 2);
+  const TriMesh b = box(1.0, 1.0, 1.0, 2);
   write_off(dir / "box.off", b);
   write_labels(dir / "box.seg", halves_by_x(b, 0.5));
   write_labels(dir / "short.seg", {0, 1, 0});
@@ -374,9 +374,9 @@ TEST(RenderSheet, TilesThreeMeshesAndMarksABadOne) {
   const fs::path dir = scratch_dir("sheet");
   fs::create_directories(dir / "meshes");
   fs::create_directories(dir / "labels");
-  const Mesh sphere = icosphere(2);
-  const Mesh b = box(1.0, 1.0, 1.0, 2);
-  const Mesh t = torus(1.0, 0.3, 24, 12);
+  const TriMesh sphere = icosphere(2);
+  const TriMesh b = box(1.0, 1.0, 1.0, 2);
+  const TriMesh t = torus(1.0, 0.3, 24, 12);
   write_off(dir / "meshes" / "a_sphere.off", sphere);
   write_off(dir / "meshes" / "b_box.off", b);
   write_off(dir / "meshes" / "c_torus.off", t);

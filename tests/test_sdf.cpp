@@ -1,8 +1,8 @@
-#include "kernels/sdf.h"
+#include "method/sdf.h"
 
-#include "kernels/ray_caster.h"
-#include "kernels/shapes.h"
-#include "kernels/topology.h"
+#include "geometry/ray_caster.h"
+#include "testing/shapes.h"
+#include "core/topology.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -110,7 +110,7 @@ TEST(SdfPattern, ConeAnglesAndWeights) {
 
 TEST(Sdf, IcosphereMatchesAnalyticChordMean) {
   const double radius = 1.0;
-  const Mesh mesh = icosphere(4, radius);
+  const TriMesh mesh = icosphere(4, radius);
   const Topology topo = build_topology(mesh);
   const SdfParams p;
   const SdfResult r = compute_sdf(mesh, topo, p);
@@ -135,7 +135,7 @@ TEST(Sdf, IcosphereMatchesAnalyticChordMean) {
 }
 
 TEST(Sdf, IcosphereOtherOutlierRules) {
-  const Mesh mesh = icosphere(3, 2.0);
+  const TriMesh mesh = icosphere(3, 2.0);
   const Topology topo = build_topology(mesh);
   for (auto rule : {SdfParams::Outliers::kStdDev, SdfParams::Outliers::kNone}) {
     SdfParams p;
@@ -157,7 +157,7 @@ TEST(Sdf, IcosphereOtherOutlierRules) {
 
 // Side faces far enough from the caps that no ray can reach them.
 std::vector<double> cylinder_middle(double radius, double height) {
-  const Mesh mesh = cylinder(radius, height, 48, 80);
+  const TriMesh mesh = cylinder(radius, height, 48, 80);
   const Topology topo = build_topology(mesh);
   const SdfResult r = compute_sdf(mesh, topo, SdfParams{});
   expect_finite(r);
@@ -185,13 +185,13 @@ TEST(Sdf, LongCylinderConstantAndLinearInRadius) {
 }
 
 TEST(Sdf, ScalesLinearlyAndIgnoresRigidMotion) {
-  const Mesh base = torus(1.0, 0.35, 48, 24);
+  const TriMesh base = torus(1.0, 0.35, 48, 24);
   const Topology topo = build_topology(base);
   const SdfResult r0 = compute_sdf(base, topo, SdfParams{});
   expect_finite(r0);
   const Eigen::Matrix3d rot =
       Eigen::AngleAxisd(0.7, Vec3(1.0, 2.0, -0.5).normalized()).toRotationMatrix();
-  const Mesh moved = transformed(base, rot, 3.0, Vec3(100.0, -40.0, 7.5));
+  const TriMesh moved = transformed(base, rot, 3.0, Vec3(100.0, -40.0, 7.5));
   const SdfResult r1 = compute_sdf(moved, build_topology(moved), SdfParams{});
   const double scale = mean_of(r0.raw);
   int differ = 0;
@@ -207,10 +207,10 @@ TEST(Sdf, ScalesLinearlyAndIgnoresRigidMotion) {
 TEST(Sdf, OpenSheetTakesMinimumOfValuedFaces) {
   // A sphere with a distant open sheet: the sheet's rays all escape, and its component has no
   // valued neighbour, so every sheet face takes the minimum raw value of the mesh.
-  const Mesh sphere = icosphere(2, 1.0);
-  const Mesh sheet = transformed(grid(2.0, 2.0, 6, 6), Eigen::Matrix3d::Identity(), 1.0,
+  const TriMesh sphere = icosphere(2, 1.0);
+  const TriMesh sheet = transformed(grid(2.0, 2.0, 6, 6), Eigen::Matrix3d::Identity(), 1.0,
                                  Vec3(5.0, 0.0, 0.0));
-  const Mesh mesh = concatenate({sphere, sheet});
+  const TriMesh mesh = concatenate({sphere, sheet});
   const Topology topo = build_topology(mesh);
   const SdfResult r = compute_sdf(mesh, topo, unsmoothed());
   expect_finite(r);
@@ -222,7 +222,7 @@ TEST(Sdf, OpenSheetTakesMinimumOfValuedFaces) {
 }
 
 TEST(Sdf, SheetAloneIsZeroNotNaN) {
-  const Mesh mesh = grid(1.0, 1.0, 4, 4);
+  const TriMesh mesh = grid(1.0, 1.0, 4, 4);
   const SdfResult r = compute_sdf(mesh, build_topology(mesh), SdfParams{});
   expect_finite(r);
   EXPECT_EQ(r.faces_without_hits, mesh.num_faces());
@@ -232,7 +232,7 @@ TEST(Sdf, SheetAloneIsZeroNotNaN) {
 
 TEST(Sdf, FaceWithoutHitsTakesMeanOfNeighbours) {
   // An injected caster that answers the Embree caster's hits, except that face 7's rays miss.
-  const Mesh mesh = icosphere(2, 1.0);
+  const TriMesh mesh = icosphere(2, 1.0);
   const Topology topo = build_topology(mesh);
   const RayCaster caster(mesh);
   const int32_t blind = 7;
@@ -256,7 +256,7 @@ TEST(Sdf, FaceWithoutHitsTakesMeanOfNeighbours) {
 }
 
 TEST(Sdf, ThreadCountDoesNotChangeResults) {
-  const Mesh mesh = torus(1.0, 0.3, 64, 32);
+  const TriMesh mesh = torus(1.0, 0.3, 64, 32);
   const Topology topo = build_topology(mesh);
   SdfParams p;
   p.smoothing_rings = 2;
@@ -280,7 +280,7 @@ TEST(Sdf, ThreadCountDoesNotChangeResults) {
 }
 
 TEST(Sdf, SmoothingKeepsRangeAndReducesNoise) {
-  const Mesh mesh = torus(1.0, 0.3, 48, 24);
+  const TriMesh mesh = torus(1.0, 0.3, 48, 24);
   const Topology topo = build_topology(mesh);
   SdfParams p = unsmoothed();
   const SdfResult raw = compute_sdf(mesh, topo, p);
@@ -312,7 +312,7 @@ TEST(Sdf, NormalizeMapsToUnitInterval) {
 }
 
 TEST(Sdf, RejectsBadParameters) {
-  const Mesh mesh = tetrahedron();
+  const TriMesh mesh = tetrahedron();
   const Topology topo = build_topology(mesh);
   SdfParams p;
   p.rays = 0;
@@ -332,7 +332,7 @@ TEST(Sdf, RejectsBadParameters) {
 
 // Rays from every `stride`-th face centroid, skipping that face: `per_face` directions
 // tilted from the inward normal by step * k * (0.3, -0.2, 0.1), k = 0..per_face-1.
-std::vector<CasterRay> centroid_rays(const Mesh& mesh, const Topology& topo, int stride,
+std::vector<CasterRay> centroid_rays(const TriMesh& mesh, const Topology& topo, int stride,
                                      int per_face, double step) {
   std::vector<CasterRay> rays;
   for (int32_t f = 0; f < mesh.num_faces(); f += stride) {
@@ -350,7 +350,7 @@ std::vector<CasterRay> centroid_rays(const Mesh& mesh, const Topology& topo, int
 TEST(RayCaster, SkipsSourceFaceAndHonoursFacing) {
   // From the centre of a box, each ray hits a face seen from inside; from outside, the first
   // hit faces the ray, so kFirstHitInside misses and kInsideOnly goes on to the far wall.
-  const Mesh mesh = box(2.0, 2.0, 2.0, 2);
+  const TriMesh mesh = box(2.0, 2.0, 2.0, 2);
   const RayCaster caster(mesh);
   CasterRay ray;
   ray.origin = Vec3(1.0, 1.1, 1.2);
@@ -379,7 +379,7 @@ TEST(RayCaster, SkipsSourceFaceAndHonoursFacing) {
 }
 
 TEST(RayCaster, PacketPathsAgree) {
-  const Mesh mesh = torus(1.0, 0.4, 32, 16);
+  const TriMesh mesh = torus(1.0, 0.4, 32, 16);
   const Topology topo = build_topology(mesh);
   const RayCaster caster(mesh);
   const std::vector<CasterRay> rays = centroid_rays(mesh, topo, 7, 5, 0.2);
@@ -400,7 +400,7 @@ TEST(RayCaster, PacketPathsAgree) {
 TEST(RayCaster, SkipOffsetMatchesTheFilterOnFaceCentroidRays) {
   // Rays from face centroids into a torus (the SDF's rays): starting them 1e-5 diagonals
   // along, with no filter, hits what the filter's exact skip hits, on every path.
-  const Mesh mesh = torus(1.0, 0.4, 32, 16);
+  const TriMesh mesh = torus(1.0, 0.4, 32, 16);
   const Topology topo = build_topology(mesh);
   const RayCaster exact(mesh);
   RayCasterOptions options;

@@ -2,9 +2,9 @@
 // ray count and cone angle, no post-processing) on PSB meshes: the two differ in weights and by
 // half a radial step of the ray pattern, so values differ, but they must rank faces alike.
 #include "io/mesh_io.h"
-#include "kernels/ray_caster.h"
-#include "kernels/sdf.h"
-#include "kernels/topology.h"
+#include "geometry/ray_caster.h"
+#include "method/sdf.h"
+#include "core/topology.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -27,7 +27,7 @@ using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 const std::string kOffDir = std::string(CEFM_DATA_DIR) + "/psb/off";
 
 // Per input face, CGAL's raw SDF, or -1 where CGAL has none (or could not add the face).
-std::vector<double> cgal_sdf(const Mesh& mesh, int rays, double cone_angle) {
+std::vector<double> cgal_sdf(const TriMesh& mesh, int rays, double cone_angle) {
   SurfaceMesh sm;
   std::vector<SurfaceMesh::Vertex_index> vs;
   for (const Vec3& p : mesh.positions()) vs.push_back(sm.add_vertex({p.x(), p.y(), p.z()}));
@@ -69,7 +69,7 @@ TEST_P(SdfCgal, RawValuesCorrelate) {
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "PSB data absent: " << path;
   auto loaded = io::read_mesh(path);
   ASSERT_TRUE(loaded.ok()) << loaded.error().message();
-  const Mesh mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
+  const TriMesh mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
   const Topology topo = build_topology(mesh);
   const RayCaster caster(mesh);
   // cefm's raw SDF: METHOD.md's step 1 (cone, 1.5-MAD rejection, inverse-angle weights) with

@@ -1,7 +1,7 @@
 // Connected parts and the small-part merge guard on analytic meshes.
-#include "kernels/segments.h"
-#include "kernels/shapes.h"
-#include "kernels/topology.h"
+#include "method/parts.h"
+#include "testing/shapes.h"
+#include "core/topology.h"
 
 #include <gtest/gtest.h>
 

@@ -10,13 +10,13 @@
 #include <set>
 #include <vector>
 
-#include "kernels/convexity.h"
-#include "kernels/fast_marching.h"
-#include "kernels/heuristic.h"
-#include "kernels/local_depth.h"
-#include "kernels/shapes.h"
-#include "kernels/split.h"
-#include "kernels/topology.h"
+#include "method/convexity.h"
+#include "geometry/fast_marching.h"
+#include "method/heuristic.h"
+#include "method/local_depth.h"
+#include "testing/shapes.h"
+#include "method/split.h"
+#include "core/topology.h"
 
 namespace cefm {
 namespace {
@@ -27,7 +27,7 @@ constexpr double kPi = 3.14159265358979323846;
 // radius `neck` (the profile is the maximum of the balls' and the neck's radii), revolved into
 // a closed manifold mesh: `rings` profile samples spaced by arc length, `segments` around.
 struct Revolved {
-  Mesh mesh;
+  TriMesh mesh;
   std::vector<double> nsdf;  // per face: 1 on the balls, neck / radius on the necks
 };
 
@@ -83,10 +83,10 @@ Revolved ball_chain(const std::vector<double>& centers, double radius, double ne
   for (int j = 0; j < segments; ++j) {
     tris.push_back({top, ring(rings - 1, j), ring(rings - 1, j + 1)});
   }
-  Revolved out{Mesh(pos, tris), {}};
+  Revolved out{TriMesh(pos, tris), {}};
   if (signed_volume(out.mesh) < 0.0) {
     for (Tri& t : tris) std::swap(t[1], t[2]);
-    out.mesh = Mesh(pos, tris);
+    out.mesh = TriMesh(pos, tris);
   }
   for (const Tri& t : out.mesh.triangles()) {
     const double z = (pos[t[0]].z() + pos[t[1]].z() + pos[t[2]].z()) / 3.0;
@@ -155,7 +155,7 @@ TEST(Split, DumbbellSeedsAtTheFarEndsAndCutNearTheNeck) {
 }
 
 TEST(Split, RejectsMismatchedInputsAndHandlesTinyParts) {
-  const Mesh mesh = icosphere(2);
+  const TriMesh mesh = icosphere(2);
   const Topology topo = build_topology(mesh);
   FastMarching fm(mesh, topo);
   const std::vector<double> ld(static_cast<size_t>(mesh.num_vertices()), 0.0);
@@ -229,7 +229,7 @@ TEST(Heuristic, DumbbellSplitsIntoItsBalls) {
 }
 
 TEST(Heuristic, SphereStaysWhole) {
-  const Mesh mesh = icosphere(3);
+  const TriMesh mesh = icosphere(3);
   const Topology topo = build_topology(mesh);
   const std::vector<double> nsdf(static_cast<size_t>(mesh.num_faces()), 1.0);
   HeuristicLog log;
@@ -277,7 +277,7 @@ TEST(Heuristic, SameLabelsForOneAndTwoThreads) {
   // several independent parts.
   const Revolved a = ball_chain({-1.8, 1.8}, 1.0, 0.35, 70, 30);
   const Revolved b = ball_chain({-3.6, 0.0, 3.6}, 1.0, 0.35, 120, 30);
-  const Mesh mesh = concatenate(
+  const TriMesh mesh = concatenate(
       {a.mesh, transformed(b.mesh, Eigen::Matrix3d::Identity(), 1.0, Vec3(5.0, 0.0, 0.0))});
   std::vector<double> nsdf = a.nsdf;
   nsdf.insert(nsdf.end(), b.nsdf.begin(), b.nsdf.end());

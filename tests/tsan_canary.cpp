@@ -2,7 +2,7 @@
 // argument, every chunk of a cefm::parallel_for also writes element 0, outside its own range:
 // scripts/tsan.sh requires TSan to report that race. Without an argument the loop is clean
 // and must pass, so the annotations in kernels/parallel.h hide nothing they should not.
-#include "kernels/parallel.h"
+#include "core/parallel.h"
 
 #include <tbb/global_control.h>
 

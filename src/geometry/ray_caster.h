@@ -1,0 +1,82 @@
+// Closest-hit ray queries against one triangle mesh, on Embree 3.
+//
+// A `RayCaster` builds one Embree scene for a mesh (once, in its constructor) and answers
+// batches of rays: for each ray, the closest face hit within (0, tfar] and its distance t
+// (in units of the ray's direction length), or face -1 and t = +inf on a miss. Per ray, one
+// face can be skipped (the face a ray starts on), and hits can be restricted to faces seen
+// from inside; both are done by an Embree intersection filter by default. With
+// RayCasterOptions::skip_offset > 0 the caster has no filter: a ray with a face to skip
+// starts that far along instead (faster; every face nearer than that is skipped too).
+// Coordinates are shifted to the mesh's bounding-box centre before conversion to float, so
+// precision does not depend on where the mesh sits. Queries are thread-safe.
+#pragma once
+
+#include "core/tri_mesh.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+namespace cefm {
+
+struct CasterRay {
+  Vec3 origin = Vec3::Zero();
+  Vec3 direction = Vec3::UnitZ();  // need not be unit; t is in units of its length
+  double tfar = 1e300;             // hits beyond this are misses
+  int32_t skip_face = -1;          // this face is never hit; -1 = none
+};
+
+struct CasterHit {
+  double t = 0.0;      // +inf on a miss
+  int32_t face = -1;   // -1 on a miss
+};
+
+// Which hits count. "Seen from inside": the hit face's normal (right-hand rule on its
+// vertex order) makes an acute angle with the ray direction.
+enum class Facing {
+  kAny,              // the closest hit, whatever its orientation
+  kInsideOnly,       // the closest hit among faces seen from inside (others are passed through)
+  kFirstHitInside,   // the closest hit; a miss when that face is not seen from inside (CGAL, SDF)
+};
+
+// How rays reach Embree. All give the same hits up to float rounding; speed differs.
+enum class RayPacket { kSingle, k4, k8, k16, kStream };
+
+struct RayCasterOptions {
+  RayPacket packet = RayPacket::kSingle;  // fastest for SDF cones here (bench/bench_sdf.cpp)
+  bool high_quality_build = false;   // RTC_BUILD_QUALITY_HIGH: 3x slower build, 2% faster queries
+  bool coherent = true;              // hint that the rays of one batch are coherent
+  // 0: skip_face is honoured exactly, by Embree's intersection filter. > 0: rays with a
+  // skip_face start at this distance (times the mesh's bounding-box diagonal) and the scene
+  // has no filter, which saves a callback per candidate hit; Facing::kInsideOnly then throws.
+  double skip_offset = 0.0;
+};
+
+class RayCaster {
+ public:
+  // Builds the scene. Throws std::runtime_error when Embree fails (the device's error message
+  // is included) or lacks filter-function support.
+  explicit RayCaster(const TriMesh& mesh, RayCasterOptions options = {});
+  ~RayCaster();
+  RayCaster(RayCaster&&) noexcept;
+  RayCaster& operator=(RayCaster&&) noexcept;
+  RayCaster(const RayCaster&) = delete;
+  RayCaster& operator=(const RayCaster&) = delete;
+
+  // Writes hits[i] for rays[i], i < n. Safe to call from many threads at once.
+  void intersect(const CasterRay* rays, std::size_t n, CasterHit* hits,
+                 Facing facing = Facing::kAny) const;
+
+  // Same query with another packet path (for measuring; the options' path is the default).
+  void intersect(const CasterRay* rays, std::size_t n, CasterHit* hits, Facing facing,
+                 RayPacket packet) const;
+
+  int32_t num_faces() const;
+  const RayCasterOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cefm

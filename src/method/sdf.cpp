@@ -1,0 +1,411 @@
+#include "method/sdf.h"
+
+#include "core/parallel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <utility>
+
+namespace cefm {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void validate(const TriMesh& mesh, const Topology& topo, const SdfParams& p) {
+  if (topo.num_faces() != mesh.num_faces() ||
+      topo.face_centroids.size() != static_cast<size_t>(mesh.num_faces()) ||
+      topo.face_neighbors.size() != static_cast<size_t>(mesh.num_faces())) {
+    throw std::invalid_argument("compute_sdf: topology does not belong to this mesh");
+  }
+  if (p.rays < 1) throw std::invalid_argument("compute_sdf: rays must be >= 1");
+  if (!(p.cone_angle_deg > 0.0 && p.cone_angle_deg < 180.0)) {
+    throw std::invalid_argument("compute_sdf: cone_angle_deg must be in (0, 180)");
+  }
+  if (!(p.normalize_alpha > 0.0)) {
+    throw std::invalid_argument("compute_sdf: normalize_alpha must be > 0");
+  }
+  if (p.smoothing_rings < 0) {
+    throw std::invalid_argument("compute_sdf: smoothing_rings must be >= 0");
+  }
+  if (p.smoothing_rings > 0 &&
+      !(p.smoothing_range_sigma > 0.0 && p.smoothing_spatial_sigma > 0.0)) {
+    throw std::invalid_argument("compute_sdf: smoothing sigmas must be > 0");
+  }
+  if (!(p.outlier_mad >= 0.0) || !(p.outlier_stddev >= 0.0)) {
+    throw std::invalid_argument("compute_sdf: outlier thresholds must be >= 0");
+  }
+  if (!(p.self_hit_offset >= 0.0 && p.self_hit_offset < 1.0)) {
+    throw std::invalid_argument("compute_sdf: self_hit_offset must be in [0, 1)");
+  }
+  if (p.cone_frame != SdfParams::ConeFrame::kFaceVertex &&
+      p.cone_frame != SdfParams::ConeFrame::kWorldAxes) {
+    throw std::invalid_argument("compute_sdf: unknown cone_frame");
+  }
+}
+
+// CGAL's Plane_3::base1() for a plane with normal n (Cartesian kernel): a vector in the plane
+// built from the coordinates of n, dropping the smallest in magnitude.
+Vec3 world_axes_base(const Vec3& n) {
+  const double a = n.x(), b = n.y(), c = n.z();
+  if (a == 0.0) return Vec3::UnitX();
+  if (b == 0.0) return Vec3::UnitY();
+  if (c == 0.0) return Vec3::UnitZ();
+  const double aa = std::abs(a), ab = std::abs(b), ac = std::abs(c);
+  if (aa <= ab && aa <= ac) return Vec3(0.0, -c, b);
+  if (ab <= aa && ab <= ac) return Vec3(-c, 0.0, a);
+  return Vec3(-b, a, 0.0);
+}
+
+// Spreads the low 21 bits of x so that two zero bits follow each.
+uint64_t spread_bits(uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+
+// Faces sorted along a Morton curve through their centroids (ties by index).
+std::vector<int32_t> morton_order(const Topology& topo) {
+  const size_t n = topo.face_centroids.size();
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = -lo;
+  for (const Vec3& c : topo.face_centroids) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  const double extent = (hi - lo).maxCoeff();
+  const double scale = extent > 0.0 ? 2097151.0 / extent : 0.0;
+  std::vector<std::pair<uint64_t, int32_t>> keyed(n);
+  for (size_t f = 0; f < n; ++f) {
+    const Vec3 q = (topo.face_centroids[f] - lo) * scale;
+    uint64_t code = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double c = std::clamp(q[k], 0.0, 2097151.0);
+      code |= spread_bits(static_cast<uint64_t>(c)) << k;
+    }
+    keyed[f] = {code, static_cast<int32_t>(f)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<int32_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+  return order;
+}
+
+// Sorts v ascending: insertion sort for the few values of one cone, std::sort beyond.
+void sort_small(std::vector<double>& v) {
+  if (v.size() > 48) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  for (size_t i = 1; i < v.size(); ++i) {
+    const double x = v[i];
+    size_t j = i;
+    for (; j > 0 && x < v[j - 1]; --j) v[j] = v[j - 1];
+    v[j] = x;
+  }
+}
+
+// The median of ascending values (mean of the two middle ones for an even count).
+double median_of_sorted(const std::vector<double>& v) {
+  const size_t h = v.size() / 2;
+  return v.size() % 2 == 1 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+// The median of |v[i] - center| for ascending v: the deviations below and above `center`
+// are each sorted, so merging them from `center` outwards yields them in ascending order.
+double median_abs_deviation_sorted(const std::vector<double>& v, double center) {
+  const size_t n = v.size();
+  const size_t h = n / 2;
+  size_t hi = static_cast<size_t>(std::lower_bound(v.begin(), v.end(), center) - v.begin());
+  size_t lo = hi;  // the next deviation below is v[lo - 1]
+  double previous = 0.0, current = 0.0;
+  for (size_t k = 0; k <= h; ++k) {
+    previous = current;
+    if (lo > 0 && (hi == n || std::abs(v[lo - 1] - center) <= std::abs(v[hi] - center))) {
+      current = std::abs(v[--lo] - center);
+    } else {
+      current = std::abs(v[hi++] - center);
+    }
+  }
+  return n % 2 == 1 ? current : 0.5 * (previous + current);
+}
+
+// Outlier-filtered weighted mean of (length, weight) pairs; `scratch` avoids allocation.
+double robust_mean(const std::vector<std::pair<double, double>>& samples, const SdfParams& p,
+                   std::vector<double>& scratch) {
+  const size_t n = samples.size();
+  if (n == 1) return samples[0].first;
+  double center = 0.0, limit = std::numeric_limits<double>::infinity();
+  scratch.resize(n);
+  for (size_t i = 0; i < n; ++i) scratch[i] = samples[i].first;
+  sort_small(scratch);
+  const double median = median_of_sorted(scratch);
+  if (p.outliers == SdfParams::Outliers::kMedianAbsDeviation) {
+    center = median;
+    limit = p.outlier_mad * median_abs_deviation_sorted(scratch, median);
+  } else if (p.outliers == SdfParams::Outliers::kStdDev) {
+    double mean = 0.0;
+    for (const auto& s : samples) mean += s.first;
+    mean /= static_cast<double>(n);
+    double var = 0.0;
+    for (const auto& s : samples) var += (s.first - mean) * (s.first - mean);
+    center = mean;
+    limit = p.outlier_stddev * std::sqrt(var / static_cast<double>(n));
+  }
+  double sum = 0.0, weights = 0.0;
+  for (const auto& s : samples) {
+    if (std::abs(s.first - center) > limit) continue;
+    sum += s.first * s.second;
+    weights += s.second;
+  }
+  return weights > 0.0 ? sum / weights : median;
+}
+
+// Faces without a value take the mean of their valued edge neighbours, in rounds (a round
+// reads only values set before it), until none changes; the rest take the minimum value,
+// or 0 when no face has one.
+void fill_missing(const Topology& topo, std::vector<double>& value, std::vector<char>& has) {
+  const int32_t n = topo.num_faces();
+  std::vector<int32_t> pending;
+  for (int32_t f = 0; f < n; ++f) {
+    if (!has[f]) pending.push_back(f);
+  }
+  std::vector<std::pair<int32_t, double>> updates;
+  while (!pending.empty()) {
+    updates.clear();
+    std::vector<int32_t> still;
+    for (int32_t f : pending) {
+      double sum = 0.0;
+      int count = 0;
+      for (int32_t g : topo.face_neighbors[f]) {
+        if (g >= 0 && has[g]) {
+          sum += value[g];
+          ++count;
+        }
+      }
+      if (count > 0) {
+        updates.emplace_back(f, sum / count);
+      } else {
+        still.push_back(f);
+      }
+    }
+    if (updates.empty()) break;
+    for (const auto& [f, v] : updates) {
+      value[f] = v;
+      has[f] = 1;
+    }
+    pending.swap(still);
+  }
+  if (pending.empty()) return;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int32_t f = 0; f < n; ++f) {
+    if (has[f]) lowest = std::min(lowest, value[f]);
+  }
+  if (!std::isfinite(lowest)) lowest = 0.0;
+  for (int32_t f : pending) {
+    value[f] = lowest;
+    has[f] = 1;
+  }
+}
+
+// Bilateral filter over the faces within `rings` edge-steps of each face.
+std::vector<double> bilateral_smooth(const Topology& topo, const std::vector<double>& raw,
+                                     const SdfParams& p) {
+  const int32_t n = topo.num_faces();
+  if (n == 0) return raw;
+  const auto [lo, hi] = std::minmax_element(raw.begin(), raw.end());
+  const double range = *hi - *lo;
+  if (!(range > 0.0)) return raw;
+  const double sigma_r = p.smoothing_range_sigma * range;
+  const double sigma_s = p.smoothing_spatial_sigma * p.smoothing_rings *
+                         std::max(topo.mean_edge_length, std::numeric_limits<double>::min());
+  const double inv_r = 1.0 / (2.0 * sigma_r * sigma_r);
+  const double inv_s = 1.0 / (2.0 * sigma_s * sigma_s);
+  std::vector<double> out(raw.size());
+  parallel_for(static_cast<size_t>(n), 256, [&](size_t begin, size_t end) {
+    std::vector<int32_t> ring, next, seen;
+    for (size_t fi = begin; fi < end; ++fi) {
+      const int32_t f = static_cast<int32_t>(fi);
+      seen.assign(1, f);
+      ring.assign(1, f);
+      for (int r = 0; r < p.smoothing_rings; ++r) {
+        next.clear();
+        for (int32_t a : ring) {
+          for (int32_t b : topo.face_neighbors[a]) {
+            if (b < 0 || std::find(seen.begin(), seen.end(), b) != seen.end()) continue;
+            seen.push_back(b);
+            next.push_back(b);
+          }
+        }
+        ring.swap(next);
+      }
+      std::sort(seen.begin(), seen.end());  // a fixed summation order
+      double sum = 0.0, weights = 0.0;
+      for (int32_t g : seen) {
+        const double d2 = (topo.face_centroids[g] - topo.face_centroids[f]).squaredNorm();
+        const double dv = raw[g] - raw[f];
+        const double w = std::exp(-d2 * inv_s - dv * dv * inv_r);
+        sum += w * raw[g];
+        weights += w;
+      }
+      out[f] = sum / weights;
+    }
+  });
+  return out;
+}
+
+}  // namespace
+
+std::vector<ConeSample> sdf_cone_pattern(const SdfParams& params) {
+  if (params.rays < 1) throw std::invalid_argument("sdf_cone_pattern: rays must be >= 1");
+  if (params.cone_spacing != SdfParams::ConeSpacing::kUniformAngle &&
+      params.cone_spacing != SdfParams::ConeSpacing::kTangentDisk) {
+    throw std::invalid_argument("sdf_cone_pattern: unknown cone_spacing");
+  }
+  const bool tangent = params.cone_spacing == SdfParams::ConeSpacing::kTangentDisk;
+  const double half = 0.5 * params.cone_angle_deg * kPi / 180.0;
+  const double tan_half = std::tan(half);
+  const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
+  const double n = static_cast<double>(params.rays);
+  const double floor = std::max(params.weight_angle_floor_deg, 0.0) * kPi / 180.0;
+  std::vector<ConeSample> out(static_cast<size_t>(params.rays));
+  for (int i = 0; i < params.rays; ++i) {
+    ConeSample& s = out[static_cast<size_t>(i)];
+    const double x = (i + 0.5) / n;
+    s.angle = tangent ? std::atan(tan_half * x) : half * x;
+    s.azimuth = std::fmod(golden_angle * i, 2.0 * kPi);
+    s.weight = params.inverse_angle_weights ? 1.0 / std::max(s.angle, floor) : 1.0;
+  }
+  return out;
+}
+
+std::vector<double> normalize_sdf(const std::vector<double>& raw, double alpha) {
+  if (!(alpha > 0.0)) throw std::invalid_argument("normalize_sdf: alpha must be > 0");
+  std::vector<double> out(raw.size(), 0.0);
+  if (raw.empty()) return out;
+  const auto [lo, hi] = std::minmax_element(raw.begin(), raw.end());
+  const double range = *hi - *lo;
+  if (!(range > 0.0)) return out;
+  const double denom = std::log(alpha + 1.0);
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const double x = std::clamp((raw[i] - *lo) / range, 0.0, 1.0);
+    out[i] = std::log(x * alpha + 1.0) / denom;
+  }
+  return out;
+}
+
+SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams& params,
+                      const SdfRayFunction& cast) {
+  validate(mesh, topo, params);
+  const int32_t n = mesh.num_faces();
+  const std::vector<ConeSample> pattern = sdf_cone_pattern(params);
+  const size_t rays = pattern.size();
+  const double diagonal = mesh.check().bbox.diagonal();
+
+  std::vector<double> cos_t(rays), sin_t(rays), cos_p(rays), sin_p(rays);
+  for (size_t i = 0; i < rays; ++i) {
+    cos_t[i] = std::cos(pattern[i].angle);
+    sin_t[i] = std::sin(pattern[i].angle);
+    cos_p[i] = std::cos(pattern[i].azimuth);
+    sin_p[i] = std::sin(pattern[i].azimuth);
+  }
+
+  std::vector<int32_t> order;
+  if (params.morton_order) {
+    order = morton_order(topo);
+  } else {
+    order.resize(static_cast<size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+  }
+
+  SdfResult result;
+  result.raw.assign(static_cast<size_t>(n), 0.0);
+  std::vector<char> has(static_cast<size_t>(n), 0);
+  std::vector<char> cast_any(static_cast<size_t>(n), 0);
+
+  parallel_for(static_cast<size_t>(n), 64, [&](size_t begin, size_t end) {
+    std::vector<CasterRay> batch(rays);
+    std::vector<CasterHit> hits(rays);
+    std::vector<std::pair<double, double>> samples;
+    std::vector<double> scratch;
+    samples.reserve(rays);
+    for (size_t k = begin; k < end; ++k) {
+      const int32_t f = order[k];
+      const Vec3& normal = topo.face_normals[f];
+      if (!(normal.squaredNorm() > 0.5)) continue;  // zero-area face: no cone, no value
+      cast_any[f] = 1;
+      const Vec3& c = topo.face_centroids[f];
+      const Vec3 axis = -normal;
+      // By default the frame is tied to the face itself, so the pattern moves with the mesh
+      // under rigid motion.
+      Vec3 u = params.cone_frame == SdfParams::ConeFrame::kWorldAxes
+                   ? world_axes_base(axis)
+                   : Vec3(mesh.position(mesh.triangle(f)[0]) - c);
+      u -= u.dot(axis) * axis;
+      if (!(u.squaredNorm() > 0.0)) {
+        u = std::abs(axis.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+        u -= u.dot(axis) * axis;
+      }
+      u.normalize();
+      const Vec3 v = axis.cross(u);
+      for (size_t i = 0; i < rays; ++i) {
+        CasterRay& r = batch[i];
+        r.origin = c;
+        r.direction = cos_t[i] * axis + sin_t[i] * (cos_p[i] * u + sin_p[i] * v);
+        r.tfar = diagonal;
+        r.skip_face = f;
+      }
+      cast(batch.data(), rays, hits.data());
+      samples.clear();
+      for (size_t i = 0; i < rays; ++i) {
+        const CasterHit& h = hits[i];
+        if (h.face < 0 || !(h.t >= 0.0) || !(h.t <= diagonal)) continue;
+        samples.emplace_back(h.t, pattern[i].weight);
+      }
+      if (samples.empty()) continue;
+      result.raw[f] = robust_mean(samples, params, scratch);
+      has[f] = 1;
+    }
+  });
+
+  for (int32_t f = 0; f < n; ++f) {
+    if (cast_any[f]) result.rays += static_cast<int64_t>(rays);
+    if (!has[f]) ++result.faces_without_hits;
+  }
+  fill_missing(topo, result.raw, has);
+  if (params.smoothing_rings > 0) result.raw = bilateral_smooth(topo, result.raw, params);
+  result.normalized = normalize_sdf(result.raw, params.normalize_alpha);
+  return result;
+}
+
+SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams& params,
+                      const RayCaster& caster) {
+  if (caster.num_faces() != mesh.num_faces()) {
+    throw std::invalid_argument("compute_sdf: ray caster was built for another mesh");
+  }
+  return compute_sdf(mesh, topo, params,
+                     SdfRayFunction([&caster](const CasterRay* r, std::size_t n, CasterHit* h) {
+                       caster.intersect(r, n, h, Facing::kFirstHitInside);
+                     }));
+}
+
+RayCasterOptions sdf_caster_options(const SdfParams& params) {
+  RayCasterOptions options;
+  options.skip_offset = params.self_hit_offset;
+  return options;
+}
+
+SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams& params) {
+  validate(mesh, topo, params);
+  const RayCaster caster(mesh, sdf_caster_options(params));
+  return compute_sdf(mesh, topo, params, caster);
+}
+
+}  // namespace cefm

@@ -1,0 +1,396 @@
+#include "render/render.h"
+
+#include "core/parallel.h"
+#include "geometry/ray_caster.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <utility>
+
+namespace cefm {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kTile = 16;  // samples per tile side: one ray batch per tile
+
+double radians(double deg) { return deg * kPi / 180.0; }
+
+uint8_t to_byte(double x) {
+  return static_cast<uint8_t>(std::lround(std::clamp(x, 0.0, 255.0)));
+}
+
+}  // namespace
+
+ViewAngles view_angles(View view) {
+  switch (view) {
+    case View::kFront: return {0.0, 0.0};
+    case View::kSide: return {90.0, 0.0};
+    case View::kTop: return {0.0, 90.0};
+    case View::kIso: break;
+  }
+  return ViewAngles{};
+}
+
+View parse_view(const std::string& name) {
+  if (name == "front") return View::kFront;
+  if (name == "side") return View::kSide;
+  if (name == "top") return View::kTop;
+  if (name == "iso") return View::kIso;
+  throw std::invalid_argument("unknown view '" + name + "' (front, side, top, iso)");
+}
+
+Vec3 Camera::ray_origin(double sx, double sy) const {
+  return center + right * ((sx - 0.5 * width) * pixel) + up * ((0.5 * height - sy) * pixel) -
+         forward * back;
+}
+
+std::array<double, 2> Camera::project(const Vec3& p) const {
+  const Vec3 d = p - center;
+  return {0.5 * width + d.dot(right) / pixel, 0.5 * height - d.dot(up) / pixel};
+}
+
+Camera frame_camera(const BoundingBox& box, const ViewAngles& angles, int width, int height,
+                    double margin) {
+  if (width < 1 || height < 1) throw std::invalid_argument("frame_camera: size must be >= 1");
+  if (!(margin >= 0.0 && margin < 0.5)) {
+    throw std::invalid_argument("frame_camera: margin must be in [0, 0.5)");
+  }
+  const double az = radians(angles.azimuth_deg);
+  const double el = radians(angles.elevation_deg);
+  Camera cam;
+  cam.width = width;
+  cam.height = height;
+  const Vec3 eye_dir(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
+  cam.forward = -eye_dir.normalized();
+  cam.right = Vec3(std::cos(az), 0.0, -std::sin(az)).normalized();
+  cam.up = cam.right.cross(cam.forward).normalized();
+
+  const Vec3 c = 0.5 * (box.min + box.max);
+  double umin = 0, umax = 0, vmin = 0, vmax = 0;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 p((k & 1) ? box.max.x() : box.min.x(), (k & 2) ? box.max.y() : box.min.y(),
+                 (k & 4) ? box.max.z() : box.min.z());
+    const double u = (p - c).dot(cam.right);
+    const double v = (p - c).dot(cam.up);
+    umin = std::min(umin, u);
+    umax = std::max(umax, u);
+    vmin = std::min(vmin, v);
+    vmax = std::max(vmax, v);
+  }
+  cam.center = c + cam.right * (0.5 * (umin + umax)) + cam.up * (0.5 * (vmin + vmax));
+  const double fill = 1.0 - 2.0 * margin;
+  double pixel = std::max((umax - umin) / (width * fill), (vmax - vmin) / (height * fill));
+  const double diag = box.diagonal();
+  if (!(pixel > 0.0)) pixel = (diag > 0.0 ? diag : 1.0) / std::min(width, height);
+  cam.pixel = pixel;
+  cam.back = diag > 0.0 ? diag : 1.0;
+  return cam;
+}
+
+std::vector<int32_t> compact_labels(const std::vector<int32_t>& labels, int32_t& num_parts) {
+  std::vector<int32_t> sorted;
+  for (int32_t l : labels) {
+    if (l >= 0) sorted.push_back(l);
+  }
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  // Ids by first appearance: rank of each distinct label, then renumber in face order.
+  std::vector<int32_t> first_id(sorted.size(), -1);
+  std::vector<int32_t> parts(labels.size(), -1);
+  int32_t next = 0;
+  for (size_t f = 0; f < labels.size(); ++f) {
+    if (labels[f] < 0) continue;
+    const size_t rank = static_cast<size_t>(
+        std::lower_bound(sorted.begin(), sorted.end(), labels[f]) - sorted.begin());
+    if (first_id[rank] < 0) first_id[rank] = next++;
+    parts[f] = first_id[rank];
+  }
+  num_parts = next;
+  return parts;
+}
+
+std::vector<std::vector<int32_t>> part_adjacency(const TriMesh& mesh,
+                                                 const std::vector<int32_t>& parts,
+                                                 int32_t num_parts) {
+  if (parts.size() != static_cast<size_t>(mesh.num_faces())) {
+    throw std::invalid_argument("part_adjacency: one part id per face is required");
+  }
+  struct EdgePart {
+    uint64_t key;
+    int32_t part;
+  };
+  std::vector<EdgePart> edges;
+  edges.reserve(parts.size() * 3);
+  for (int32_t f = 0; f < mesh.num_faces(); ++f) {
+    const int32_t p = parts[static_cast<size_t>(f)];
+    if (p < 0 || p >= num_parts) continue;
+    const Tri& t = mesh.triangle(f);
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = static_cast<uint32_t>(t[static_cast<size_t>(k)]);
+      const uint32_t b = static_cast<uint32_t>(t[static_cast<size_t>((k + 1) % 3)]);
+      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+      edges.push_back({key, p});
+    }
+  }
+  std::sort(edges.begin(), edges.end(), [](const EdgePart& x, const EdgePart& y) {
+    return x.key != y.key ? x.key < y.key : x.part < y.part;
+  });
+  std::vector<std::vector<int32_t>> adj(static_cast<size_t>(std::max(num_parts, 0)));
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+    for (size_t a = i; a < j; ++a) {
+      for (size_t b = a + 1; b < j; ++b) {
+        if (edges[a].part == edges[b].part) continue;
+        adj[static_cast<size_t>(edges[a].part)].push_back(edges[b].part);
+        adj[static_cast<size_t>(edges[b].part)].push_back(edges[a].part);
+      }
+    }
+    i = j;
+  }
+  for (auto& list : adj) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
+  return adj;
+}
+
+std::vector<int32_t> part_face_counts(const std::vector<int32_t>& parts, int32_t num_parts) {
+  std::vector<int32_t> counts(static_cast<size_t>(std::max(num_parts, 0)), 0);
+  for (int32_t p : parts) {
+    if (p >= 0 && p < num_parts) ++counts[static_cast<size_t>(p)];
+  }
+  return counts;
+}
+
+std::vector<int32_t> color_parts(const std::vector<std::vector<int32_t>>& adjacency,
+                                 const std::vector<int32_t>& part_faces,
+                                 const std::vector<int32_t>& preferred) {
+  const size_t n = adjacency.size();
+  if (part_faces.size() != n || (!preferred.empty() && preferred.size() != n)) {
+    throw std::invalid_argument("color_parts: one face count (and preference) per part");
+  }
+  std::vector<int32_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+    return part_faces[static_cast<size_t>(a)] > part_faces[static_cast<size_t>(b)];
+  });
+  for (const auto& nb : adjacency) {
+    for (int32_t q : nb) {
+      if (q < 0 || static_cast<size_t>(q) >= n) {
+        throw std::invalid_argument("color_parts: neighbour id out of range");
+      }
+    }
+  }
+  std::vector<int32_t> color(n, -1);
+  std::vector<char> used(n + 1, 0);
+  for (int32_t p : order) {
+    if (!preferred.empty() && preferred[static_cast<size_t>(p)] >= 0) {
+      const int32_t want = preferred[static_cast<size_t>(p)];
+      bool taken = false;
+      for (int32_t q : adjacency[static_cast<size_t>(p)]) {
+        taken = taken || color[static_cast<size_t>(q)] == want;
+      }
+      if (!taken) {
+        color[static_cast<size_t>(p)] = want;
+        continue;
+      }
+    }
+    std::fill(used.begin(), used.end(), 0);
+    auto block = [&](int32_t q) {
+      const int32_t c = color[static_cast<size_t>(q)];
+      if (c >= 0 && static_cast<size_t>(c) < used.size()) used[static_cast<size_t>(c)] = 1;
+    };
+    for (int32_t q : adjacency[static_cast<size_t>(p)]) {
+      block(q);
+      for (int32_t r : adjacency[static_cast<size_t>(q)]) block(r);
+    }
+    int32_t c = 0;
+    while (used[static_cast<size_t>(c)] != 0) ++c;  // at most n colours are ever blocked
+    color[static_cast<size_t>(p)] = c;
+  }
+  return color;
+}
+
+RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                         const std::vector<std::array<uint8_t, 3>>& part_colors,
+                         const RenderOptions& options) {
+  if (labels.size() != static_cast<size_t>(mesh.num_faces())) {
+    throw std::invalid_argument("render_mesh: " + std::to_string(labels.size()) +
+                                " labels for " + std::to_string(mesh.num_faces()) + " faces");
+  }
+  if (options.width < 1 || options.height < 1) {
+    throw std::invalid_argument("render_mesh: image size must be positive");
+  }
+  RenderResult out;
+  out.width = options.width;
+  out.height = options.height;
+  const int s = options.supersample ? 2 : 1;
+  out.samples_per_side = s;
+  const int sw = options.width * s;
+  const int sh = options.height * s;
+  const size_t samples = static_cast<size_t>(sw) * static_cast<size_t>(sh);
+  const Camera cam = frame_camera(mesh.check().bbox, options.angles, sw, sh, options.margin);
+  out.camera = cam;
+
+  std::vector<int32_t> parts = compact_labels(labels, out.num_parts);
+  if (part_colors.size() < static_cast<size_t>(out.num_parts)) {
+    throw std::invalid_argument("render_mesh: " + std::to_string(part_colors.size()) +
+                                " colours for " + std::to_string(out.num_parts) + " parts");
+  }
+
+  // Primary rays, one batch per tile; each tile writes only its own samples.
+  out.face_ids.assign(samples, -1);
+  out.depth.assign(samples, std::numeric_limits<float>::infinity());
+  out.part_ids.assign(samples, -1);
+  if (mesh.num_faces() > 0) {
+    const RayCaster caster(mesh);
+    const int tiles_x = (sw + kTile - 1) / kTile;
+    const int tiles_y = (sh + kTile - 1) / kTile;
+    parallel_for(static_cast<size_t>(tiles_x) * static_cast<size_t>(tiles_y), 1,
+                 [&](size_t begin, size_t end) {
+      std::vector<CasterRay> rays;
+      std::vector<CasterHit> hits;
+      std::vector<size_t> index;
+      for (size_t tile = begin; tile < end; ++tile) {
+        const int x0 = static_cast<int>(tile % static_cast<size_t>(tiles_x)) * kTile;
+        const int y0 = static_cast<int>(tile / static_cast<size_t>(tiles_x)) * kTile;
+        rays.clear();
+        index.clear();
+        for (int y = y0; y < std::min(y0 + kTile, sh); ++y) {
+          for (int x = x0; x < std::min(x0 + kTile, sw); ++x) {
+            CasterRay r;
+            r.origin = cam.ray_origin(x + 0.5, y + 0.5);
+            r.direction = cam.forward;
+            rays.push_back(r);
+            index.push_back(static_cast<size_t>(y) * static_cast<size_t>(sw) +
+                            static_cast<size_t>(x));
+          }
+        }
+        hits.resize(rays.size());
+        caster.intersect(rays.data(), rays.size(), hits.data(), Facing::kAny);
+        for (size_t i = 0; i < rays.size(); ++i) {
+          if (hits[i].face < 0) continue;
+          out.face_ids[index[i]] = hits[i].face;
+          out.depth[index[i]] = static_cast<float>(hits[i].t);
+          out.part_ids[index[i]] = parts[static_cast<size_t>(hits[i].face)];
+        }
+      }
+    });
+  }
+
+  // Lambert shading per sample, flat (face normals turned towards the viewer).
+  const Vec3 light = (cam.right * options.light[0] + cam.up * options.light[1] -
+                      cam.forward * options.light[2]).normalized();
+  std::vector<uint8_t> color(samples * 4);
+  const int32_t num_parts = out.num_parts;
+  parallel_for(static_cast<size_t>(sh), 8, [&](size_t begin, size_t end) {
+    for (size_t y = begin; y < end; ++y) {
+      for (size_t x = 0; x < static_cast<size_t>(sw); ++x) {
+        const size_t i = y * static_cast<size_t>(sw) + x;
+        uint8_t* c = &color[4 * i];
+        const int32_t f = out.face_ids[i];
+        if (f < 0) {
+          for (int k = 0; k < 4; ++k) c[k] = options.background[static_cast<size_t>(k)];
+          continue;
+        }
+        const Tri& t = mesh.triangle(f);
+        const Vec3& a = mesh.position(t[0]);
+        Vec3 n = (mesh.position(t[1]) - a).cross(mesh.position(t[2]) - a);
+        const double len = n.norm();
+        double lambert = 1.0;
+        if (len > 0.0) {
+          n /= len;
+          if (n.dot(cam.forward) > 0.0) n = -n;
+          lambert = std::max(0.0, n.dot(light));
+        }
+        const double intensity = options.ambient + (1.0 - options.ambient) * lambert;
+        const int32_t p = out.part_ids[i];
+        const std::array<uint8_t, 3>& base =
+            (p >= 0 && p < num_parts) ? part_colors[static_cast<size_t>(p)]
+                                      : options.unlabelled_color;
+        for (int k = 0; k < 3; ++k) c[k] = to_byte(base[static_cast<size_t>(k)] * intensity);
+        c[3] = 255;
+      }
+    }
+  });
+
+  // Lines: between two 4-neighbouring samples that differ (part, hit/miss, depth jump), the
+  // nearer sample (ties: the lower index) is darkened, so lines are one sample wide.
+  const double depth_jump = options.depth_edge * mesh.check().bbox.diagonal();
+  auto differ = [&](size_t i, size_t j) {
+    const bool hi = out.face_ids[i] >= 0, hj = out.face_ids[j] >= 0;
+    if (hi != hj) return options.silhouette;
+    if (!hi) return false;
+    if (options.part_lines && out.part_ids[i] != out.part_ids[j]) return true;
+    return options.depth_edge > 0.0 &&
+           std::fabs(static_cast<double>(out.depth[i]) - out.depth[j]) > depth_jump;
+  };
+  auto nearer = [&](size_t i, size_t j) {
+    return out.depth[i] < out.depth[j] || (out.depth[i] == out.depth[j] && i < j);
+  };
+  std::vector<uint8_t> line(samples, 0);
+  parallel_for(static_cast<size_t>(sh), 8, [&](size_t begin, size_t end) {
+    for (size_t y = begin; y < end; ++y) {
+      for (size_t x = 0; x < static_cast<size_t>(sw); ++x) {
+        const size_t i = y * static_cast<size_t>(sw) + x;
+        if (out.face_ids[i] < 0) continue;
+        bool mark = false;
+        if (x > 0) mark = mark || (differ(i, i - 1) && nearer(i, i - 1));
+        if (x + 1 < static_cast<size_t>(sw)) mark = mark || (differ(i, i + 1) && nearer(i, i + 1));
+        if (y > 0) {
+          const size_t j = i - static_cast<size_t>(sw);
+          mark = mark || (differ(i, j) && nearer(i, j));
+        }
+        if (y + 1 < static_cast<size_t>(sh)) {
+          const size_t j = i + static_cast<size_t>(sw);
+          mark = mark || (differ(i, j) && nearer(i, j));
+        }
+        line[i] = mark ? 1 : 0;
+      }
+    }
+  });
+
+  // Output pixels: with 2x2 samples, a pixel is dark when any of its samples is (lines keep
+  // one pixel's width), and colour is the premultiplied mean of its samples.
+  out.rgba.assign(static_cast<size_t>(out.width) * static_cast<size_t>(out.height) * 4, 0);
+  const int n = s * s;
+  parallel_for(static_cast<size_t>(out.height), 8, [&](size_t begin, size_t end) {
+    for (size_t py = begin; py < end; ++py) {
+      for (size_t px = 0; px < static_cast<size_t>(out.width); ++px) {
+        int sum[3] = {0, 0, 0};
+        int alpha = 0;
+        bool dark = false;
+        for (int dy = 0; dy < s; ++dy) {
+          for (int dx = 0; dx < s; ++dx) {
+            const size_t i = (py * static_cast<size_t>(s) + static_cast<size_t>(dy)) *
+                                 static_cast<size_t>(sw) +
+                             px * static_cast<size_t>(s) + static_cast<size_t>(dx);
+            dark = dark || line[i] != 0;
+            const uint8_t* c = &color[4 * i];
+            for (int k = 0; k < 3; ++k) sum[k] += c[k] * c[3];
+            alpha += c[3];
+          }
+        }
+        uint8_t* o = &out.rgba[4 * (py * static_cast<size_t>(out.width) + px)];
+        if (alpha > 0) {
+          for (int k = 0; k < 3; ++k) o[k] = static_cast<uint8_t>((sum[k] + alpha / 2) / alpha);
+        } else {
+          for (int k = 0; k < 3; ++k) o[k] = options.background[static_cast<size_t>(k)];
+        }
+        o[3] = static_cast<uint8_t>((alpha + n / 2) / n);
+        if (dark) {
+          for (int k = 0; k < 3; ++k) o[k] = options.line_color[static_cast<size_t>(k)];
+          o[3] = 255;
+        }
+      }
+    }
+  });
+  return out;
+}
+
+}  // namespace cefm

@@ -1,0 +1,32 @@
+// Analytic meshes with known answers, for tests, benchmarks and demos.
+//
+// Every shape is closed, consistently oriented with outward normals and manifold, except
+// `grid` (an open flat sheet, normals +z). Sizes are exact: a unit cube has volume 1, an
+// icosphere's vertices lie on the sphere of the given radius.
+#pragma once
+
+#include "core/tri_mesh.h"
+
+namespace cefm {
+
+TriMesh tetrahedron();
+// Axis-aligned box [0,sx]x[0,sy]x[0,sz], each face split into n x n quads (2 triangles each).
+TriMesh box(double sx = 1.0, double sy = 1.0, double sz = 1.0, int n = 1);
+// Icosahedron subdivided `levels` times (20 * 4^levels faces), projected to the sphere.
+TriMesh icosphere(int levels, double radius = 1.0, const Vec3& center = Vec3::Zero());
+// Torus around the z axis: major radius R, minor radius r, n x m quads.
+TriMesh torus(double major_radius, double minor_radius, int n, int m);
+// Capped cylinder along z from 0 to height, `segments` around, `rings` along, fan caps.
+TriMesh cylinder(double radius, double height, int segments, int rings);
+// Flat sheet [0,sx]x[0,sy] at z = 0 with n x m quads, normals +z (open).
+TriMesh grid(double sx, double sy, int n, int m);
+// L-shaped prism: the L of [0,2]x[0,2] minus [1,2]x[1,2], extruded to height 1 (volume 3,
+// hull volume 3.5), each unit square of the L split into n x n quads.
+TriMesh l_solid(int n = 1);
+// Concatenates meshes (vertex indices offset; no welding).
+TriMesh concatenate(const std::vector<TriMesh>& parts);
+// Applies p -> rotation * p * scale + translation to every vertex.
+TriMesh transformed(const TriMesh& mesh, const Eigen::Matrix3d& rotation, double scale,
+                 const Vec3& translation);
+
+}  // namespace cefm
