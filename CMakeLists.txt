@@ -14,8 +14,10 @@ option(CEFM_SERIAL "Run every parallel loop serially (debugging, sanitizers)" OF
 option(CEFM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CEFM_BUILD_BENCH "Build the Google Benchmark executable" ON)
 option(CEFM_BUILD_FUZZ "Build the libFuzzer targets of the readers (clang only)" OFF)
+option(BUILD_SHARED_LIBS "Build libcefm as a shared library (else static)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(CefmOptions)
 
 find_package(TBB CONFIG REQUIRED)

@@ -8,7 +8,7 @@
 // time and their ratio, so the ratio comes from one process under the same machine load.
 #include "bench/bench_common.h"
 #include <cefm/params.h>
-#include "method/segment_mesh.h"
+#include <cefm/segment.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -33,7 +33,7 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 using FaceIndex = SurfaceMesh::Face_index;
 
-// CGAL's documented defaults (CGAL 5.5 manual, Triangulated Surface TriMesh Segmentation).
+// CGAL's documented defaults (CGAL 5.5 manual, Triangulated Surface Mesh Segmentation).
 constexpr double kCgalConeAngle = 2.0 / 3.0 * CGAL_PI;
 constexpr std::size_t kCgalRays = 25;
 constexpr std::size_t kCgalClusters = 5;
@@ -176,7 +176,7 @@ void BM_CefmVsCgal(benchmark::State& state) {
   for (auto _ : state) {
     const auto t0 = Clock::now();
     const double c0 = process_cpu_seconds();
-    const Segmentation s = segment_mesh(m.mesh, params, Stage::kFull);
+    const Segmentation s = segment(m.input, params, stage_options(Stage::kFull));
     benchmark::DoNotOptimize(s.labels.data());
     const auto t1 = Clock::now();
     const double c1 = process_cpu_seconds();

@@ -8,7 +8,8 @@
 #include "io/mesh_io.h"
 #include "core/tri_mesh.h"
 #include <cefm/params.h>
-#include "method/segment_mesh.h"
+#include "api/mesh_data.h"
+#include <cefm/segment.h>
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
@@ -30,7 +31,8 @@
 namespace cefm::bench {
 
 struct BenchMesh {
-  TriMesh mesh;          // repaired, ready for segment_mesh
+  TriMesh mesh;       // repaired
+  Mesh input;         // the same triangles, for cefm::segment
   std::string name;   // e.g. "psb 61" or "revolution"
   std::string error;  // non-empty: the mesh could not be prepared (benchmarks skip)
 };
@@ -107,6 +109,7 @@ inline const BenchMesh& psb_mesh(int id) {
   try {
     const TriMesh raw(std::move(loaded.value().positions), std::move(loaded.value().triangles));
     slot->mesh = repair_for_segmentation(raw).mesh;
+    slot->input = detail::to_mesh(slot->mesh, path);
   } catch (const std::exception& e) {
     slot->error = path + ": " + e.what();
   }
@@ -183,6 +186,7 @@ inline const BenchMesh& revolution_mesh(int64_t faces) {
   const int around = std::max(3, static_cast<int>(std::lround(faces / (2.0 * (along - 1)))));
   slot->mesh = revolution(around, along);
   slot->name = "revolution";
+  slot->input = detail::to_mesh(slot->mesh, slot->name);
   return *slot;
 }
 
@@ -219,7 +223,10 @@ inline const BenchMesh& psb_subdivided(int64_t faces, int levels) {
   const BenchMesh& base = levels == 0 ? psb_mesh_near(faces) : psb_subdivided(faces, levels - 1);
   slot->name = psb_mesh_near(faces).name + " x4^" + std::to_string(levels);
   slot->error = base.error;
-  if (slot->error.empty()) slot->mesh = levels == 0 ? base.mesh : subdivide_midpoint(base.mesh);
+  if (slot->error.empty()) {
+    slot->mesh = levels == 0 ? base.mesh : subdivide_midpoint(base.mesh);
+    slot->input = detail::to_mesh(slot->mesh, slot->name);
+  }
   return *slot;
 }
 
@@ -245,6 +252,12 @@ inline tbb::global_control thread_limit(int64_t threads) {
 // stage is the reference for later ones). Returns an error message, empty when all holds.
 inline constexpr int32_t kMaxSaneParts = 100;
 
+inline SegmentOptions stage_options(Stage stage) {
+  SegmentOptions o;
+  o.stage = stage;
+  return o;
+}
+
 inline std::string check_labels(const std::vector<int32_t>& labels, int32_t num_parts,
                                 int32_t faces) {
   if (static_cast<int64_t>(labels.size()) != faces) return "labels do not cover every face";
@@ -263,7 +276,7 @@ inline std::string check_segmentation_once(const BenchMesh& m, Stage stage, cons
   static std::map<std::pair<const BenchMesh*, Stage>, std::vector<int32_t>> reference;
   std::vector<int32_t> first;
   for (int r = 0; r < runs; ++r) {
-    const Segmentation s = segment_mesh(m.mesh, params, stage);
+    const Segmentation s = segment(m.input, params, stage_options(stage));
     std::string error = check_labels(s.labels, s.num_parts, m.mesh.num_faces());
     if (!error.empty()) return error;
     if (r == 0) {

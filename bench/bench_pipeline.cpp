@@ -1,11 +1,11 @@
-// The whole CEFM method (segment_mesh, Stage::kFull) and its first part alone (Stage::kInitial:
+// The whole CEFM method (cefm::segment, Stage::kFull) and its first part alone (Stage::kInitial:
 // SDF, GMM, graph cut, parts) on PSB meshes of about 10,000 and 20,000 faces and on the
 // generated revolution shape, with one and two threads. Counters give each stage's time per
-// run (ms) as segment_mesh measures it, and the part count. The mesh is read and repaired
-// outside the timed loop; the result is checked once (bench_common.h) before timing.
+// run (ms) as cefm::segment measures it, and the part count. The mesh is read and repaired
+// outside the timed loop (segment() checks and repairs it again inside, as it must); the result is checked once (bench_common.h) before timing.
 #include "bench/bench_common.h"
 #include <cefm/params.h>
-#include "method/segment_mesh.h"
+#include <cefm/segment.h>
 
 #include <benchmark/benchmark.h>
 
@@ -54,7 +54,7 @@ void BM_Segment(benchmark::State& state) {
   StageSeconds sum;
   int32_t parts = 0;
   for (auto _ : state) {
-    const Segmentation s = segment_mesh(m.mesh, params, stage);
+    const Segmentation s = segment(m.input, params, stage_options(stage));
     accumulate(sum, s.seconds);
     parts = s.num_parts;
     benchmark::DoNotOptimize(s.labels.data());

@@ -9,7 +9,7 @@
 // so `cefm segment` can be measured on exactly the benchmarked mesh (scripts/bench.sh).
 #include "bench/bench_common.h"
 #include <cefm/params.h>
-#include "method/segment_mesh.h"
+#include <cefm/segment.h>
 
 #include <benchmark/benchmark.h>
 
@@ -40,14 +40,14 @@ void run_scaling(benchmark::State& state, const BenchMesh& m) {
   double total = 0.0;
   int32_t parts = 0;
   for (auto _ : state) {
-    const Segmentation s = segment_mesh(m.mesh, params, Stage::kFull);
+    const Segmentation s = segment(m.input, params, stage_options(Stage::kFull));
     sum.topology += s.seconds.topology;
     sum.sdf += s.seconds.sdf;
     sum.gmm += s.seconds.gmm;
     sum.graph_cut += s.seconds.graph_cut;
     sum.parts += s.seconds.parts;
     sum.heuristic += s.seconds.heuristic;
-    total += s.seconds.total();
+    total += s.seconds.total;
     parts = s.num_parts;
     benchmark::DoNotOptimize(s.labels.data());
   }

@@ -29,7 +29,7 @@ struct Prepared {
   std::string error;
 };
 
-// TriMesh 0 is a level-5 icosphere (20,480 faces); others are PSB ids.
+// Mesh 0 is a level-5 icosphere (20,480 faces); others are PSB ids.
 const Prepared& prepared(int id) {
   static std::map<int, std::unique_ptr<Prepared>> cache;
   auto& slot = cache[id];

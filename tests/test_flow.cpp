@@ -1,16 +1,19 @@
-// The flow graph and the batch driver: same labels as segment_mesh for any thread count,
-// one bad input never stops the others, shards partition the input list, outputs are whole.
-#include "io/mesh_io.h"
-#include "io/writers.h"
-#include "testing/shapes.h"
+// Many meshes at once: segment_files (the flow graph) and batch give segment()'s results for
+// any thread count; `cefm segment --json`, `cefm batch --format json` and the library give the
+// same JSON record (seconds aside, every stage's time measured); one bad input never stops the
+// others; shards partition the input list; outputs are whole.
+#include <cefm/cefm.h>
+
 #include "app/batch.h"
-#include "app/flow.h"
-#include "app/segment_job.h"
+#include "io/mesh_io.h"
+#include "testing/shapes.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -21,6 +24,7 @@ namespace cefm {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::json;
 
 std::string off_text(const TriMesh& m) {
   std::string s = "OFF\n" + std::to_string(m.num_vertices()) + " " +
@@ -35,6 +39,21 @@ std::string off_text(const TriMesh& m) {
   }
   return s;
 }
+
+// The command's standard output; its exit code in `status`.
+std::string run_command(const std::string& command, int* status) {
+  std::string out;
+  FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int rc = pclose(p);
+  *status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return out;
+}
+
+std::string cefm_binary() { return std::string(CEFM_BINARY_DIR) + "/cefm"; }
 
 class FlowTest : public ::testing::Test {
  protected:
@@ -65,78 +84,147 @@ class FlowTest : public ::testing::Test {
     inputs_.push_back(p.string());
   }
 
-  std::map<std::string, std::vector<int32_t>> run(size_t threads, size_t in_flight,
-                                                  std::map<std::string, std::string>* errors) {
+  // Every input through segment_files, and the broken one: results by input.
+  std::map<std::string, FileResult> run(size_t threads, size_t in_flight, Stage stage) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-    FlowOptions options;
+    FilesOptions options;
     options.max_in_flight = in_flight;
-    std::map<std::string, std::vector<int32_t>> labels;
+    options.stage = stage;
+    std::map<std::string, FileResult> results;
     std::mutex m;
     std::vector<std::string> with_broken = inputs_;
     with_broken.push_back((dir_ / "in" / "e_broken.off").string());
-    run_flow(with_broken, options, [&](MeshOutcome& out) {
+    segment_files(with_broken, options, [&](FileResult& out) {
       std::lock_guard<std::mutex> lock(m);
-      if (out.ok) {
-        labels[out.input] = out.job.face_labels;
-      } else if (errors) {
-        (*errors)[out.input] = out.error;
-      }
+      results[out.input] = std::move(out);
     });
-    return labels;
+    return results;
   }
 
   fs::path dir_;
   std::vector<std::string> inputs_;
 };
 
-TEST_F(FlowTest, SameLabelsAsSegmentFileForOneTwoAndEightThreads) {
-  std::map<std::string, std::string> errors;
-  const auto one = run(1, 1, &errors);
-  ASSERT_EQ(one.size(), inputs_.size());
-  ASSERT_EQ(errors.size(), 1u);  // the broken file, and only it
-  EXPECT_NE(errors.begin()->second.find("e_broken.off"), std::string::npos);
-  EXPECT_EQ(run(2, 4, nullptr), one);
-  EXPECT_EQ(run(8, 3, nullptr), one);
+// Labels, part info, warnings and the loop's counters of a result.
+void expect_same(const Segmentation& a, const Segmentation& b, const std::string& what) {
+  EXPECT_EQ(a.labels, b.labels) << what;
+  EXPECT_EQ(a.triangle_labels, b.triangle_labels) << what;
+  EXPECT_EQ(a.warnings, b.warnings) << what;
+  ASSERT_EQ(a.parts.size(), b.parts.size()) << what;
+  for (size_t i = 0; i < a.parts.size(); ++i) {
+    EXPECT_EQ(a.parts[i].faces, b.parts[i].faces) << what;
+    EXPECT_EQ(a.parts[i].area, b.parts[i].area) << what;
+    EXPECT_EQ(a.parts[i].convexity, b.parts[i].convexity) << what;
+    EXPECT_EQ(a.parts[i].depth, b.parts[i].depth) << what;
+  }
+  EXPECT_EQ(a.heuristic.generations, b.heuristic.generations) << what;
+  EXPECT_EQ(a.heuristic.splits_tried, b.heuristic.splits_tried) << what;
+  EXPECT_EQ(a.heuristic.splits_kept, b.heuristic.splits_kept) << what;
+  EXPECT_EQ(a.heuristic.splits_rejected, b.heuristic.splits_rejected) << what;
+  EXPECT_EQ(a.heuristic.depth_capped, b.heuristic.depth_capped) << what;
+  EXPECT_EQ(a.heuristic.merges, b.heuristic.merges) << what;
+}
+
+TEST_F(FlowTest, SameResultsAsSegmentForOneTwoAndEightThreads) {
+  const auto one = run(1, 1, Stage::kFull);
+  ASSERT_EQ(one.size(), inputs_.size() + 1);
+  const FileResult& broken = one.at((dir_ / "in" / "e_broken.off").string());
+  EXPECT_FALSE(broken.ok);
+  EXPECT_EQ(broken.error_kind, Error::Kind::kInvalidInput);
+  EXPECT_NE(broken.error.find("e_broken.off"), std::string::npos) << broken.error;
+  const auto two = run(2, 4, Stage::kFull);
+  const auto eight = run(8, 3, Stage::kFull);
   for (const std::string& input : inputs_) {
-    const JobResult job = segment_file(input, Params{}, Stage::kFull);
-    EXPECT_EQ(job.face_labels, one.at(input)) << input;
-    EXPECT_GE(job.segmentation.num_parts, 1);
+    SCOPED_TRACE(input);
+    ASSERT_TRUE(one.at(input).ok) << one.at(input).error;
+    const Segmentation alone = segment(read_mesh(input));
+    EXPECT_GE(alone.num_parts, 1);
+    EXPECT_GT(alone.heuristic.generations, 0);  // the loop's counters are filled here too
+    expect_same(one.at(input).segmentation, alone, "1 thread");
+    expect_same(two.at(input).segmentation, alone, "2 threads");
+    expect_same(eight.at(input).segmentation, alone, "8 threads");
   }
 }
 
-TEST_F(FlowTest, InitialStageEqualsSegmentFile) {
-  FlowOptions options;
-  options.stage = Stage::kInitial;
-  std::map<std::string, std::vector<int32_t>> labels;
-  std::mutex m;
-  run_flow(inputs_, options, [&](MeshOutcome& out) {
-    std::lock_guard<std::mutex> lock(m);
-    ASSERT_TRUE(out.ok) << out.error;
-    labels[out.input] = out.job.face_labels;
-  });
+TEST_F(FlowTest, InitialStageEqualsSegment) {
+  const auto results = run(2, 2, Stage::kInitial);
+  SegmentOptions initial;
+  initial.stage = Stage::kInitial;
   for (const std::string& input : inputs_) {
-    EXPECT_EQ(segment_file(input, Params{}, Stage::kInitial).face_labels, labels.at(input));
+    ASSERT_TRUE(results.at(input).ok) << results.at(input).error;
+    expect_same(results.at(input).segmentation, segment(read_mesh(input), Params{}, initial),
+                input);
+  }
+}
+
+// The JSON record without its timing values; checks that every stage took time.
+json without_seconds(const std::string& text, const std::string& what) {
+  json j = json::parse(text);
+  for (const char* stage : {"total", "topology", "sdf", "gmm", "graph_cut", "parts", "heuristic"}) {
+    EXPECT_GT(j.at("seconds").at(stage).get<double>(), 0.0) << what << ": " << stage;
+  }
+  j.erase("seconds");
+  return j;
+}
+
+TEST_F(FlowTest, SegmentBatchAndLibraryGiveTheSameJsonAtOneTwoAndEightThreads) {
+  ASSERT_TRUE(fs::exists(cefm_binary())) << cefm_binary();
+  const std::vector<std::string> inputs = {inputs_.front(), inputs_.back()};
+  for (int threads : {1, 2, 8}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    const fs::path out = dir_ / ("batch" + std::to_string(threads));
+    std::string command = cefm_binary() + " batch --quiet --format json,seg --threads " +
+                          std::to_string(threads) + " --out-dir " + out.string();
+    for (const std::string& input : inputs) command += " " + input;
+    int status = -1;
+    run_command(command, &status);
+    ASSERT_EQ(status, 0) << command;
+    for (const std::string& input : inputs) {
+      SCOPED_TRACE(input);
+      SegmentOptions options;
+      options.threads = threads;
+      const json library = without_seconds(to_json(segment(read_mesh(input), Params{}, options)),
+                                           "library");
+      const std::string segment_command =
+          cefm_binary() + " segment " + input + " --json --threads " + std::to_string(threads);
+      const json cli = without_seconds(run_command(segment_command, &status), "cefm segment");
+      EXPECT_EQ(status, 0) << segment_command;
+      std::ifstream file(out / (fs::path(input).stem().string() + ".json"));
+      const std::string batch_text((std::istreambuf_iterator<char>(file)),
+                                   std::istreambuf_iterator<char>());
+      const json batch_json = without_seconds(batch_text, "cefm batch");
+      EXPECT_EQ(cli, library);
+      EXPECT_EQ(batch_json, library);
+      EXPECT_GE(library.at("parts").get<int>(), 1);
+    }
   }
 }
 
 TEST_F(FlowTest, ShardsPartitionTheSortedInputs) {
   BatchOptions all;
   all.inputs = {(dir_ / "in").string()};
-  all.quiet = true;
   all.stage = Stage::kInitial;
   all.out_dir = (dir_ / "all").string();
   all.report = (dir_ / "all.ndjson").string();
-  all.shard = Shard{0, 1};
-  EXPECT_EQ(run_batch(all), 1);  // the broken input fails, the others succeed
+  const BatchSummary whole = batch(all);
+  EXPECT_EQ(whole.failed, 1u);  // the broken input fails, the others succeed
+  EXPECT_EQ(whole.done, 4u);
   std::vector<std::string> reports;
+  size_t sharded_failed = 0, sharded_done = 0;
   for (int i = 0; i < 3; ++i) {
     BatchOptions s = all;
     s.out_dir = (dir_ / "sharded").string();
     s.report = (dir_ / ("shard" + std::to_string(i) + ".ndjson")).string();
-    s.shard = Shard{i, 3};
-    run_batch(s);
+    s.shard_index = i;
+    s.shard_count = 3;
+    const BatchSummary part = batch(s);
+    EXPECT_EQ(part.records.size(), part.inputs);
+    sharded_failed += part.failed;
+    sharded_done += part.done;
     reports.push_back(s.report);
   }
+  EXPECT_EQ(sharded_failed, 1u);
+  EXPECT_EQ(sharded_done, 4u);
   // Every good input's labels, byte for byte, whichever shard made them.
   int compared = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "all")) {
@@ -152,38 +240,70 @@ TEST_F(FlowTest, ShardsPartitionTheSortedInputs) {
   for (const auto& e : fs::directory_iterator(dir_ / "sharded")) {
     EXPECT_EQ(e.path().extension(), ".seg") << e.path();
   }
+  // The merged report: one record per input, sorted, the broken one failed with exit code 3.
   const std::string merged = (dir_ / "merged.ndjson").string();
   EXPECT_EQ(merge_reports(reports, merged), 1);
   std::ifstream in(merged);
   std::string line;
-  std::set<std::string> seen;
-  int lines = 0;
-  while (std::getline(in, line)) ++lines;
-  EXPECT_EQ(lines, 5);
+  std::vector<std::string> inputs;
+  while (std::getline(in, line)) {
+    const json j = json::parse(line);
+    inputs.push_back(j.at("input").get<std::string>());
+    if (inputs.back().find("e_broken") != std::string::npos) {
+      EXPECT_EQ(j.at("status"), "failed");
+      EXPECT_EQ(j.at("exit_code"), 3);
+    } else {
+      EXPECT_EQ(j.at("status"), "ok");
+      EXPECT_GE(j.at("parts").get<int>(), 1);
+    }
+  }
+  EXPECT_EQ(inputs.size(), 5u);
+  EXPECT_TRUE(std::is_sorted(inputs.begin(), inputs.end()));
 }
 
 TEST_F(FlowTest, SkipExistingResumes) {
   BatchOptions o;
   o.inputs = {(dir_ / "in").string()};
-  o.quiet = true;
   o.stage = Stage::kInitial;
   o.out_dir = (dir_ / "out").string();
   o.report = (dir_ / "r.ndjson").string();
   o.skip_existing = true;
-  run_batch(o);
+  const BatchSummary first_run = batch(o);
+  EXPECT_EQ(first_run.done, 4u);
+  EXPECT_EQ(first_run.failed, 1u);
   const auto first = fs::last_write_time(dir_ / "out" / "b_torus.seg");
   fs::remove(dir_ / "out" / "c_lsolid.seg");
-  run_batch(o);
+  const BatchSummary second_run = batch(o);
+  EXPECT_EQ(second_run.done, 1u);     // c_lsolid again
+  EXPECT_EQ(second_run.skipped, 3u);  // the others' outputs exist
+  EXPECT_EQ(second_run.failed, 1u);   // the broken one has none, so it runs and fails again
   EXPECT_TRUE(fs::exists(dir_ / "out" / "c_lsolid.seg"));
   EXPECT_EQ(fs::last_write_time(dir_ / "out" / "b_torus.seg"), first);
+}
+
+TEST_F(FlowTest, CancelFlagStopsSegmentAndSkipsFiles) {
+  std::atomic<bool> cancel{true};
+  SegmentOptions options;
+  options.cancel = &cancel;
+  try {
+    segment(read_mesh(inputs_.front()), Params{}, options);
+    ADD_FAILURE() << "a raised cancel flag was ignored";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kCancelled);
+  }
+  FilesOptions files;
+  files.cancel = &cancel;
+  int seen = 0;
+  segment_files(inputs_, files, [&](FileResult&) { ++seen; });
+  EXPECT_EQ(seen, 0);
 }
 
 TEST(Shard, ParseAndEnvironment) {
   EXPECT_EQ(parse_shard("2/5").index, 2);
   EXPECT_EQ(parse_shard("2/5").count, 5);
-  EXPECT_THROW(parse_shard("5/5"), JobError);
-  EXPECT_THROW(parse_shard("x/5"), JobError);
-  EXPECT_THROW(parse_shard("1/"), JobError);
+  EXPECT_THROW(parse_shard("5/5"), Error);
+  EXPECT_THROW(parse_shard("x/5"), Error);
+  EXPECT_THROW(parse_shard("1/"), Error);
   setenv("SLURM_ARRAY_TASK_ID", "3", 1);
   setenv("SLURM_ARRAY_TASK_COUNT", "4", 1);
   EXPECT_EQ(shard_from_environment(0).index, 3);
@@ -191,7 +311,7 @@ TEST(Shard, ParseAndEnvironment) {
   unsetenv("SLURM_ARRAY_TASK_ID");
   unsetenv("SLURM_ARRAY_TASK_COUNT");
   setenv("JOB_COMPLETION_INDEX", "1", 1);
-  EXPECT_THROW(shard_from_environment(0), JobError);
+  EXPECT_THROW(shard_from_environment(0), Error);
   EXPECT_EQ(shard_from_environment(2).index, 1);
   unsetenv("JOB_COMPLETION_INDEX");
   EXPECT_EQ(shard_from_environment(0).count, 1);

@@ -24,7 +24,8 @@
 
 #include "io/gltf.h"
 #include "testing/shapes.h"
-#include "app/segment_job.h"
+#include "api/mesh_data.h"
+#include <cefm/cefm.h>
 
 namespace cefm::io {
 namespace {
@@ -542,32 +543,35 @@ TEST(GltfData, SampleModelsSegmentAndWriteValidLabelledGlb) {
   std::vector<std::string> written;
   for (const fs::path& model : models) {
     SCOPED_TRACE(model.filename().string());
-    JobResult job = segment_file(model.string(), params, Stage::kInitial);
-    ASSERT_TRUE(job.gltf);
-    ASSERT_EQ(job.triangle_labels.size(), job.gltf->origins.size());
+    const cefm::Mesh mesh = cefm::read_mesh(model.string());
+    SegmentOptions initial;
+    initial.stage = Stage::kInitial;
+    const Segmentation seg = cefm::segment(mesh, params, initial);
+    ASSERT_TRUE(mesh.has_gltf_scene());
+    ASSERT_EQ(seg.triangle_labels.size(), mesh.data().gltf->origins.size());
     const std::string stem = model.stem().string();
     const fs::path out = fs::path(CEFM_BINARY_DIR) / ("test_gltf_" + stem + ".glb");
-    write_output(job, params, out.string());
+    cefm::write(out.string(), mesh, seg);
     written.push_back(out.string());
     auto back = read_gltf(out.string());
     ASSERT_TRUE(back.ok()) << back.error().message();
-    EXPECT_EQ(back.value().feature_ids, job.triangle_labels);
-    EXPECT_EQ(back.value().mesh.triangles.size(), job.loaded.triangles.size());
+    EXPECT_EQ(back.value().feature_ids, seg.triangle_labels);
+    EXPECT_EQ(back.value().mesh.triangles.size(), static_cast<size_t>(mesh.num_triangles()));
     // The small models also in the other two forms.
-    if (job.loaded.triangles.size() < 5000) {
-      GltfWriteOptions colors;
+    if (mesh.num_triangles() < 5000) {
+      WriteOptions colors;
       colors.color_parts = true;
       const fs::path c = fs::path(CEFM_BINARY_DIR) / ("test_gltf_" + stem + "_colors.glb");
-      write_output(job, params, c.string(), colors);
-      GltfWriteOptions per_part;
+      cefm::write(c.string(), mesh, seg, colors);
+      WriteOptions per_part;
       per_part.primitive_per_part = true;
       const fs::path p = fs::path(CEFM_BINARY_DIR) / ("test_gltf_" + stem + "_parts.gltf");
-      write_output(job, params, p.string(), per_part);
+      cefm::write(p.string(), mesh, seg, per_part);
       written.push_back(c.string());
       written.push_back(p.string());
       auto parts = read_gltf(p.string());
       ASSERT_TRUE(parts.ok()) << parts.error().message();
-      std::vector<int32_t> a = parts.value().feature_ids, b = job.triangle_labels;
+      std::vector<int32_t> a = parts.value().feature_ids, b = seg.triangle_labels;
       std::sort(a.begin(), a.end());
       std::sort(b.begin(), b.end());
       EXPECT_EQ(a, b);

@@ -2,6 +2,7 @@
 // at a concave crease stay apart, labels come out 0..m-1 by smallest face, and a second pass
 // changes nothing.
 #include "method/merge.h"
+#include "method/steps.h"
 
 #include "method/local_depth.h"
 #include "testing/shapes.h"
@@ -198,8 +199,9 @@ TEST(Merge, AssembledPartsKeepTheirLogConsistent) {
   HeuristicLog log;
   const std::vector<int32_t> labels = assemble_parts(fx.mesh.num_faces(), finals, &log);
   const Params p = merge_on(MergeParams::Criterion::kConcaveFraction);
-  const std::vector<int32_t> merged = merge_assembled_parts(fx.mesh, fx.topo, labels, fx.ld, p,
-                                                            &log);
+  const MergeResult result = merge_parts(fx.mesh, fx.topo, labels, fx.ld, p);
+  const std::vector<int32_t>& merged = result.labels;
+  log.parts = steps::join_merged_parts(std::move(log.parts), result);
   ASSERT_EQ(log.parts.size(), 2u);
   ASSERT_EQ(count(merged), 2);
   double total = 0.0;

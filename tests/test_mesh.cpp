@@ -1,4 +1,4 @@
-// TriMesh validation, repairs and topology on analytic meshes with known answers.
+// Mesh validation, repairs and topology on analytic meshes with known answers.
 #include "core/tri_mesh.h"
 #include "testing/shapes.h"
 #include "core/topology.h"

@@ -3,7 +3,7 @@
 // and Hamming distance, each within 0.005). A change that improves them records the new
 // values in that file in the same commit, so quality only goes up.
 #include "eval/psb.h"
-#include "app/segment_job.h"
+#include <cefm/cefm.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -29,7 +29,7 @@ TEST(QualityGate, DevSetScoresDoNotRegress) {
   options.results_dir = (fs::temp_directory_path() / "cefm_quality_gate").string();
   options.ids = baseline.at("ids").get<std::string>();
   const PsbRun run = run_psb(options, [](const std::string& off) {
-    return segment_file(off, Params{}, Stage::kFull).face_labels;
+    return segment(read_mesh(off)).labels;
   });
   fs::remove_all(options.results_dir);
   ASSERT_EQ(run.failed, 0);

@@ -6,8 +6,7 @@
 #include "render/render.h"
 #include "testing/shapes.h"
 #include "app/cli.h"
-#include "app/render_cmd.h"
-#include "app/segment_job.h"
+#include "app/render.h"
 
 #include <embree3/rtcore.h>
 #include <gtest/gtest.h>
@@ -355,8 +354,8 @@ TEST(RenderCmd, WritesAPngAndRejectsLabelsOfTheWrongLength) {
   try {
     run_render(a);
     ADD_FAILURE() << "a short .seg was accepted";
-  } catch (const JobError& e) {
-    EXPECT_EQ(e.exit_code(), kExitInvalidInput);
+  } catch (const Error& e) {
+    EXPECT_EQ(exit_code(e.kind()), kExitInvalidInput);
     EXPECT_NE(std::string(e.what()).find("short.seg"), std::string::npos);
   }
   a.labels = (dir / "box.seg").string();
@@ -364,8 +363,8 @@ TEST(RenderCmd, WritesAPngAndRejectsLabelsOfTheWrongLength) {
   try {
     run_render(a);
     ADD_FAILURE() << "a bad --size was accepted";
-  } catch (const JobError& e) {
-    EXPECT_EQ(e.exit_code(), kExitUsage);
+  } catch (const Error& e) {
+    EXPECT_EQ(exit_code(e.kind()), kExitUsage);
   }
   fs::remove_all(dir);
 }
@@ -446,7 +445,7 @@ TEST(RenderSheet, PsbResultsBesideHumanSegmentations) {
   EXPECT_EQ(sheet.width, 2 * 160);
   EXPECT_EQ(sheet.height, 160);
   a.benchmark.clear();
-  EXPECT_THROW(build_sheet(a), JobError);
+  EXPECT_THROW(build_sheet(a), Error);
   fs::remove_all(dir);
 }
 

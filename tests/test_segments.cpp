@@ -109,7 +109,10 @@ TEST(MergeSmallParts, IsolatedComponentStays) {
 TEST(Labels, CountAndRenumber) {
   EXPECT_EQ(count_labels({}), 0);
   EXPECT_EQ(count_labels({4, 4, -1, 9}), 3);
-  EXPECT_EQ(renumber_labels({9, 4, 9, 2}), (std::vector<int32_t>{0, 1, 0, 2}));
+  EXPECT_EQ(compact_labels({9, 4, 9, 2}), (std::vector<int32_t>{0, 1, 0, 2}));
+  int32_t count = 0;
+  EXPECT_EQ(compact_labels({7, -3, 7, 5}, &count), (std::vector<int32_t>{0, -1, 0, 1}));
+  EXPECT_EQ(count, 2);
 }
 
 }  // namespace

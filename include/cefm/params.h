@@ -3,9 +3,15 @@
 // Defaults are the paper's values (Zhang, Lian, Liu, Xiao, "CEFM", GRAPP 2015), or, where the
 // paper is silent, the source named beside the member. Members marked "cefm's own" are
 // guards or choices this project added; their defaults were chosen by PSB score.
+//
+// `params_to_json` and `set_param` read and write the struct by the names the command line
+// uses (`--param stage.name=value`, `--print-params`): the stage's member name (`sdf`,
+// `graph_cut`, ...) and the parameter's, enums as their integer values.
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace cefm {
 
@@ -131,7 +137,7 @@ struct IterationParams {
 
 // A final merge of adjacent parts whose shared boundary is not a concave crease (cefm's own;
 // not in the paper: the minima rule of Hoffman and Richards 1984, parts meet along concave
-// creases). Pairs merge greedily, the least concave boundary first (kernels/merge.h). Every
+// creases). Pairs merge greedily, the least concave boundary first (src/method/merge.h). Every
 // default is cefm's own, by PSB score on the 76 dev models (1-RI / HD / CD, parts): merge
 // off 0.226 / 0.228 / 0.335, 12.2; these defaults 0.143 / 0.146 / 0.200, 7.9.
 struct MergeParams {
@@ -187,5 +193,19 @@ struct Params {
   MergeParams merge;
   RepairParams repair;
 };
+
+// Every parameter as JSON, {"stage": {"name": value, ...}, ...} with keys sorted, as
+// `cefm segment --print-params` prints it; `indent` as nlohmann::json's dump (-1: one line).
+std::string params_to_json(const Params& params, int indent = 2);
+
+// Sets one parameter from its name ("sdf.rays") and a JSON value ("12", "0.5", "true").
+// Throws cefm::Error (Kind::kUsage) naming the parameter when the name is unknown or the
+// value does not parse or has the wrong type (an integer parameter takes no fraction).
+void set_param(Params& params, const std::string& name, const std::string& value);
+// The same from "stage.name=value", the form `--param` takes.
+void set_param(Params& params, const std::string& assignment);
+
+// Every parameter's name ("stage.name"), in the order params_to_json's table lists them.
+std::vector<std::string> param_names();
 
 }  // namespace cefm

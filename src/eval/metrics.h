@@ -7,6 +7,8 @@
 // numbers; the cut discrepancy is empty when either labelling has no cut (segEval's "NA").
 #pragma once
 
+#include <cefm/evaluate.h>
+
 #include "core/tri_mesh.h"
 
 #include <array>
@@ -16,22 +18,9 @@
 
 namespace cefm {
 
-// All lower-is-better; 0 when the two labellings are identical. `seg` is the labelling
-// being judged, `ref` the reference (a human segmentation).
-struct SegmentationScores {
-  // Mean geodesic (mesh-edge Dijkstra) distance from each side's cut vertices to the other
-  // side's cut, over both sides, divided by the area-weighted mean distance of face
-  // centroids to the area-weighted centroid. Empty when either side has no cut.
-  std::optional<double> cd;
-  double hd = 0.0;  // Hamming distance (rm + rf) / 2, area weighted
-  double rm = 0.0;  // missing rate: ref area outside its best-overlapping seg segment
-  double rf = 0.0;  // false-alarm rate: seg area outside its best-overlapping ref segment
-  double ri = 0.0;  // 1 - Rand index (the benchmark's "Rand Index"), pairs of faces
-  double gce = 0.0;        // global consistency error, area-normalised set differences
-  double lce = 0.0;        // local consistency error, area-normalised (the tables' GCE, LCE)
-  double gce_faces = 0.0;  // the same by face counts
-  double lce_faces = 0.0;
-};
+// The scores of one comparison (include/cefm/evaluate.h): `seg` is the labelling being
+// judged, `ref` the reference (a human segmentation).
+using SegmentationScores = Scores;
 
 // Per-mesh data computed once (face areas, the edge graph, the average radius), so many
 // labellings of one mesh can be compared cheaply. `compare` is const and thread-safe.

@@ -6,9 +6,12 @@
 // benchmark's groupSegEval writes them.
 #include "eval/psb.h"
 
+#include <cefm/write.h>
+
 #include "io/mesh_io.h"
 #include "io/writers.h"
 #include "core/tri_mesh.h"
+#include "core/labels.h"
 #include "eval/metrics.h"
 #include "core/parallel.h"
 
@@ -51,76 +54,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Sums for means. The Hamming terms have their own count: in human mode each pair gives
-// two Hamming lines (Rm and Rf swapped) and one line of everything else.
-struct Accumulator {
-  double cd = 0, hd = 0, rm = 0, rf = 0, ri = 0, gce = 0, lce = 0, gce_f = 0, lce_f = 0;
-  int32_t count = 0, hd_count = 0, cd_count = 0;
-
-  void add_common(const std::optional<double>& c, double r, double g, double l, double gf,
-                  double lf) {
-    if (c) {
-      cd += *c;
-      ++cd_count;
-    }
-    ri += r;
-    gce += g;
-    lce += l;
-    gce_f += gf;
-    lce_f += lf;
-    ++count;
-  }
-  void add_hamming(double h, double m, double f) {
-    hd += h;
-    rm += m;
-    rf += f;
-    ++hd_count;
-  }
-  void add(const SegmentationScores& s) {
-    add_common(s.cd, s.ri, s.gce, s.lce, s.gce_faces, s.lce_faces);
-    add_hamming(s.hd, s.rm, s.rf);
-  }
-  void add_pair(const SegmentationScores& s) {
-    add_common(s.cd, s.ri, s.gce, s.lce, s.gce_faces, s.lce_faces);
-    add_hamming(s.hd, s.rm, s.rf);
-    add_hamming(s.hd, s.rf, s.rm);
-  }
-  void add(const PsbScores& s) {
-    add_common(s.cd, s.ri, s.gce, s.lce, s.gce_faces, s.lce_faces);
-    add_hamming(s.hd, s.rm, s.rf);
-  }
-  PsbScores mean() const {
-    PsbScores s;
-    s.count = count;
-    s.cd_count = cd_count;
-    if (cd_count > 0) s.cd = cd / cd_count;
-    if (hd_count > 0) {
-      s.hd = hd / hd_count;
-      s.rm = rm / hd_count;
-      s.rf = rf / hd_count;
-    }
-    if (count > 0) {
-      s.ri = ri / count;
-      s.gce = gce / count;
-      s.lce = lce / count;
-      s.gce_faces = gce_f / count;
-      s.lce_faces = lce_f / count;
-    }
-    return s;
-  }
-};
-
-std::vector<int32_t> read_labels(const std::string& path, int64_t faces) {
-  auto labels = io::read_seg(path, faces);
-  if (!labels.ok()) throw std::runtime_error(labels.error().message());
-  return std::move(labels).value();
-}
-
-int32_t count_segments(std::vector<int32_t> labels) {
-  std::sort(labels.begin(), labels.end());
-  return static_cast<int32_t>(std::unique(labels.begin(), labels.end()) - labels.begin());
-}
-
 PsbModelResult run_model(const PsbLayout& layout, int id, const PsbOptions& options,
                          const PsbSegmenter& segment) {
   PsbModelResult r;
@@ -144,7 +77,7 @@ PsbModelResult run_model(const PsbLayout& layout, int id, const PsbOptions& opti
     r.faces = mesh.num_faces();
     const double load_seconds = seconds_since(t0);
 
-    Accumulator acc;
+    ScoreMean acc;
     if (options.human) {
       if (refs.size() < 2) throw std::runtime_error("human mode needs two segmentations");
       t0 = std::chrono::steady_clock::now();
@@ -180,7 +113,7 @@ PsbModelResult run_model(const PsbLayout& layout, int id, const PsbOptions& opti
       t0 = std::chrono::steady_clock::now();
       const SegmentationEvaluator eval(mesh);
       const auto seg = eval.prepare(labels);
-      r.parts = count_segments(std::move(labels));
+      r.parts = count_labels(labels);
       for (const auto& path : refs) {
         acc.add(eval.compare(seg, eval.prepare(read_labels(path, r.faces))));
       }
@@ -192,22 +125,6 @@ PsbModelResult run_model(const PsbLayout& layout, int id, const PsbOptions& opti
     r.scores = PsbScores{};
   }
   return r;
-}
-
-nlohmann::json scores_json(const PsbScores& s) {
-  nlohmann::json j;
-  j["cd"] = s.cd ? nlohmann::json(*s.cd) : nlohmann::json(nullptr);
-  j["hd"] = s.hd;
-  j["rm"] = s.rm;
-  j["rf"] = s.rf;
-  j["ri"] = s.ri;
-  j["gce"] = s.gce;
-  j["lce"] = s.lce;
-  j["gce_faces"] = s.gce_faces;
-  j["lce_faces"] = s.lce_faces;
-  j["count"] = s.count;
-  j["cd_count"] = s.cd_count;
-  return j;
 }
 
 }  // namespace
@@ -365,9 +282,9 @@ PsbRun run_psb(const PsbOptions& options, const PsbSegmenter& segment) {
   });
 
   // Categories, then the overall rows.
-  std::array<Accumulator, 21> per_category;  // index 20: ids outside 1..400
+  std::array<ScoreMean, 21> per_category;  // index 20: ids outside 1..400
   std::array<PsbCategoryResult, 21> categories;
-  Accumulator overall;
+  ScoreMean overall;
   std::array<double, 21> parts{};
   double all_parts = 0.0;
   for (const PsbModelResult& m : run.models) {
@@ -387,18 +304,18 @@ PsbRun run_psb(const PsbOptions& options, const PsbSegmenter& segment) {
     parts[slot] += m.parts;
     all_parts += m.parts;
   }
-  Accumulator by_category;
+  ScoreMean by_category;
   for (size_t slot = 0; slot < categories.size(); ++slot) {
     if (categories[slot].models == 0) continue;
     categories[slot].scores = per_category[slot].mean();
-    if (per_category[slot].count > 0) {
-      categories[slot].parts = parts[slot] / per_category[slot].count;
+    if (per_category[slot].count() > 0) {
+      categories[slot].parts = parts[slot] / per_category[slot].count();
     }
-    if (per_category[slot].count > 0) by_category.add(categories[slot].scores);
+    if (per_category[slot].count() > 0) by_category.add(categories[slot].scores);
     run.categories.push_back(categories[slot]);
   }
   run.overall = overall.mean();
-  if (overall.count > 0) run.parts = all_parts / overall.count;
+  if (overall.count() > 0) run.parts = all_parts / overall.count();
   run.category_average = by_category.mean();
   run.seconds = seconds_since(t0);
   return run;

@@ -4,11 +4,13 @@
 // `data/seg/Benchmark/<id>/<id>_<k>.seg`, or the development subset's `off/<id>.off` with
 // `seg/<id>/<id>_<k>.seg`), segments or reuses one labelling per model, writes it to
 // RESULTS_DIR/<id>.seg, and scores it against every human segmentation of the model with
-// kernels/metrics.h. Averages follow the benchmark's scripts (collectEvaluation.py): mean over
+// eval/metrics.h. Averages follow the benchmark's scripts (collectEvaluation.py): mean over
 // a model's comparisons, then over the models of a category, and the overall row over all
 // models (the cut discrepancy only over comparisons and models that have one). Spring (ids
 // 261-280) is excluded, as in the benchmark.
 #pragma once
+
+#include "eval/score_mean.h"
 
 #include <cstdint>
 #include <functional>
@@ -46,17 +48,6 @@ std::string psb_category(int id);
 
 // The human segmentations of model `id`: <seg_dir>/<id>/<id>_<k>.seg in ascending k.
 std::vector<std::string> psb_human_segmentations(const PsbLayout& layout, int id);
-
-// Means of the metrics over some comparisons (per model), models (per category) or models
-// (overall). `cd` is empty when none of them had a cut discrepancy.
-struct PsbScores {
-  std::optional<double> cd;
-  double hd = 0.0, rm = 0.0, rf = 0.0, ri = 0.0;  // ri: 1 - Rand index
-  double gce = 0.0, lce = 0.0;                    // area-normalised (the paper's tables)
-  double gce_faces = 0.0, lce_faces = 0.0;
-  int32_t count = 0;     // items averaged
-  int32_t cd_count = 0;  // of which had a cut discrepancy
-};
 
 struct PsbOptions {
   std::string benchmark_dir;

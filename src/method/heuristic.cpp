@@ -3,6 +3,7 @@
 #include "method/heuristic.h"
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -12,35 +13,12 @@
 #include "geometry/fast_marching.h"
 #include "method/local_depth.h"
 #include "core/parallel.h"
+#include "core/region_graph.h"
 #include "method/parts.h"
 #include "method/split.h"
 
 namespace cefm {
 namespace {
-
-// Solvers shared by the parallel bodies: one per concurrently running body, reused across
-// parts. A run's result never depends on what the solver ran before.
-class SolverPool {
- public:
-  SolverPool(const TriMesh& mesh, const Topology& topo) : mesh_(mesh), topo_(topo) {}
-  std::unique_ptr<FastMarching> acquire() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (free_.empty()) return std::make_unique<FastMarching>(mesh_, topo_);
-    std::unique_ptr<FastMarching> s = std::move(free_.back());
-    free_.pop_back();
-    return s;
-  }
-  void release(std::unique_ptr<FastMarching> s) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    free_.push_back(std::move(s));
-  }
-
- private:
-  const TriMesh& mesh_;
-  const Topology& topo_;
-  std::mutex mutex_;
-  std::vector<std::unique_ptr<FastMarching>> free_;
-};
 
 double faces_area(const Topology& topo, const std::vector<int32_t>& faces) {
   double a = 0.0;
@@ -49,8 +27,8 @@ double faces_area(const Topology& topo, const std::vector<int32_t>& faces) {
 }
 
 // Connected pieces of a split part: `faces` ascending, `side` per face (0/1). Small pieces
-// join the neighbour piece with the longest shared boundary. Returns the pieces, each
-// ascending, ordered by smallest face.
+// join the neighbour piece with the longest shared boundary (core/region_graph.h). Returns the
+// pieces, each ascending, ordered by smallest face.
 std::vector<std::vector<int32_t>> split_pieces(const Topology& topo,
                                                const std::vector<int32_t>& faces,
                                                const std::vector<int32_t>& side, int32_t min_faces,
@@ -60,16 +38,12 @@ std::vector<std::vector<int32_t>> split_pieces(const Topology& topo,
     const auto it = std::lower_bound(faces.begin(), faces.end(), f);
     return it != faces.end() && *it == f ? static_cast<int32_t>(it - faces.begin()) : -1;
   };
-  // Local adjacency over manifold edges inside the part, with the shared edge's length.
+  // Local adjacency over manifold edges inside the part.
   std::vector<std::array<int32_t, 3>> nb(m);
-  std::vector<std::array<double, 3>> nb_len(m);
   for (size_t i = 0; i < m; ++i) {
-    const int32_t f = faces[i];
     for (size_t k = 0; k < 3; ++k) {
-      const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][k];
+      const int32_t g = topo.face_neighbors[static_cast<size_t>(faces[i])][k];
       nb[i][k] = g >= 0 ? local(g) : -1;
-      nb_len[i][k] =
-          topo.edge_lengths[static_cast<size_t>(topo.face_edges[static_cast<size_t>(f)][k])];
     }
   }
   // Flood fill within each side; pieces numbered by smallest face (faces are ascending).
@@ -93,58 +67,29 @@ std::vector<std::vector<int32_t>> split_pieces(const Topology& topo,
     }
     ++count;
   }
-  // Merge small pieces, smallest area first (ties by id = smallest face).
-  std::vector<double> area(static_cast<size_t>(count), 0.0);
-  std::vector<int32_t> size(static_cast<size_t>(count), 0);
+  // Sizes and shared boundary lengths (each edge once, from its lower face), then the merge.
+  std::vector<RegionSize> sizes(static_cast<size_t>(count));
+  RegionGraph<double> graph(count);
   for (size_t i = 0; i < m; ++i) {
-    area[static_cast<size_t>(piece[i])] += topo.face_areas[static_cast<size_t>(faces[i])];
-    ++size[static_cast<size_t>(piece[i])];
+    RegionSize& size = sizes[static_cast<size_t>(piece[i])];
+    ++size.faces;
+    size.area += topo.face_areas[static_cast<size_t>(faces[i])];
+    for (size_t k = 0; k < 3; ++k) {
+      const int32_t j = nb[i][k];
+      if (j <= static_cast<int32_t>(i) || piece[static_cast<size_t>(j)] == piece[i]) continue;
+      const int32_t edge = topo.face_edges[static_cast<size_t>(faces[i])][k];
+      graph.add(piece[i], piece[static_cast<size_t>(j)],
+                topo.edge_lengths[static_cast<size_t>(edge)]);
+    }
   }
-  std::vector<uint8_t> alive(static_cast<size_t>(count), 1);
-  std::vector<double> shared(static_cast<size_t>(count), 0.0);
-  for (;;) {
-    int32_t small = -1;
-    for (int32_t p = 0; p < count; ++p) {
-      const size_t ps = static_cast<size_t>(p);
-      if (!alive[ps] || (size[ps] >= min_faces && area[ps] >= min_area)) continue;
-      if (small < 0 || area[ps] < area[static_cast<size_t>(small)]) small = p;
-    }
-    if (small < 0) break;
-    std::fill(shared.begin(), shared.end(), 0.0);
-    for (size_t i = 0; i < m; ++i) {
-      if (piece[i] != small) continue;
-      for (size_t k = 0; k < 3; ++k) {
-        const int32_t j = nb[i][k];
-        if (j >= 0 && piece[static_cast<size_t>(j)] != small) {
-          shared[static_cast<size_t>(piece[static_cast<size_t>(j)])] += nb_len[i][k];
-        }
-      }
-    }
-    int32_t into = -1;
-    for (int32_t p = 0; p < count; ++p) {
-      if (shared[static_cast<size_t>(p)] > 0.0 &&
-          (into < 0 || shared[static_cast<size_t>(p)] > shared[static_cast<size_t>(into)])) {
-        into = p;
-      }
-    }
-    if (into < 0) {
-      // No neighbour inside the part: it stays as it is.
-      size[static_cast<size_t>(small)] = min_faces;
-      area[static_cast<size_t>(small)] = std::max(area[static_cast<size_t>(small)], min_area);
-      continue;
-    }
-    for (size_t i = 0; i < m; ++i) {
-      if (piece[i] == small) piece[i] = into;
-    }
-    area[static_cast<size_t>(into)] += area[static_cast<size_t>(small)];
-    size[static_cast<size_t>(into)] += size[static_cast<size_t>(small)];
-    alive[static_cast<size_t>(small)] = 0;
-  }
+  absorb_small_regions(graph, sizes, [&](const RegionSize& s) {
+    return s.faces < min_faces || s.area < min_area;
+  });
   // Collect; faces ascending, so pieces come out ordered by their smallest face.
   std::vector<int32_t> order(static_cast<size_t>(count), -1);
   std::vector<std::vector<int32_t>> out;
   for (size_t i = 0; i < m; ++i) {
-    const size_t p = static_cast<size_t>(piece[i]);
+    const size_t p = static_cast<size_t>(graph.find(piece[i]));
     if (order[p] < 0) {
       order[p] = static_cast<int32_t>(out.size());
       out.emplace_back();
@@ -155,17 +100,6 @@ std::vector<std::vector<int32_t>> split_pieces(const Topology& topo,
 }
 
 }  // namespace
-
-std::vector<int32_t> heuristic_segmentation(const TriMesh& mesh, const Topology& topo,
-                                            std::vector<int32_t> initial_parts,
-                                            const std::vector<double>& nsdf, const Params& params,
-                                            HeuristicLog* log) {
-  if (topo.num_vertices() != mesh.num_vertices() || topo.num_faces() != mesh.num_faces()) {
-    throw std::invalid_argument("heuristic_segmentation: topology does not match the mesh");
-  }
-  const std::vector<double> ld = local_depth(mesh, topo, params.local_depth);
-  return heuristic_segmentation(mesh, topo, std::move(initial_parts), nsdf, ld, params, log);
-}
 
 std::vector<PartTask> initial_part_tasks(const Topology& topo,
                                          const std::vector<int32_t>& initial_parts) {
@@ -243,55 +177,134 @@ std::vector<int32_t> assemble_parts(int32_t num_faces, std::vector<HeuristicPart
 
 std::vector<int32_t> heuristic_segmentation(const TriMesh& mesh, const Topology& topo,
                                             std::vector<int32_t> initial_parts,
-                                            const std::vector<double>& nsdf,
-                                            const std::vector<double>& local_depth,
-                                            const Params& params, HeuristicLog* log) {
+                                            const std::vector<double>& nsdf, const Params& params,
+                                            HeuristicLog* log) {
+  if (topo.num_vertices() != mesh.num_vertices() || topo.num_faces() != mesh.num_faces()) {
+    throw std::invalid_argument("heuristic_segmentation: topology does not match the mesh");
+  }
+  const std::vector<double> ld = local_depth(mesh, topo, params.local_depth);
+  return heuristic_segmentation(mesh, topo, std::move(initial_parts), nsdf, ld, params, log);
+}
+
+struct PartLoop::State {
+  std::mutex mutex;
+  std::vector<std::unique_ptr<FastMarching>> solvers;  // free ones
+  std::vector<HeuristicPart> finals;
+  HeuristicLog log;  // counters only; parts at finish()
+  int64_t open = 0;
+  std::atomic<int64_t> final_faces{0};
+};
+
+PartLoop::PartLoop(const TriMesh& mesh, const Topology& topo, const std::vector<double>& nsdf,
+                   const std::vector<double>& local_depth, const Params& params)
+    : mesh_(mesh), topo_(topo), nsdf_(nsdf), local_depth_(local_depth), params_(params),
+      state_(std::make_unique<State>()) {
   const size_t nf = static_cast<size_t>(mesh.num_faces());
   if (topo.num_vertices() != mesh.num_vertices() || topo.num_faces() != mesh.num_faces()) {
     throw std::invalid_argument("heuristic_segmentation: topology does not match the mesh");
   }
-  if (initial_parts.size() != nf || nsdf.size() != nf) {
+  if (nsdf.size() != nf) {
     throw std::invalid_argument("heuristic_segmentation: initial_parts and nsdf need #F values");
   }
   if (local_depth.size() != static_cast<size_t>(mesh.num_vertices())) {
     throw std::invalid_argument("heuristic_segmentation: local_depth needs #V values");
   }
-  HeuristicLog local_log;
-  HeuristicLog& lg = log != nullptr ? *log : local_log;
-  lg = HeuristicLog{};
+}
 
+PartLoop::~PartLoop() = default;
+
+std::vector<PartTask> PartLoop::open(const std::vector<int32_t>& initial_parts) {
+  if (initial_parts.size() != static_cast<size_t>(mesh_.num_faces())) {
+    throw std::invalid_argument("heuristic_segmentation: initial_parts and nsdf need #F values");
+  }
+  std::vector<PartTask> tasks = initial_part_tasks(topo_, initial_parts);
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  state_->open = static_cast<int64_t>(tasks.size());
+  return tasks;
+}
+
+PartCheck PartLoop::check(const PartTask& task) const {
+  return check_part(mesh_, topo_, task, params_);
+}
+
+std::vector<PartTask> PartLoop::split(const PartTask& task) {
+  // A solver from the pool: a run's result never depends on what the solver ran before.
+  std::unique_ptr<FastMarching> fm;
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    if (!state_->solvers.empty()) {
+      fm = std::move(state_->solvers.back());
+      state_->solvers.pop_back();
+    }
+  }
+  if (!fm) fm = std::make_unique<FastMarching>(mesh_, topo_);
+  std::vector<std::vector<int32_t>> pieces =
+      split_checked_part(mesh_, topo_, task, local_depth_, nsdf_, params_, *fm);
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->solvers.push_back(std::move(fm));
+  }
+  std::vector<PartTask> out;
+  out.reserve(pieces.size());
+  for (std::vector<int32_t>& piece : pieces) out.push_back({std::move(piece), task.depth + 1});
+  return out;
+}
+
+bool PartLoop::settle(PartTask&& task, const PartCheck& check,
+                      const std::vector<PartTask>& pieces) {
+  const bool tried = needs_split(check.convexity, params_.convexity) && !check.depth_capped;
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  HeuristicLog& lg = state_->log;
+  lg.generations = std::max(lg.generations, task.depth + 1);
+  lg.depth_capped += check.depth_capped ? 1 : 0;
+  lg.splits_tried += tried ? 1 : 0;
+  if (!pieces.empty()) {
+    ++lg.splits_kept;
+  } else {
+    if (tried) ++lg.splits_rejected;
+    state_->final_faces += static_cast<int64_t>(task.faces.size());
+    state_->finals.push_back(final_part(topo_, std::move(task), check));
+  }
+  state_->open += static_cast<int64_t>(pieces.size()) - 1;
+  return state_->open == 0;
+}
+
+std::vector<PartTask> PartLoop::advance(PartTask&& task) {
+  const PartCheck c = check(task);
+  std::vector<PartTask> pieces;
+  if (c.split_wanted) pieces = split(task);
+  settle(std::move(task), c, pieces);
+  return pieces;
+}
+
+int64_t PartLoop::final_faces() const { return state_->final_faces.load(); }
+
+std::vector<int32_t> PartLoop::finish(HeuristicLog* log) {
+  std::vector<HeuristicPart> finals;
+  HeuristicLog counts;
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    finals = std::move(state_->finals);
+    counts = state_->log;
+  }
+  std::vector<int32_t> labels = assemble_parts(mesh_.num_faces(), std::move(finals), &counts);
+  if (log != nullptr) *log = std::move(counts);
+  return labels;
+}
+
+std::vector<int32_t> heuristic_segmentation(const TriMesh& mesh, const Topology& topo,
+                                            std::vector<int32_t> initial_parts,
+                                            const std::vector<double>& nsdf,
+                                            const std::vector<double>& local_depth,
+                                            const Params& params, HeuristicLog* log) {
   // Every part is independent of every other, so each is judged, and split if it must be,
   // as soon as it exists; the pieces of a kept split are judged in turn. The final parts
   // are put in a fixed order at the end, so the schedule never shows in the result.
-  std::vector<HeuristicPart> finals;
-  std::mutex mutex;
-  SolverPool pool(mesh, topo);
-  parallel_for_each_fed(
-      initial_part_tasks(topo, initial_parts), [&](PartTask& task, const auto& feed) {
-        const PartCheck check = check_part(mesh, topo, task, params);
-        std::vector<std::vector<int32_t>> pieces;
-        if (check.split_wanted) {
-          std::unique_ptr<FastMarching> fm = pool.acquire();
-          pieces = split_checked_part(mesh, topo, task, local_depth, nsdf, params, *fm);
-          pool.release(std::move(fm));
-        }
-        const bool tried = needs_split(check.convexity, params.convexity) && !check.depth_capped;
-        const int depth = task.depth;
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          lg.generations = std::max(lg.generations, depth + 1);
-          lg.depth_capped += check.depth_capped ? 1 : 0;
-          lg.splits_tried += tried ? 1 : 0;
-          if (!pieces.empty()) {
-            ++lg.splits_kept;
-          } else {
-            if (tried) ++lg.splits_rejected;
-            finals.push_back(final_part(topo, std::move(task), check));
-          }
-        }
-        for (std::vector<int32_t>& piece : pieces) feed(PartTask{std::move(piece), depth + 1});
-      });
-  return assemble_parts(mesh.num_faces(), std::move(finals), &lg);
+  PartLoop loop(mesh, topo, nsdf, local_depth, params);
+  parallel_for_each_fed(loop.open(initial_parts), [&](PartTask& task, const auto& feed) {
+    for (PartTask& piece : loop.advance(std::move(task))) feed(std::move(piece));
+  });
+  return loop.finish(log);
 }
 
 }  // namespace cefm

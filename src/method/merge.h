@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "method/convexity.h"
-#include "method/heuristic.h"
 #include "core/tri_mesh.h"
 #include <cefm/params.h>
 #include "core/topology.h"
@@ -25,6 +24,7 @@ struct MergeBoundary {
   double signed_angle = 0.0;    // sum l_e * angle_e (radians; concave +, convex -)
   double depth = 0.0;           // sum l_e * (LD(v0) + LD(v1)) / 2
   int32_t edges = 0;
+  MergeBoundary& operator+=(const MergeBoundary& other);  // field by field
 };
 
 // The value MergeParams::criterion compares with its threshold (smaller = less concave):
@@ -49,13 +49,5 @@ struct MergeResult {
 MergeResult merge_parts(const TriMesh& mesh, const Topology& topo,
                         const std::vector<int32_t>& labels,
                         const std::vector<double>& local_depth, const Params& params);
-
-// merge_parts on the output of assemble_parts: returns the merged labels and, when `log` is
-// given, replaces log->parts (indexed by the input labels) with the merged parts: faces
-// joined (ascending), areas summed, depth the smallest, convexity of the union.
-std::vector<int32_t> merge_assembled_parts(const TriMesh& mesh, const Topology& topo,
-                                           const std::vector<int32_t>& labels,
-                                           const std::vector<double>& local_depth,
-                                           const Params& params, HeuristicLog* log = nullptr);
 
 }  // namespace cefm

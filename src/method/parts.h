@@ -8,6 +8,8 @@
 #pragma once
 
 #include <cefm/params.h>
+
+#include "core/labels.h"
 #include "core/topology.h"
 
 #include <cstdint>
@@ -18,16 +20,11 @@ namespace cefm {
 // One part id per face. Labels may be any integers (only equality matters).
 std::vector<int32_t> connected_parts(const Topology& topo, const std::vector<int32_t>& labels);
 
-// Merges small parts (smallest area first, ties by face count then part id) until none is left
-// that has a neighbour, then renumbers 0..n-1 by smallest face index. `parts` may be any
-// per-face labeling; parts are not required to be connected.
+// Merges small parts (smallest area first, ties by face count then part id; core/region_graph.h)
+// until none is left that has a neighbour, then renumbers 0..n-1 by smallest face index.
+// `parts` may be any non-negative per-face labeling; parts are not required to be connected.
+// Throws std::invalid_argument on a size mismatch or a negative label.
 std::vector<int32_t> merge_small_parts(const Topology& topo, std::vector<int32_t> parts,
                                        const PartsParams& params);
-
-// Number of distinct values.
-int32_t count_labels(const std::vector<int32_t>& labels);
-
-// Renumbers labels 0..n-1 in the order of each label's first face.
-std::vector<int32_t> renumber_labels(const std::vector<int32_t>& labels);
 
 }  // namespace cefm

@@ -1,12 +1,16 @@
-#include "app/render_cmd.h"
+// `cefm render` and `cefm sheet` (app/render.h).
+#include "app/render.h"
 
-#include "io/mesh_io.h"
+#include <cefm/batch.h>
+#include <cefm/segment.h>
+#include <cefm/write.h>
+
+#include "api/mesh_data.h"
+#include "app/cli.h"
+#include "app/command.h"
+#include "eval/psb.h"
 #include "io/palette.h"
 #include "io/png.h"
-#include "app/batch.h"
-#include "app/cli.h"
-#include "eval/psb.h"
-#include "app/segment_job.h"
 
 #include <stb_easy_font.h>
 
@@ -36,12 +40,12 @@ RenderOptions make_options(const std::string& view, const std::optional<double>&
   try {
     o.angles = view_angles(parse_view(view));
   } catch (const std::invalid_argument& e) {
-    throw JobError(kExitUsage, std::string("--view: ") + e.what());
+    throw Error(Error::Kind::kUsage, std::string("--view: ") + e.what());
   }
   if (azimuth) o.angles.azimuth_deg = *azimuth;
   if (elevation) o.angles.elevation_deg = *elevation;
   if (!std::isfinite(o.angles.azimuth_deg) || !std::isfinite(o.angles.elevation_deg)) {
-    throw JobError(kExitUsage, "--azimuth/--elevation must be finite");
+    throw Error(Error::Kind::kUsage, "--azimuth/--elevation must be finite");
   }
   o.width = width;
   o.height = height;
@@ -51,44 +55,28 @@ RenderOptions make_options(const std::string& view, const std::optional<double>&
   } else if (background == "white") {
     o.background = {255, 255, 255, 255};
   } else {
-    throw JobError(kExitUsage, "--background takes white or transparent, not '" + background + "'");
+    throw Error(Error::Kind::kUsage, "--background takes white or transparent, not '" + background + "'");
   }
   return o;
 }
 
-// Labels of `seg_path` per triangle of `loaded`.
-std::vector<int32_t> labels_for_triangles(const io::LoadedMesh& loaded,
-                                          const std::string& mesh_path,
-                                          const std::string& seg_path) {
-  auto r = io::read_seg(seg_path);
-  if (!r) {
-    throw JobError(r.error().kind == io::IoError::Kind::kIo ? kExitIo : kExitInvalidInput,
-                   r.error().message());
-  }
-  std::vector<int32_t> labels = std::move(r).value();
-  const size_t triangles = loaded.triangles.size();
+// Labels of `seg_path` per triangle of `mesh` (the file holds one per input face or one per
+// triangle).
+std::vector<int32_t> labels_for_triangles(const Mesh& mesh, const std::string& seg_path) {
+  std::vector<int32_t> labels = read_labels(seg_path);
+  const size_t triangles = static_cast<size_t>(mesh.num_triangles());
   if (labels.size() == triangles) return labels;
-  if (static_cast<int64_t>(labels.size()) == loaded.input_faces &&
-      loaded.face_origin.size() == triangles) {
+  if (static_cast<int64_t>(labels.size()) == mesh.num_faces()) {
     std::vector<int32_t> out(triangles);
     for (size_t t = 0; t < triangles; ++t) {
-      out[t] = labels[static_cast<size_t>(loaded.face_origin[t])];
+      out[t] = labels[static_cast<size_t>(mesh.triangle_faces()[t])];
     }
     return out;
   }
-  throw JobError(kExitInvalidInput,
-                 seg_path + ": " + std::to_string(labels.size()) + " labels, but " + mesh_path +
-                     " has " + std::to_string(loaded.input_faces) + " faces (" +
-                     std::to_string(triangles) + " triangles)");
-}
-
-TriMesh to_mesh(const std::string& path, std::vector<Vec3> positions, std::vector<Tri> triangles) {
-  if (triangles.empty()) throw JobError(kExitInvalidInput, path + ": the mesh has no faces");
-  try {
-    return TriMesh(std::move(positions), std::move(triangles));
-  } catch (const MeshError& e) {
-    throw JobError(kExitInvalidInput, path + ": " + e.what());
-  }
+  throw Error(Error::Kind::kInvalidInput,
+              seg_path + ": " + std::to_string(labels.size()) + " labels, but " + mesh.name() +
+                  " has " + std::to_string(mesh.num_faces()) + " faces (" +
+                  std::to_string(triangles) + " triangles)");
 }
 
 // Copies `src` (w x h RGBA) into `dst` (dst_w wide) at (x0, y0), alpha-blended over dst.
@@ -189,7 +177,7 @@ struct SheetItem {
 std::array<int, 2> parse_image_size(const std::string& text, const std::string& what) {
   const size_t x = text.find_first_of("xX");
   auto bad = [&]() {
-    return JobError(kExitUsage, what + " takes WxH (e.g. 512x512), not '" + text + "'");
+    return Error(Error::Kind::kUsage, what + " takes WxH (e.g. 512x512), not '" + text + "'");
   };
   if (x == std::string::npos || x == 0 || x + 1 >= text.size()) throw bad();
   const std::string a = text.substr(0, x), b = text.substr(x + 1);
@@ -202,20 +190,21 @@ std::array<int, 2> parse_image_size(const std::string& text, const std::string& 
 }
 
 LabelledMesh load_labelled_mesh(const std::string& mesh_path, const std::string& seg_path) {
+  LabelledMesh out;
+  out.source = read_mesh(mesh_path);
+  if (out.source.num_triangles() == 0) {
+    throw Error(Error::Kind::kInvalidInput, mesh_path + ": the mesh has no faces");
+  }
   if (seg_path.empty()) {
-    JobResult job = segment_file(mesh_path, Params{}, Stage::kFull);
-    for (const std::string& w : job.warnings) {
+    Segmentation s = segment(out.source);
+    for (const std::string& w : s.warnings) {
       std::cerr << "warning: " << mesh_path << ": " << w << "\n";
     }
-    std::vector<int32_t> labels = std::move(job.triangle_labels);
-    TriMesh mesh = to_mesh(mesh_path, std::move(job.loaded.positions),
-                        std::move(job.loaded.triangles));
-    return {std::move(mesh), std::move(labels)};
+    out.labels = std::move(s.triangle_labels);
+  } else {
+    out.labels = labels_for_triangles(out.source, seg_path);
   }
-  io::LoadedMesh loaded = load_mesh_file(mesh_path);
-  std::vector<int32_t> labels = labels_for_triangles(loaded, mesh_path, seg_path);
-  TriMesh mesh = to_mesh(mesh_path, std::move(loaded.positions), std::move(loaded.triangles));
-  return {std::move(mesh), std::move(labels)};
+  return out;
 }
 
 namespace {
@@ -315,20 +304,20 @@ Sheet build_sheet(const SheetArgs& a) {
   const auto cell_size = parse_image_size(a.cell, "--cell");
   const int cell_w = cell_size[0], cell_h = cell_size[1];
   const int band = caption_height(caption_scale(cell_w));
-  if (cell_h <= band + 8) throw JobError(kExitUsage, "--cell is too small for a caption");
+  if (cell_h <= band + 8) throw Error(Error::Kind::kUsage, "--cell is too small for a caption");
   const RenderOptions options = make_options(a.view, a.azimuth, a.elevation, cell_w,
                                              cell_h - band, a.background, a.supersample);
   const bool psb = !a.psb_results.empty();
   if (psb && (!a.inputs.empty() || !a.manifest.empty())) {
-    throw JobError(kExitUsage, "sheet: give meshes or --psb RESULTS_DIR, not both");
+    throw Error(Error::Kind::kUsage, "sheet: give meshes or --psb RESULTS_DIR, not both");
   }
-  if (a.columns < 0) throw JobError(kExitUsage, "--columns must be positive");
+  if (a.columns < 0) throw Error(Error::Kind::kUsage, "--columns must be positive");
 
   std::vector<SheetItem> items;
   if (psb) {
-    if (a.benchmark.empty()) throw JobError(kExitUsage, "sheet: --psb needs --benchmark DIR");
+    if (a.benchmark.empty()) throw Error(Error::Kind::kUsage, "sheet: --psb needs --benchmark DIR");
     const auto layout = locate_psb(a.benchmark);
-    if (!layout) throw JobError(kExitIo, a.benchmark + ": no benchmark found (off/ and seg/)");
+    if (!layout) throw Error(Error::Kind::kIo, a.benchmark + ": no benchmark found (off/ and seg/)");
     std::vector<int> ids;
     std::error_code ec;
     for (auto it = fs::directory_iterator(a.psb_results, ec); !ec && it != fs::end(it);
@@ -342,10 +331,10 @@ Sheet build_sheet(const SheetArgs& a) {
       }
       ids.push_back(std::atoi(stem.c_str()));
     }
-    if (ec) throw JobError(kExitIo, a.psb_results + ": cannot list folder: " + ec.message());
+    if (ec) throw Error(Error::Kind::kIo, a.psb_results + ": cannot list folder: " + ec.message());
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    if (ids.empty()) throw JobError(kExitUsage, a.psb_results + ": no <id>.seg results");
+    if (ids.empty()) throw Error(Error::Kind::kUsage, a.psb_results + ": no <id>.seg results");
     for (int id : ids) {
       const std::string off = (fs::path(layout->off_dir) / (std::to_string(id) + ".off")).string();
       const std::string seg = (fs::path(a.psb_results) / (std::to_string(id) + ".seg")).string();
@@ -378,7 +367,7 @@ Sheet build_sheet(const SheetArgs& a) {
   const int rows = (n + columns - 1) / columns;
   if (static_cast<int64_t>(columns) * cell_w > 32768 ||
       static_cast<int64_t>(rows) * cell_h > 32768) {
-    throw JobError(kExitUsage, "sheet: the sheet would exceed 32768 pixels; use fewer or smaller cells");
+    throw Error(Error::Kind::kUsage, "sheet: the sheet would exceed 32768 pixels; use fewer or smaller cells");
   }
 
   Sheet sheet;
@@ -398,11 +387,10 @@ Sheet build_sheet(const SheetArgs& a) {
         const LabelledMesh lm = load_labelled_mesh(item.mesh, item.seg);
         RenderResult r;
         if (item.like.empty()) {
-          r = render_labelled(lm.mesh, lm.labels, options);
+          r = render_labelled(lm.mesh(), lm.labels, options);
         } else {
-          io::LoadedMesh loaded = load_mesh_file(item.mesh);
-          const std::vector<int32_t> like = labels_for_triangles(loaded, item.mesh, item.like);
-          r = render_mesh(lm.mesh, lm.labels, part_palette_like(lm.mesh, lm.labels, like),
+          const std::vector<int32_t> like = labels_for_triangles(lm.source, item.like);
+          r = render_mesh(lm.mesh(), lm.labels, part_palette_like(lm.mesh(), lm.labels, like),
                           options);
         }
         const int parts = r.num_parts;
@@ -426,30 +414,86 @@ Sheet build_sheet(const SheetArgs& a) {
 }
 
 int run_render(const RenderArgs& a) {
-  if (a.output.empty()) throw JobError(kExitUsage, "render: -o OUT.png is required");
+  if (a.output.empty()) throw Error(Error::Kind::kUsage, "render: -o OUT.png is required");
   const auto size = parse_image_size(a.size, "--size");
   const RenderOptions options = make_options(a.view, a.azimuth, a.elevation, size[0], size[1],
                                              a.background, a.supersample);
   const LabelledMesh lm = load_labelled_mesh(a.mesh, a.labels);
-  const RenderResult r = render_labelled(lm.mesh, lm.labels, options);
+  const RenderResult r = render_labelled(lm.mesh(), lm.labels, options);
   const io::Status s = io::write_png(a.output, r.width, r.height, r.rgba);
-  if (!s) throw JobError(kExitIo, s.error().message());
+  if (!s) throw Error(Error::Kind::kIo, s.error().message());
   std::cerr << a.output << ": " << r.width << "x" << r.height << ", " << r.num_parts
             << (r.num_parts == 1 ? " part\n" : " parts\n");
   return kExitOk;
 }
 
 int run_sheet(const SheetArgs& a) {
-  if (a.output.empty()) throw JobError(kExitUsage, "sheet: -o OUT.png is required");
+  if (a.output.empty()) throw Error(Error::Kind::kUsage, "sheet: -o OUT.png is required");
   const Sheet sheet = build_sheet(a);
   for (const std::string& w : sheet.warnings) std::cerr << "warning: sheet: " << w << "\n";
   const io::Status s = io::write_png(a.output, sheet.width, sheet.height, sheet.rgba);
-  if (!s) throw JobError(kExitIo, s.error().message());
+  if (!s) throw Error(Error::Kind::kIo, s.error().message());
   std::cerr << a.output << ": " << sheet.cells << " cells, " << sheet.width << "x"
             << sheet.height << (sheet.failed > 0 ? ", " + std::to_string(sheet.failed) +
                                                        " failed\n"
                                                  : std::string("\n"));
   return sheet.failed > 0 ? kExitSomeFailed : kExitOk;
+}
+
+namespace {
+
+// The camera and look options `render` and `sheet` share.
+void add_view_options(CLI::App* app, std::string& view, std::optional<double>& azimuth,
+                      std::optional<double>& elevation, std::string& background,
+                      bool& supersample) {
+  app->add_option("--view", view, "front, side, top or iso (default)")
+      ->check(CLI::IsMember({"front", "side", "top", "iso"}));
+  app->add_option("--azimuth", azimuth, "Degrees about +Y from +Z (overrides --view)");
+  app->add_option("--elevation", elevation, "Degrees above the XZ plane (overrides --view)");
+  app->add_option("--background", background, "white (default) or transparent")
+      ->check(CLI::IsMember({"white", "transparent"}));
+  app->add_flag("--supersample", supersample, "2x2 rays per pixel");
+}
+
+}  // namespace
+
+Command render_command(CLI::App& parent) {
+  auto a = std::make_shared<RenderArgs>();
+  auto threads = std::make_shared<int>(0);
+  CLI::App* render = parent.add_subcommand("render", "Draw a mesh's parts in colour to a PNG");
+  render->add_option("MESH", a->mesh, "Mesh file (.off .obj .ply .gltf .glb)")->required();
+  render->add_option("--labels", a->labels, "Labels (.seg); default: segment the mesh");
+  render->add_option("-o,--output", a->output, "PNG file to write")->required();
+  add_view_options(render, a->view, a->azimuth, a->elevation, a->background, a->supersample);
+  render->add_option("--size", a->size, "WxH pixels (default 512x512)");
+  render->add_option("--threads", *threads, "Worker threads (default: all cores)");
+  return {render, [a, threads] {
+            const auto control = limit_threads(*threads);
+            return run_render(*a);
+          }};
+}
+
+Command sheet_command(CLI::App& parent) {
+  auto a = std::make_shared<SheetArgs>();
+  auto threads = std::make_shared<int>(0);
+  CLI::App* sheet = parent.add_subcommand(
+      "sheet", "Tile many meshes' renders into one captioned PNG (or cefm beside humans)");
+  sheet->add_option("INPUT", a->inputs, "Mesh files or folders (searched recursively)");
+  sheet->add_option("--manifest", a->manifest, "File of mesh paths, one a line ('-': stdin)");
+  sheet->add_option("--labels-dir", a->labels_dir,
+                    "Use DIR/<stem>.seg as a mesh's labels when present (else segment it)");
+  sheet->add_option("--psb", a->psb_results,
+                    "A `cefm psb -o` results folder: each model's cefm result beside a human one");
+  sheet->add_option("--benchmark", a->benchmark, "The benchmark folder of --psb results");
+  sheet->add_option("-o,--output", a->output, "PNG file to write")->required();
+  sheet->add_option("--columns", a->columns, "Cells per row (default: about square; psb: 4)");
+  sheet->add_option("--cell", a->cell, "WxH pixels of each cell, caption included (256x256)");
+  add_view_options(sheet, a->view, a->azimuth, a->elevation, a->background, a->supersample);
+  sheet->add_option("--threads", *threads, "Worker threads (default: all cores)");
+  return {sheet, [a, threads] {
+            const auto control = limit_threads(*threads);
+            return run_sheet(*a);
+          }};
 }
 
 }  // namespace cefm

@@ -4,9 +4,12 @@
 //
 // Labels come from a .seg file (one label per input face, or per triangle), or from running
 // cefm on the mesh. Colours: adjacent parts (sharing a mesh edge) get different entries of
-// io/palette.h by greedy colouring. Errors are JobError with the exit codes of pipeline/cli.h.
+// io/palette.h by greedy colouring. Failures are cefm::Error.
 #pragma once
 
+#include <cefm/mesh.h>
+
+#include "api/mesh_data.h"
 #include "core/tri_mesh.h"
 #include "render/render.h"
 
@@ -46,19 +49,22 @@ struct SheetArgs {
 
 // A mesh as read, and one label per triangle of it.
 struct LabelledMesh {
-  TriMesh mesh;
+  Mesh source;
   std::vector<int32_t> labels;
+  const TriMesh& mesh() const { return detail::geometry(source); }
 };
 
-// "WxH" -> {W, H}, each 1..16384; throws JobError (exit 2) otherwise. `what` names the option.
+// "WxH" -> {W, H}, each 1..16384; throws cefm::Error (kUsage) otherwise. `what` names the
+// option.
 std::array<int, 2> parse_image_size(const std::string& text, const std::string& what);
 
 // Reads a mesh, then labels from `seg_path` (per input face, mapped to triangles, or per
-// triangle), or, when seg_path is empty, from segmenting it. JobError: exit 3 for an invalid
-// mesh or a .seg whose length matches neither count, exit 4 when a file cannot be read.
+// triangle), or, when seg_path is empty, from segmenting it. cefm::Error: kInvalidInput for
+// an invalid or empty mesh or a .seg whose length matches neither count, kIo when a file
+// cannot be read.
 LabelledMesh load_labelled_mesh(const std::string& mesh_path, const std::string& seg_path);
 
-// One colour per compact part (kernels/render.h numbering) so that adjacent parts differ.
+// One colour per compact part (render/render.h numbering) so that adjacent parts differ.
 std::vector<std::array<uint8_t, 3>> part_palette(const TriMesh& mesh,
                                                  const std::vector<int32_t>& labels);
 

@@ -1,8 +1,11 @@
-#include "app/params_json.h"
+// The parameter struct by name: `--print-params`, `--param stage.name=value`, the JSON record.
+#include <cefm/error.h>
+#include <cefm/params.h>
 
 #include <nlohmann/json.hpp>
 
-#include <stdexcept>
+#include <string>
+#include <type_traits>
 
 namespace cefm {
 namespace {
@@ -96,38 +99,48 @@ std::string params_to_json(const Params& params, int indent) {
   return j.dump(indent);
 }
 
-void apply_param_override(Params& params, const std::string& assignment) {
-  const auto eq = assignment.find('=');
-  const auto dot = assignment.find('.');
-  if (eq == std::string::npos || dot == std::string::npos || dot > eq) {
-    throw std::invalid_argument("parameter override '" + assignment +
-                                "' is not of the form stage.name=value");
-  }
-  const std::string stage = assignment.substr(0, dot);
-  const std::string name = assignment.substr(dot + 1, eq - dot - 1);
-  const std::string text = assignment.substr(eq + 1);
+void set_param(Params& params, const std::string& name, const std::string& value) {
+  const auto dot = name.find('.');
+  const std::string stage = dot == std::string::npos ? std::string() : name.substr(0, dot);
+  const std::string member = dot == std::string::npos ? name : name.substr(dot + 1);
+  auto usage = [](const std::string& message) { return Error(Error::Kind::kUsage, message); };
   bool found = false;
-  visit_params(params, [&](const char* s, const char* n, auto& value) {
-    if (found || stage != s || name != n) return;
+  visit_params(params, [&](const char* s, const char* n, auto& target) {
+    if (found || stage != s || member != n) return;
     found = true;
     json parsed;
     try {
-      parsed = json::parse(text);
+      parsed = json::parse(value);
     } catch (const json::exception&) {
-      throw std::invalid_argument("parameter " + stage + "." + name + ": cannot parse '" + text +
-                                  "'");
+      throw usage("parameter " + name + ": cannot parse '" + value + "'");
     }
-    using T = std::decay_t<decltype(value)>;
+    using T = std::decay_t<decltype(target)>;
     const bool ok = std::is_same_v<T, bool> ? parsed.is_boolean()
                     : std::is_floating_point_v<T> ? parsed.is_number()
                                                   : parsed.is_number_integer();
-    if (!ok) {
-      throw std::invalid_argument("parameter " + stage + "." + name + ": '" + text +
-                                  "' has the wrong type");
-    }
-    value = parsed.get<T>();
+    if (!ok) throw usage("parameter " + name + ": '" + value + "' has the wrong type");
+    target = parsed.get<T>();
   });
-  if (!found) throw std::invalid_argument("unknown parameter '" + stage + "." + name + "'");
+  if (!found) throw usage("unknown parameter '" + name + "'");
+}
+
+void set_param(Params& params, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  const auto dot = assignment.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq) {
+    throw Error(Error::Kind::kUsage, "parameter override '" + assignment +
+                                         "' is not of the form stage.name=value");
+  }
+  set_param(params, assignment.substr(0, eq), assignment.substr(eq + 1));
+}
+
+std::vector<std::string> param_names() {
+  Params p;
+  std::vector<std::string> names;
+  visit_params(p, [&](const char* stage, const char* name, auto&) {
+    names.push_back(std::string(stage) + "." + name);
+  });
+  return names;
 }
 
 }  // namespace cefm

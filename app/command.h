@@ -1,0 +1,43 @@
+// One subcommand of `cefm`: each app/<name>.cpp registers its options on the parent CLI11 app
+// and returns how to run it once parsed. The helpers below are shared by several of them.
+#pragma once
+
+#include <cefm/params.h>
+#include <cefm/segment.h>
+
+#include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cefm {
+
+struct Command {
+  CLI::App* app = nullptr;   // the subcommand, parsed or not
+  std::function<int()> run;  // runs it; returns the exit code or throws cefm::Error
+};
+
+Command info_command(CLI::App& parent);
+Command segment_command(CLI::App& parent);
+Command batch_command(CLI::App& parent);
+Command report_command(CLI::App& parent);
+Command eval_command(CLI::App& parent);
+Command psb_command(CLI::App& parent);
+Command render_command(CLI::App& parent);
+Command sheet_command(CLI::App& parent);
+
+// Threads: `threads` when positive, else SLURM_CPUS_PER_TASK when set, else every core (no
+// limit). The limit holds while the returned object lives.
+std::unique_ptr<tbb::global_control> limit_threads(int threads);
+
+// The parameters from `--param stage.name=value` overrides and `--clusters auto|N`; throws
+// cefm::Error (kUsage) naming a bad one.
+Params params_from(const std::vector<std::string>& overrides, const std::string& clusters);
+
+// "initial" or "full" (CLI11 checks the value).
+Stage parse_stage(const std::string& name);
+
+}  // namespace cefm

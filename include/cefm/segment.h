@@ -1,0 +1,126 @@
+// cefm::segment: the CEFM method on one mesh, and the shape diameter function alone.
+//
+// segment() repairs the mesh for segmentation (welds identical positions, drops degenerate
+// and duplicate triangles, splits non-manifold vertices; each repair becomes a warning), then
+// runs the method (docs/METHOD.md): the shape diameter function by ray casting, a Gaussian
+// mixture, the alpha-expansion graph cut and connected parts (the initial stage); then, for
+// the full method, the convexity test and fast-marching split of every part until no part
+// changes, and the final merge of parts that meet without a concave crease. Labels are
+// carried back to the mesh as it was given: one per triangle, and one per input face.
+//
+// Results are the same for any thread count and any number of concurrent calls. Each call
+// runs the method's steps in order: prepare, sdf, initial, parts (one step per part), merge;
+// between steps it checks the cancel flag and reports progress.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <cefm/error.h>
+#include <cefm/mesh.h>
+#include <cefm/params.h>
+
+namespace cefm {
+
+// kInitial: the paper's Sec. 3.1 only (SDF, GMM, graph cut, connected parts);
+// kFull: the whole method, with cefm's final merge (MergeParams::enabled).
+enum class Stage { kInitial, kFull };
+
+// Where a running segment() is: `step` is "prepare", "sdf", "initial", "parts" or "merge";
+// `fraction` in [0, 1] grows with every report of one call and ends at 1.
+struct Progress {
+  const char* step = "";
+  double fraction = 0.0;
+};
+
+struct SegmentOptions {
+  Stage stage = Stage::kFull;
+  // GMM components, overriding Params::gmm.clusters: 0 chooses by BIC, else 1..16.
+  std::optional<int> clusters;
+  // Worker threads for this call; 0 runs in the caller's thread pool (every core unless the
+  // process limited it). Labels do not depend on it.
+  int threads = 0;
+  // Called after each step, one call at a time (possibly from a worker thread). An exception
+  // it throws stops the segmentation and reaches the caller.
+  std::function<void(const Progress&)> progress;
+  // Checked between steps and between parts: once it reads true, segment() throws
+  // cefm::Error (Kind::kCancelled). The flag must outlive the call.
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+// One final part. `convexity` is C(P) of paper Eq. 5 (1 for a flat or tiny part).
+struct PartInfo {
+  int32_t faces = 0;   // triangles of the repaired mesh
+  double area = 0.0;   // mesh units squared
+  double convexity = 1.0;
+  int depth = 0;       // fast-marching splits that made it (0: an initial part)
+};
+
+// Wall-clock seconds of one call: `total` from start to finish; `topology` includes building
+// the ray-casting scene, which runs beside it; `heuristic` is the part loop of Sec. 3.2 and
+// the final merge, plus whatever local depth (computed beside the GMM and the cut) added.
+struct StageSeconds {
+  double total = 0, topology = 0, sdf = 0, gmm = 0, graph_cut = 0, parts = 0, heuristic = 0;
+};
+
+// What the part loop of Sec. 3.2 and the final merge did (all 0 for Stage::kInitial).
+struct HeuristicCounts {
+  int generations = 0;      // deepest part judged + 1
+  int splits_tried = 0;     // parts whose C(P) was below the threshold and were split
+  int splits_kept = 0;
+  int splits_rejected = 0;  // the split gave one side, or a side below the size guards
+  int depth_capped = 0;     // parts left whole because of IterationParams::max_depth
+  int merges = 0;           // pairs joined by the final merge
+};
+
+struct Segmentation {
+  std::string input;        // the mesh's name (its file's path when read from one)
+  int64_t faces = 0;        // faces as the input counts them
+  int64_t triangles = 0;
+  Stage stage = Stage::kFull;
+  Params params;            // the parameters used (clusters resolved from the options)
+  // One label per input face (what `.seg` holds; polygons take the label most of their
+  // triangles have), and one per triangle, both 0..num_parts-1 in order of first appearance.
+  std::vector<int32_t> labels;
+  std::vector<int32_t> triangle_labels;
+  int32_t num_parts = 0;
+  int32_t initial_parts = 0;  // parts after Sec. 3.1
+  int clusters = 0;           // GMM components used
+  std::vector<PartInfo> parts;  // per label
+  // Per triangle: the raw SDF (mesh units) and its normalised value in [0, 1]; 0 for
+  // triangles the repair dropped.
+  std::vector<double> sdf_raw, sdf_normalized;
+  StageSeconds seconds;
+  HeuristicCounts heuristic;
+  // In order: the reader's, the repairs', the segmentation's (e.g. no SDF ray hit).
+  std::vector<std::string> warnings;
+};
+
+// The full method with the default parameters, as `cefm segment MESH` runs it.
+Segmentation segment(const Mesh& mesh);
+// Throws cefm::Error: kInvalidInput when the mesh has no triangles or only degenerate
+// ones; kUsage for an out-of-range option (clusters outside 0..16, threads < 0);
+// kCancelled when the cancel flag was raised; kInternal for anything else that fails.
+Segmentation segment(const Mesh& mesh, const Params& params, const SegmentOptions& options = {});
+
+// The shape diameter function alone (paper Sec. 3.1, docs/METHOD.md step 1), on the mesh
+// repaired as segment() repairs it, per triangle of the mesh as given (0 where a triangle
+// was dropped). Uses params.sdf and params.repair; options.stage and clusters are ignored.
+struct SdfValues {
+  std::vector<double> raw;         // mesh units
+  std::vector<double> normalized;  // [0, 1]
+  int64_t faces_without_hits = 0;  // repaired triangles whose own rays all missed (filled in)
+  std::vector<std::string> warnings;
+};
+SdfValues sdf(const Mesh& mesh, const Params& params = {}, const SegmentOptions& options = {});
+
+// The JSON record `cefm segment --json` prints and `.json` outputs hold: input, faces,
+// triangles, stage, clusters, initial_parts, parts, seconds per stage, part_list, warnings,
+// parameters. `indent` spaces per level; -1 puts it on one line.
+std::string to_json(const Segmentation& segmentation, int indent = 2);
+
+}  // namespace cefm

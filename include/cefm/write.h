@@ -1,0 +1,57 @@
+// Writing segmentations to files, and reading labels back.
+//
+// Every file is written atomically: the bytes go to a temporary file in the same folder,
+// are flushed to disk and renamed over the target, so no reader ever sees a partial file and
+// a failure leaves any earlier file untouched. Geometry is the mesh's as given (before any
+// repair), with one label per triangle.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <cefm/error.h>
+#include <cefm/mesh.h>
+#include <cefm/segment.h>
+
+namespace cefm {
+
+// Choices of the glTF outputs (.glb, .gltf).
+struct WriteOptions {
+  // Adds a COLOR_0 attribute with each part's colour, for viewers that ignore the labels'
+  // _FEATURE_ID_0 attribute.
+  bool color_parts = false;
+  // One primitive and one coloured material per part instead of the input's primitives.
+  bool primitive_per_part = false;
+};
+
+// Writes `segmentation` of `mesh` in the format the extension names (any case):
+//   .seg   one label per input face, one a line (the PSB format);
+//   .ply   binary PLY with double positions, per-face colour and an int `segment` property;
+//   .obj   one group and material per part, with `<stem>.mtl` beside it;
+//   .json  the record of to_json(segmentation);
+//   .glb / .gltf  the input's glTF scene with the labels as an EXT_mesh_features feature ID
+//          on every primitive (or, for other inputs, the mesh as one node).
+// Throws cefm::Error: kUsage for another extension, kIo when the file cannot be written,
+// kInvalidInput when the segmentation is not of this mesh (label counts differ).
+void write(const std::string& path, const Mesh& mesh, const Segmentation& segmentation,
+           const WriteOptions& options = {});
+
+// The same with labels alone, one per triangle of `mesh` (any non-negative integers);
+// `.seg` then gets one label per input face. `.json` needs a Segmentation: kUsage here.
+void write(const std::string& path, const Mesh& mesh, const std::vector<int32_t>& triangle_labels,
+           const WriteOptions& options = {});
+
+// One label a line, newline-terminated (what read_labels reads).
+void write_labels(const std::string& path, const std::vector<int32_t>& labels);
+
+// Reads a `.seg` file: one integer a line. With expected_count >= 0, a file holding another
+// number of labels is kInvalidInput (the message gives both counts). kIo when unreadable.
+std::vector<int32_t> read_labels(const std::string& path, int64_t expected_count = -1);
+
+// The SDF per triangle as text: a comment line, then `t raw normalized` a line (what
+// `cefm segment --sdf-out` writes). Throws kIo on failure, kInvalidInput on unequal sizes.
+void write_sdf(const std::string& path, const std::vector<double>& raw,
+               const std::vector<double>& normalized);
+
+}  // namespace cefm
