@@ -30,26 +30,12 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
 
-# stb (PNG writing and reading, caption font): Debian's libstb-dev ships the headers in
-# include/stb and the implementations compiled into libstb. One imported target, stb::stb.
-find_package(PkgConfig QUIET)
-if(PkgConfig_FOUND)
-  pkg_check_modules(STB QUIET IMPORTED_TARGET stb)
-endif()
-if(TARGET PkgConfig::STB)
-  add_library(stb::stb INTERFACE IMPORTED)
-  target_link_libraries(stb::stb INTERFACE PkgConfig::STB)
-else()
-  find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
-  find_library(STB_LIBRARY NAMES stb REQUIRED)
-  add_library(stb::stb UNKNOWN IMPORTED)
-  set_target_properties(stb::stb PROPERTIES IMPORTED_LOCATION "${STB_LIBRARY}"
-                        INTERFACE_INCLUDE_DIRECTORIES "${STB_INCLUDE_DIR}")
-endif()
+include(cefmStb)
 
 add_subdirectory(src)
 add_subdirectory(testing)
 add_subdirectory(app)
+include(cefmInstall)
 
 if(CEFM_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)
