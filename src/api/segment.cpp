@@ -40,13 +40,7 @@ SdfValues sdf(const Mesh& mesh, const Params& params, const SegmentOptions& opti
     return with_threads(options.threads, [&] {
       steps::prepare(state);
       steps::shape_diameter(state);
-      Segmentation s = steps::result(state);
-      SdfValues out;
-      out.raw = std::move(s.sdf_raw);
-      out.normalized = std::move(s.sdf_normalized);
-      out.faces_without_hits = state.sdf.faces_without_hits;
-      out.warnings = std::move(s.warnings);
-      return out;
+      return steps::sdf_values(state);
     });
   });
 }

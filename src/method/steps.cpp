@@ -257,6 +257,16 @@ Segmentation result(MeshState& s) {
   return out;
 }
 
+SdfValues sdf_values(MeshState& s) {
+  const size_t triangles = static_cast<size_t>(s.input.num_triangles());
+  SdfValues out;
+  out.raw = to_input_triangles(s.sdf.raw, s.repaired.face_origin, triangles);
+  out.normalized = to_input_triangles(s.sdf.normalized, s.repaired.face_origin, triangles);
+  out.faces_without_hits = s.sdf.faces_without_hits;
+  out.warnings = std::move(s.warnings);
+  return out;
+}
+
 Segmentation run(MeshState& s) {
   prepare(s);
   shape_diameter(s);

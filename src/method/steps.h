@@ -98,6 +98,9 @@ void merge(MeshState& state);
 // triangle, warnings, counters and seconds.
 Segmentation result(MeshState& state);
 
+// The SDF alone (after prepare and shape_diameter), per input triangle.
+SdfValues sdf_values(MeshState& state);
+
 // Runs `body`, turning any exception other than cefm::Error into cefm::Error (kInternal)
 // naming the mesh.
 template <typename Body>
