@@ -172,6 +172,33 @@ TEST(Split, RejectsMismatchedInputsAndHandlesTinyParts) {
   EXPECT_EQ(one.labels, std::vector<int32_t>{0});
 }
 
+// SplitParams::geodesic_update reaches the solver: a split on a solver left with the other
+// update equals one on a solver built with the requested update.
+TEST(Split, GeodesicUpdateParameterSetsTheSolversUpdate) {
+  const Revolved d = ball_chain({-1.8, 1.8}, 1.0, 0.35, 40, 20);
+  const Topology topo = build_topology(d.mesh);
+  const std::vector<double> ld = local_depth(d.mesh, topo, LocalDepthParams{});
+  std::vector<int32_t> all(static_cast<size_t>(d.mesh.num_faces()));
+  for (size_t f = 0; f < all.size(); ++f) all[f] = static_cast<int32_t>(f);
+  using Update = FastMarching::Update;
+  FastMarching plane_fm(d.mesh, topo, Update::kPlaneWave);
+  FastMarching point_fm(d.mesh, topo, Update::kPointSource);
+  SplitParams params;
+  params.geodesic_update = SplitParams::GeodesicUpdate::kPointSource;
+  const SplitResult point_a = split_part(d.mesh, topo, all, ld, d.nsdf, params, plane_fm);
+  EXPECT_EQ(plane_fm.update(), Update::kPointSource);
+  const SplitResult point_b = split_part(d.mesh, topo, all, ld, d.nsdf, params, point_fm);
+  EXPECT_EQ(point_a.samples, point_b.samples);
+  EXPECT_EQ(point_a.labels, point_b.labels);
+  params.geodesic_update = SplitParams::GeodesicUpdate::kPlaneWave;
+  const SplitResult plane_a = split_part(d.mesh, topo, all, ld, d.nsdf, params, point_fm);
+  EXPECT_EQ(point_fm.update(), Update::kPlaneWave);
+  FastMarching fresh(d.mesh, topo);
+  const SplitResult plane_b = split_part(d.mesh, topo, all, ld, d.nsdf, params, fresh);
+  EXPECT_EQ(plane_a.samples, plane_b.samples);
+  EXPECT_EQ(plane_a.labels, plane_b.labels);
+}
+
 Params test_params() {
   Params p;
   p.iteration.min_part_faces = 50;

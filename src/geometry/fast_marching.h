@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "core/tri_mesh.h"
-#include <cefm/params.h>
 #include "core/topology.h"
 
 namespace cefm {
@@ -47,10 +46,12 @@ namespace cefm {
 // taken for a line source (which would give values below the straight-line distance).
 class FastMarching {
  public:
-  using Update = SplitParams::GeodesicUpdate;
+  // The front through the two supporting vertices of a triangle update: a plane wave
+  // (Kimmel-Sethian) or a circle around a virtual point source (Novotni-Klein).
+  enum class Update { kPlaneWave, kPointSource };
   FastMarching(const TriMesh& mesh, const Topology& topo, Update update = Update::kPlaneWave);
 
-  // The local solver used by later runs (see SplitParams::geodesic_update).
+  // The local solver used by later runs.
   void set_update(Update update) { update_ = update; }
   Update update() const { return update_; }
 

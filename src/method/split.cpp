@@ -17,6 +17,15 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The solver's local update for the user-facing SplitParams::geodesic_update.
+FastMarching::Update solver_update(SplitParams::GeodesicUpdate update) {
+  switch (update) {
+    case SplitParams::GeodesicUpdate::kPointSource: return FastMarching::Update::kPointSource;
+    case SplitParams::GeodesicUpdate::kPlaneWave: break;
+  }
+  return FastMarching::Update::kPlaneWave;
+}
+
 // The region vertex with the largest finite value in `d`, ties to the lower index; -1 when
 // none is larger than `floor`.
 int32_t argmax_finite(const std::vector<int32_t>& verts, const std::vector<double>& d,
@@ -75,7 +84,7 @@ SplitResult split_part(const TriMesh& mesh, const Topology& topo,
   result.faces[0] = faces;
   if (faces.empty()) return result;
 
-  scratch.set_update(params.geodesic_update);
+  scratch.set_update(solver_update(params.geodesic_update));
   scratch.set_region(faces);
   const std::vector<int32_t>& verts = scratch.region_vertices();
   if (verts.size() < 2 || params.samples < 2) return result;
