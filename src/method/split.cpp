@@ -4,6 +4,7 @@
 #include "method/split.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -55,12 +56,11 @@ void pathway_sums(const FastMarching& fm, const std::vector<double>& ld, bool cl
   }
 }
 
-}  // namespace
-
-SplitResult split_part(const TriMesh& mesh, const Topology& topo,
-                       const std::vector<int32_t>& part_faces,
-                       const std::vector<double>& local_depth, const std::vector<double>& nsdf,
-                       const SplitParams& params, FastMarching& scratch) {
+// The part's faces sorted and without duplicates, after checking the inputs against the mesh.
+std::vector<int32_t> checked_part_faces(const TriMesh& mesh, const std::vector<int32_t>& part_faces,
+                                        const std::vector<double>& local_depth,
+                                        const std::vector<double>& nsdf,
+                                        const FastMarching& scratch) {
   const int32_t nv = mesh.num_vertices();
   const int32_t nf = mesh.num_faces();
   if (local_depth.size() != static_cast<size_t>(nv)) {
@@ -78,39 +78,43 @@ SplitResult split_part(const TriMesh& mesh, const Topology& topo,
   }
   std::sort(faces.begin(), faces.end());
   faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  return faces;
+}
 
-  SplitResult result;
-  result.labels.assign(part_faces.size(), 0);
-  result.faces[0] = faces;
-  if (faces.empty()) return result;
+// Step 1's output: the samples in the order chosen, GD(i, j) for i < j at gd[i * stride + j]
+// (stride = params.samples), and each sample's pathway sums per region vertex (in
+// region_vertices() order).
+struct Sampling {
+  std::vector<int32_t> samples;
+  size_t stride = 0;
+  std::vector<double> gd;
+  std::vector<std::vector<double>> sums;
+};
 
-  scratch.set_update(solver_update(params.geodesic_update));
-  scratch.set_region(faces);
-  const std::vector<int32_t>& verts = scratch.region_vertices();
-  if (verts.size() < 2 || params.samples < 2) return result;
-
-  // 1. Farthest-point sampling; GD(i, j), i < j, from sample j's run.
+// Step 1: farthest-point sampling on the solver's region. Each sample's run gives its column
+// of GD and its pathway sums, which step 3 reuses, so that no seed is marched twice.
+Sampling farthest_point_samples(FastMarching& fm, const std::vector<double>& local_depth,
+                                const SplitParams& params) {
+  const std::vector<int32_t>& verts = fm.region_vertices();
+  const size_t nv = static_cast<size_t>(fm.mesh().num_vertices());
+  Sampling out;
   const size_t max_samples = static_cast<size_t>(params.samples);
-  std::vector<int32_t>& samples = result.samples;
-  {
-    const int32_t first = argmax_finite(verts, scratch.run({verts.front()}), 0.0);
-    if (first < 0) return result;
-    samples.push_back(first);
-  }
-  std::vector<double> nearest(static_cast<size_t>(nv), kInf);  // min over samples' runs
-  std::vector<double> gd(max_samples * max_samples, kInf);
-  // Each sample's run is also the run step 3 needs if the sample becomes a seed: its pathway
-  // sums are kept (per region vertex, in `verts` order) so that no seed is marched twice.
-  std::vector<double> sums_scratch(static_cast<size_t>(nv), kInf);
-  std::vector<std::vector<double>> sample_sums;
-  sample_sums.reserve(max_samples);
+  out.stride = max_samples;
+  std::vector<int32_t>& samples = out.samples;
+  const int32_t first = argmax_finite(verts, fm.run({verts.front()}), 0.0);
+  if (first < 0) return out;
+  samples.push_back(first);
+  std::vector<double> nearest(nv, kInf);  // min over samples' runs
+  out.gd.assign(max_samples * max_samples, kInf);
+  std::vector<double> sums_scratch(nv, kInf);
+  out.sums.reserve(max_samples);
   for (size_t i = 0; i < samples.size(); ++i) {
-    const std::vector<double>& d = scratch.run({samples[i]});
+    const std::vector<double>& d = fm.run({samples[i]});
     for (size_t j = 0; j < i; ++j) {
-      gd[j * max_samples + i] = d[static_cast<size_t>(samples[j])];
+      out.gd[j * max_samples + i] = d[static_cast<size_t>(samples[j])];
     }
-    pathway_sums(scratch, local_depth, params.clamp_negative_depth, sums_scratch);
-    std::vector<double>& kept = sample_sums.emplace_back(verts.size());
+    pathway_sums(fm, local_depth, params.clamp_negative_depth, sums_scratch);
+    std::vector<double>& kept = out.sums.emplace_back(verts.size());
     for (size_t k = 0; k < verts.size(); ++k) {
       kept[k] = sums_scratch[static_cast<size_t>(verts[k])];
     }
@@ -122,10 +126,21 @@ SplitResult split_part(const TriMesh& mesh, const Topology& topo,
     const int32_t next = argmax_finite(verts, nearest, 0.0);
     if (next >= 0) samples.push_back(next);
   }
-  const size_t n = samples.size();
-  if (n < 2) return result;
+  return out;
+}
 
-  // 2. Seed pair (Eq. 8).
+// Step 2's output: the seed pair as indices into the samples, its GD and r = GD / ED.
+struct SeedPair {
+  bool found = false;  // some pair has a finite GD and a nonzero ED
+  size_t i = 0, j = 0;
+  double gd = 0.0, ratio = 0.0;
+};
+
+// Step 2 (Eq. 8): among the `top_pairs` sample pairs of largest GD (ties by (i, j)), the one
+// of largest r = GD / ED (ties to the earlier pair).
+SeedPair choose_seed_pair(const TriMesh& mesh, const Sampling& sampling, int top_pairs) {
+  const std::vector<int32_t>& samples = sampling.samples;
+  const size_t n = samples.size();
   struct Pair {
     double gd, ratio;
     size_t i, j;
@@ -134,40 +149,54 @@ SplitResult split_part(const TriMesh& mesh, const Topology& topo,
   pairs.reserve(n * (n - 1) / 2);
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = i + 1; j < n; ++j) {
-      const double g = gd[i * max_samples + j];
+      const double g = sampling.gd[i * sampling.stride + j];
       const double e = (mesh.position(samples[i]) - mesh.position(samples[j])).norm();
       if (std::isfinite(g) && e > 0.0) pairs.push_back({g, g / e, i, j});
     }
   }
-  if (pairs.empty()) return result;
+  if (pairs.empty()) return SeedPair{};
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
     if (a.gd != b.gd) return a.gd > b.gd;
     return std::tie(a.i, a.j) < std::tie(b.i, b.j);
   });
-  const size_t top = std::min(pairs.size(), static_cast<size_t>(std::max(1, params.top_pairs)));
+  const size_t top = std::min(pairs.size(), static_cast<size_t>(std::max(1, top_pairs)));
   size_t best = 0;
   for (size_t k = 1; k < top; ++k) {
     if (pairs[k].ratio > pairs[best].ratio) best = k;
   }
-  result.seeds = {samples[pairs[best].i], samples[pairs[best].j]};
-  result.seed_geodesic = pairs[best].gd;
-  result.seed_ratio = pairs[best].ratio;
+  return SeedPair{true, pairs[best].i, pairs[best].j, pairs[best].gd, pairs[best].ratio};
+}
 
-  // 3. Local-depth sums along the upwind pathways of each seed's run.
-  std::vector<double> sums[2];
+// Step 3: each seed's local-depth sums along its upwind pathways, per mesh vertex (+inf off
+// the region), from the run it had as a sample.
+std::array<std::vector<double>, 2> seed_sums(const Sampling& sampling, const SeedPair& seeds,
+                                             const std::vector<int32_t>& verts, size_t nv) {
+  std::array<std::vector<double>, 2> sums;
   for (int k = 0; k < 2; ++k) {
-    const size_t sample = k == 0 ? pairs[best].i : pairs[best].j;
-    sums[k].assign(static_cast<size_t>(nv), kInf);
-    for (size_t q = 0; q < verts.size(); ++q) {
-      sums[k][static_cast<size_t>(verts[q])] = sample_sums[sample][q];
-    }
+    const std::vector<double>& kept = sampling.sums[k == 0 ? seeds.i : seeds.j];
+    sums[k].assign(nv, kInf);
+    for (size_t q = 0; q < verts.size(); ++q) sums[k][static_cast<size_t>(verts[q])] = kept[q];
   }
+  return sums;
+}
 
-  // 4. Vertex labels, then face labels by majority; face means of the sums for e1.
-  const size_t m = faces.size();
-  std::vector<int32_t> initial(m, 0);
-  std::vector<double> mean0(m), mean1(m);
+// Step 4's output, per part face (ascending): the majority of its vertex labels, the mean of
+// each seed's sums over its corners, and the range of the finite means.
+struct FaceSums {
+  std::vector<int32_t> initial;
+  std::vector<double> mean[2];
   double lo = kInf, hi = -kInf;
+};
+
+// Step 4: a vertex takes the seed with the smaller sum (ties to seed 0), a face the majority
+// of its three vertices.
+FaceSums face_labels(const TriMesh& mesh, const std::vector<int32_t>& faces,
+                     const std::array<std::vector<double>, 2>& sums) {
+  const size_t m = faces.size();
+  FaceSums out;
+  out.initial.assign(m, 0);
+  out.mean[0].resize(m);
+  out.mean[1].resize(m);
   for (size_t i = 0; i < m; ++i) {
     const Tri& t = mesh.triangle(faces[i]);
     int votes = 0;
@@ -178,26 +207,31 @@ SplitResult split_part(const TriMesh& mesh, const Topology& topo,
       s0 += a;
       s1 += b;
     }
-    initial[i] = votes >= 2 ? 1 : 0;
-    mean0[i] = s0 / 3.0;
-    mean1[i] = s1 / 3.0;
-    for (double s : {mean0[i], mean1[i]}) {
+    out.initial[i] = votes >= 2 ? 1 : 0;
+    out.mean[0][i] = s0 / 3.0;
+    out.mean[1][i] = s1 / 3.0;
+    for (double s : {out.mean[0][i], out.mean[1][i]}) {
       if (std::isfinite(s)) {
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
+        out.lo = std::min(out.lo, s);
+        out.hi = std::max(out.hi, s);
       }
     }
   }
+  return out;
+}
 
-  // 5. Smoothing with e1 from the normalised sums and e3 only.
+// The unary probabilities of e1, (P(f|0), P(f|1)) per face: P(f|0) = S1 / (S0 + S1) on the
+// face means shifted to be positive; an infinite side has probability 0.
+std::vector<double> side_probabilities(const FaceSums& fs) {
   double shift = 0.0;
-  if (std::isfinite(lo) && lo <= 0.0) {
-    const double tau = hi > lo ? 1e-6 * (hi - lo) : 1e-12;
-    shift = tau - lo;
+  if (std::isfinite(fs.lo) && fs.lo <= 0.0) {
+    const double tau = fs.hi > fs.lo ? 1e-6 * (fs.hi - fs.lo) : 1e-12;
+    shift = tau - fs.lo;
   }
+  const size_t m = fs.initial.size();
   std::vector<double> prob(2 * m);
   for (size_t i = 0; i < m; ++i) {
-    const double a = mean0[i] + shift, b = mean1[i] + shift;
+    const double a = fs.mean[0][i] + shift, b = fs.mean[1][i] + shift;
     double p0;
     if (std::isinf(a) && std::isinf(b)) {
       p0 = 0.5;
@@ -211,6 +245,14 @@ SplitResult split_part(const TriMesh& mesh, const Topology& topo,
     prob[2 * i] = p0;
     prob[2 * i + 1] = 1.0 - p0;
   }
+  return prob;
+}
+
+// Step 5: alpha-expansion from the initial face labels with unary e1 and pairwise e3 only
+// (Eq. 1 without e2).
+std::vector<int32_t> smooth_labels(const Topology& topo, const std::vector<int32_t>& faces,
+                                   const FaceSums& fs, const std::vector<double>& nsdf,
+                                   const SplitParams& params) {
   CutEnergy energy;
   energy.lambda = 0.0;
   energy.use_angle_term = false;
@@ -218,23 +260,65 @@ SplitResult split_part(const TriMesh& mesh, const Topology& topo,
   energy.mu = params.mu;
   energy.eps = params.eps;
   energy.normalize_edge_lengths = params.normalize_edge_lengths;
-  const LabelingProblem problem = face_cut_problem(topo, faces, prob, 2, nsdf, energy);
-  const std::vector<int32_t> labels = alpha_expansion(problem, initial, params.max_cycles);
-  for (size_t i = 0; i < m; ++i) result.changed_by_smoothing += labels[i] != initial[i] ? 1 : 0;
+  const LabelingProblem problem =
+      face_cut_problem(topo, faces, side_probabilities(fs), 2, nsdf, energy);
+  return alpha_expansion(problem, fs.initial, params.max_cycles);
+}
 
+// The two sides of the part (faces ascending) and the labels in part_faces' order from the
+// smoothed labels of the sorted faces; both sides back in side 0 when one is empty.
+void assign_sides(const std::vector<int32_t>& part_faces, const std::vector<int32_t>& faces,
+                  const std::vector<int32_t>& initial, const std::vector<int32_t>& labels,
+                  SplitResult& result) {
+  const size_t m = faces.size();
+  for (size_t i = 0; i < m; ++i) result.changed_by_smoothing += labels[i] != initial[i] ? 1 : 0;
   result.faces[0].clear();
   for (size_t i = 0; i < m; ++i) result.faces[labels[i] != 0 ? 1 : 0].push_back(faces[i]);
   result.split = !result.faces[0].empty() && !result.faces[1].empty();
   if (!result.split) {
     result.faces[0] = faces;
     result.faces[1].clear();
-    return result;
+    return;
   }
   for (size_t k = 0; k < part_faces.size(); ++k) {
     const size_t i = static_cast<size_t>(
         std::lower_bound(faces.begin(), faces.end(), part_faces[k]) - faces.begin());
     result.labels[k] = labels[i];
   }
+}
+
+}  // namespace
+
+// The five steps of split.h in order; each early return leaves the part whole.
+SplitResult split_part(const TriMesh& mesh, const Topology& topo,
+                       const std::vector<int32_t>& part_faces,
+                       const std::vector<double>& local_depth, const std::vector<double>& nsdf,
+                       const SplitParams& params, FastMarching& scratch) {
+  const std::vector<int32_t> faces =
+      checked_part_faces(mesh, part_faces, local_depth, nsdf, scratch);
+  SplitResult result;
+  result.labels.assign(part_faces.size(), 0);
+  result.faces[0] = faces;
+  if (faces.empty()) return result;
+
+  scratch.set_update(solver_update(params.geodesic_update));
+  scratch.set_region(faces);
+  const std::vector<int32_t>& verts = scratch.region_vertices();
+  if (verts.size() < 2 || params.samples < 2) return result;
+
+  const Sampling sampling = farthest_point_samples(scratch, local_depth, params);
+  result.samples = sampling.samples;
+  if (sampling.samples.size() < 2) return result;
+  const SeedPair seeds = choose_seed_pair(mesh, sampling, params.top_pairs);
+  if (!seeds.found) return result;
+  result.seeds = {sampling.samples[seeds.i], sampling.samples[seeds.j]};
+  result.seed_geodesic = seeds.gd;
+  result.seed_ratio = seeds.ratio;
+
+  const size_t nv = static_cast<size_t>(mesh.num_vertices());
+  const FaceSums fs = face_labels(mesh, faces, seed_sums(sampling, seeds, verts, nv));
+  const std::vector<int32_t> labels = smooth_labels(topo, faces, fs, nsdf, params);
+  assign_sides(part_faces, faces, fs.initial, labels, result);
   return result;
 }
 
