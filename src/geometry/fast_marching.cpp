@@ -145,9 +145,30 @@ void FastMarching::set_region_mask(const std::vector<uint8_t>& face_mask) {
   finish_region();
 }
 
+// The per-region tables in five steps: the previous region cleared, the new one's faces and
+// vertices, its obtuse corners, the update lists' offsets, then their entries and geometry.
 void FastMarching::finish_region() {
-  // Vertices touched by the previous region go back to infinity so that outside vertices
-  // always read +inf, whatever ran before.
+  clear_region();
+  collect_region();
+  // The obtuse corners first, so that the geometry table is allocated once at its final size.
+  std::vector<ObtuseCorner> obtuse;
+  const int32_t num_virtual = find_obtuse_corners(obtuse);
+  count_updates(obtuse);
+  // Every listed entry is written below; the buffers only grow, so a solver reused across
+  // parts does not clear them again.
+  grow(updates_, static_cast<size_t>(update_offsets_.back()));
+  grow(geometry_, 3 * region_faces_.size() + static_cast<size_t>(num_virtual));
+  fill_face_updates(obtuse);
+  fill_virtual_updates(obtuse);
+  const size_t m = region_vertices_.size();
+  state_.resize(m);
+  from_.resize(m);
+  heap_.reserve(m);
+}
+
+// Vertices touched by the previous region go back to infinity so that outside vertices
+// always read +inf, whatever ran before.
+void FastMarching::clear_region() {
   for (int32_t v : region_vertices_) {
     dist_[static_cast<size_t>(v)] = kInf;
     upwind_[static_cast<size_t>(v)] = -1;
@@ -157,6 +178,11 @@ void FastMarching::finish_region() {
   order_.clear();
   region_faces_.clear();
   region_vertices_.clear();
+}
+
+// The region's faces (ascending, faces with a repeated index dropped) and its vertices with
+// local indices in ascending vertex order.
+void FastMarching::collect_region() {
   const int32_t nf = mesh_.num_faces();
   for (int32_t f = 0; f < nf; ++f) {
     if (!face_in_[static_cast<size_t>(f)]) continue;
@@ -168,31 +194,34 @@ void FastMarching::finish_region() {
     region_faces_.push_back(f);
     for (int32_t v : t) local_[static_cast<size_t>(v)] = 0;
   }
-  // Local indices in ascending vertex order.
   const int32_t nv = mesh_.num_vertices();
   for (int32_t v = 0; v < nv; ++v) {
     if (local_[static_cast<size_t>(v)] < 0) continue;
     local_[static_cast<size_t>(v)] = static_cast<int32_t>(region_vertices_.size());
     region_vertices_.push_back(v);
   }
-  const size_t m = region_vertices_.size();
+}
+
+// Edge lengths, Gram entries and obtuseness of corner i of triangle t (inline: it runs twice
+// per region face corner).
+inline FastMarching::Corner FastMarching::corner_geometry(const Tri& t, int i) const {
+  Corner c;
+  const Vec3& pv = mesh_.position(t[i]);
+  const Vec3 ea = mesh_.position(t[(i + 1) % 3]) - pv;
+  const Vec3 eb = mesh_.position(t[(i + 2) % 3]) - pv;
+  c.aa = ea.squaredNorm();
+  c.bb = eb.squaredNorm();
+  c.ab = ea.dot(eb);
+  c.la = std::sqrt(c.aa);
+  c.lb = std::sqrt(c.bb);
+  c.obtuse = c.ab < -1e-12 * c.la * c.lb;
+  return c;
+}
+
+// The obtuse corners of the region faces and their unfoldings, in corner order; returns how
+// many found a virtual vertex (each gets a geometry slot past the 3 per face).
+int32_t FastMarching::find_obtuse_corners(std::vector<ObtuseCorner>& obtuse) const {
   const size_t nrf = region_faces_.size();
-  const auto corner_geometry = [this](const Tri& t, int i) {
-    Corner c;
-    const Vec3& pv = mesh_.position(t[i]);
-    const Vec3 ea = mesh_.position(t[(i + 1) % 3]) - pv;
-    const Vec3 eb = mesh_.position(t[(i + 2) % 3]) - pv;
-    c.aa = ea.squaredNorm();
-    c.bb = eb.squaredNorm();
-    c.ab = ea.dot(eb);
-    c.la = std::sqrt(c.aa);
-    c.lb = std::sqrt(c.bb);
-    c.obtuse = c.ab < -1e-12 * c.la * c.lb;
-    return c;
-  };
-  // The obtuse corners and their unfoldings, in corner order; a first pass, so that the
-  // geometry table below is allocated once at its final size.
-  std::vector<ObtuseCorner> obtuse;
   int32_t num_virtual = 0;
   for (size_t lf = 0; lf < nrf; ++lf) {
     const int32_t f = region_faces_[lf];
@@ -210,8 +239,14 @@ void FastMarching::finish_region() {
       obtuse.push_back(o);
     }
   }
-  // The update lists: each face corner is listed at its two other corners, and twice at
-  // its unfolding's virtual vertex.
+  return num_virtual;
+}
+
+// The update lists' CSR offsets: each face corner is listed at its two other corners, and
+// twice at its unfolding's virtual vertex. fill_ receives each list's start, where the
+// face corners' entries go first.
+void FastMarching::count_updates(const std::vector<ObtuseCorner>& obtuse) {
+  const size_t m = region_vertices_.size();
   update_offsets_.assign(m + 1, 0);
   for (int32_t f : region_faces_) {
     for (int32_t v : mesh_.triangle(f)) {
@@ -227,10 +262,12 @@ void FastMarching::finish_region() {
     update_offsets_[u + 1] = update_offsets_[u] + incident + fill_[u];
     fill_[u] = update_offsets_[u];
   }
-  // Every listed entry is written below; the buffers only grow, so a solver reused across
-  // parts does not clear them again.
-  grow(updates_, static_cast<size_t>(update_offsets_[m]));
-  grow(geometry_, 3 * nrf + static_cast<size_t>(num_virtual));
+}
+
+// Per region face: the triangle geometry of its three corners (the virtual triangles of an
+// unfolded obtuse corner), and at each of its vertices the updates of the two other corners.
+void FastMarching::fill_face_updates(const std::vector<ObtuseCorner>& obtuse) {
+  const size_t nrf = region_faces_.size();
   TriangleGeometry* geometry = geometry_.data();
   size_t next_obtuse = 0;
   int32_t lv[3];
@@ -276,6 +313,10 @@ void FastMarching::finish_region() {
       }
     }
   }
+}
+
+// At each unfolding's virtual vertex w, the two virtual triangle updates of its corner.
+void FastMarching::fill_virtual_updates(const std::vector<ObtuseCorner>& obtuse) {
   for (const ObtuseCorner& o : obtuse) {
     if (o.w < 0) continue;
     const size_t lf = static_cast<size_t>(o.corner) / 3;
@@ -289,9 +330,6 @@ void FastMarching::finish_region() {
     updates_[at] = CornerUpdate{x, 2 * a, o.corner};        // (v, a, w): w is q
     updates_[at + 1] = CornerUpdate{x, 2 * b + 1, o.virt};  // (v, w, b): w is p
   }
-  state_.resize(m);
-  from_.resize(m);
-  heap_.reserve(m);
 }
 
 // Kimmel-Sethian Sec. 4: unfold the strip of faces beyond the edge opposite the obtuse

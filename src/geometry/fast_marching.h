@@ -141,7 +141,15 @@ class FastMarching {
     int32_t v;  // local index; the order of local indices is that of mesh indices
   };
 
+  // Builds the region's tables (below) from face_in_; finish_region runs the steps in order.
   void finish_region();
+  void clear_region();
+  void collect_region();
+  Corner corner_geometry(const Tri& t, int i) const;
+  int32_t find_obtuse_corners(std::vector<ObtuseCorner>& obtuse) const;
+  void count_updates(const std::vector<ObtuseCorner>& obtuse);
+  void fill_face_updates(const std::vector<ObtuseCorner>& obtuse);
+  void fill_virtual_updates(const std::vector<ObtuseCorner>& obtuse);
   void unfold_corner(int32_t f, int i, Corner& c, Unfolding& u) const;
   // A local update (triangle_update or point_source_update in the .cpp), a template
   // argument so that the hot loop inlines it.
