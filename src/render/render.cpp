@@ -216,9 +216,13 @@ std::vector<int32_t> color_parts(const std::vector<std::vector<int32_t>>& adjace
   return color;
 }
 
-RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels,
-                         const std::vector<std::array<uint8_t, 3>>& part_colors,
-                         const RenderOptions& options) {
+namespace {
+
+// The output's size, sample grid and camera, and one compact part id per face in `parts`;
+// throws on labels, sizes or colours that do not fit the mesh.
+RenderResult frame_render(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                          size_t num_colors, const RenderOptions& options,
+                          std::vector<int32_t>& parts) {
   if (labels.size() != static_cast<size_t>(mesh.num_faces())) {
     throw std::invalid_argument("render_mesh: " + std::to_string(labels.size()) +
                                 " labels for " + std::to_string(mesh.num_faces()) + " faces");
@@ -231,59 +235,72 @@ RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels
   out.height = options.height;
   const int s = options.supersample ? 2 : 1;
   out.samples_per_side = s;
-  const int sw = options.width * s;
-  const int sh = options.height * s;
-  const size_t samples = static_cast<size_t>(sw) * static_cast<size_t>(sh);
-  const Camera cam = frame_camera(mesh.check().bbox, options.angles, sw, sh, options.margin);
-  out.camera = cam;
-
-  std::vector<int32_t> parts = compact_labels(labels, out.num_parts);
-  if (part_colors.size() < static_cast<size_t>(out.num_parts)) {
-    throw std::invalid_argument("render_mesh: " + std::to_string(part_colors.size()) +
-                                " colours for " + std::to_string(out.num_parts) + " parts");
+  out.camera = frame_camera(mesh.check().bbox, options.angles, options.width * s,
+                            options.height * s, options.margin);
+  parts = compact_labels(labels, out.num_parts);
+  if (num_colors < static_cast<size_t>(out.num_parts)) {
+    throw std::invalid_argument("render_mesh: " + std::to_string(num_colors) + " colours for " +
+                                std::to_string(out.num_parts) + " parts");
   }
+  return out;
+}
 
-  // Primary rays, one batch per tile; each tile writes only its own samples.
+// Primary rays, one batch per tile of kTile x kTile samples; each tile writes only its own
+// samples of out.face_ids, out.depth and out.part_ids.
+void cast_primary_rays(const TriMesh& mesh, const std::vector<int32_t>& parts,
+                       RenderResult& out) {
+  const Camera& cam = out.camera;
+  const int sw = cam.width;
+  const int sh = cam.height;
+  const size_t samples = static_cast<size_t>(sw) * static_cast<size_t>(sh);
   out.face_ids.assign(samples, -1);
   out.depth.assign(samples, std::numeric_limits<float>::infinity());
   out.part_ids.assign(samples, -1);
-  if (mesh.num_faces() > 0) {
-    const RayCaster caster(mesh);
-    const int tiles_x = (sw + kTile - 1) / kTile;
-    const int tiles_y = (sh + kTile - 1) / kTile;
-    parallel_for(static_cast<size_t>(tiles_x) * static_cast<size_t>(tiles_y), 1,
-                 [&](size_t begin, size_t end) {
-      std::vector<CasterRay> rays;
-      std::vector<CasterHit> hits;
-      std::vector<size_t> index;
-      for (size_t tile = begin; tile < end; ++tile) {
-        const int x0 = static_cast<int>(tile % static_cast<size_t>(tiles_x)) * kTile;
-        const int y0 = static_cast<int>(tile / static_cast<size_t>(tiles_x)) * kTile;
-        rays.clear();
-        index.clear();
-        for (int y = y0; y < std::min(y0 + kTile, sh); ++y) {
-          for (int x = x0; x < std::min(x0 + kTile, sw); ++x) {
-            CasterRay r;
-            r.origin = cam.ray_origin(x + 0.5, y + 0.5);
-            r.direction = cam.forward;
-            rays.push_back(r);
-            index.push_back(static_cast<size_t>(y) * static_cast<size_t>(sw) +
-                            static_cast<size_t>(x));
-          }
-        }
-        hits.resize(rays.size());
-        caster.intersect(rays.data(), rays.size(), hits.data(), Facing::kAny);
-        for (size_t i = 0; i < rays.size(); ++i) {
-          if (hits[i].face < 0) continue;
-          out.face_ids[index[i]] = hits[i].face;
-          out.depth[index[i]] = static_cast<float>(hits[i].t);
-          out.part_ids[index[i]] = parts[static_cast<size_t>(hits[i].face)];
+  if (mesh.num_faces() == 0) return;
+  const RayCaster caster(mesh);
+  const int tiles_x = (sw + kTile - 1) / kTile;
+  const int tiles_y = (sh + kTile - 1) / kTile;
+  parallel_for(static_cast<size_t>(tiles_x) * static_cast<size_t>(tiles_y), 1,
+               [&](size_t begin, size_t end) {
+    std::vector<CasterRay> rays;
+    std::vector<CasterHit> hits;
+    std::vector<size_t> index;
+    for (size_t tile = begin; tile < end; ++tile) {
+      const int x0 = static_cast<int>(tile % static_cast<size_t>(tiles_x)) * kTile;
+      const int y0 = static_cast<int>(tile / static_cast<size_t>(tiles_x)) * kTile;
+      rays.clear();
+      index.clear();
+      for (int y = y0; y < std::min(y0 + kTile, sh); ++y) {
+        for (int x = x0; x < std::min(x0 + kTile, sw); ++x) {
+          CasterRay r;
+          r.origin = cam.ray_origin(x + 0.5, y + 0.5);
+          r.direction = cam.forward;
+          rays.push_back(r);
+          index.push_back(static_cast<size_t>(y) * static_cast<size_t>(sw) +
+                          static_cast<size_t>(x));
         }
       }
-    });
-  }
+      hits.resize(rays.size());
+      caster.intersect(rays.data(), rays.size(), hits.data(), Facing::kAny);
+      for (size_t i = 0; i < rays.size(); ++i) {
+        if (hits[i].face < 0) continue;
+        out.face_ids[index[i]] = hits[i].face;
+        out.depth[index[i]] = static_cast<float>(hits[i].t);
+        out.part_ids[index[i]] = parts[static_cast<size_t>(hits[i].face)];
+      }
+    }
+  });
+}
 
-  // Lambert shading per sample, flat (face normals turned towards the viewer).
+// RGBA per sample: flat Lambert shading (face normals turned towards the viewer) of the
+// part's colour, the background where the ray missed.
+std::vector<uint8_t> shade_samples(const TriMesh& mesh, const RenderResult& out,
+                                   const std::vector<std::array<uint8_t, 3>>& part_colors,
+                                   const RenderOptions& options) {
+  const Camera& cam = out.camera;
+  const int sw = cam.width;
+  const int sh = cam.height;
+  const size_t samples = static_cast<size_t>(sw) * static_cast<size_t>(sh);
   const Vec3 light = (cam.right * options.light[0] + cam.up * options.light[1] -
                       cam.forward * options.light[2]).normalized();
   std::vector<uint8_t> color(samples * 4);
@@ -318,9 +335,16 @@ RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels
       }
     }
   });
+  return color;
+}
 
-  // Lines: between two 4-neighbouring samples that differ (part, hit/miss, depth jump), the
-  // nearer sample (ties: the lower index) is darkened, so lines are one sample wide.
+// Line samples (1) per sample: between two 4-neighbouring samples that differ (part,
+// hit/miss, depth jump), the nearer one (ties: the lower index), so lines are one sample wide.
+std::vector<uint8_t> mark_lines(const TriMesh& mesh, const RenderResult& out,
+                                const RenderOptions& options) {
+  const int sw = out.camera.width;
+  const int sh = out.camera.height;
+  const size_t samples = static_cast<size_t>(sw) * static_cast<size_t>(sh);
   const double depth_jump = options.depth_edge * mesh.check().bbox.diagonal();
   auto differ = [&](size_t i, size_t j) {
     const bool hi = out.face_ids[i] >= 0, hj = out.face_ids[j] >= 0;
@@ -354,9 +378,15 @@ RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels
       }
     }
   });
+  return line;
+}
 
-  // Output pixels: with 2x2 samples, a pixel is dark when any of its samples is (lines keep
-  // one pixel's width), and colour is the premultiplied mean of its samples.
+// Output pixels in out.rgba: with 2x2 samples, a pixel is dark when any of its samples is
+// (lines keep one pixel's width), and its colour is the premultiplied mean of its samples.
+void downsample(const std::vector<uint8_t>& color, const std::vector<uint8_t>& line,
+                const RenderOptions& options, RenderResult& out) {
+  const int s = out.samples_per_side;
+  const int sw = out.camera.width;
   out.rgba.assign(static_cast<size_t>(out.width) * static_cast<size_t>(out.height) * 4, 0);
   const int n = s * s;
   parallel_for(static_cast<size_t>(out.height), 8, [&](size_t begin, size_t end) {
@@ -390,6 +420,20 @@ RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels
       }
     }
   });
+}
+
+}  // namespace
+
+// Frame, cast, shade, draw the lines, then average the samples into pixels.
+RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                         const std::vector<std::array<uint8_t, 3>>& part_colors,
+                         const RenderOptions& options) {
+  std::vector<int32_t> parts;
+  RenderResult out = frame_render(mesh, labels, part_colors.size(), options, parts);
+  cast_primary_rays(mesh, parts, out);
+  const std::vector<uint8_t> color = shade_samples(mesh, out, part_colors, options);
+  const std::vector<uint8_t> line = mark_lines(mesh, out, options);
+  downsample(color, line, options, out);
   return out;
 }
 
