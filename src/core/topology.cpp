@@ -30,19 +30,16 @@ Csr build_csr(int32_t rows, const std::vector<std::pair<int32_t, int32_t>>& pair
   return csr;
 }
 
-}  // namespace
-
-Topology build_topology(const TriMesh& mesh, double flat_angle) {
-  Topology t;
+// Per face: area, unit normal (zero for a zero-area face), centroid; the total area; per
+// vertex: the area-weighted normal of Eq. 6, normalised.
+void face_geometry(const TriMesh& mesh, Topology& t) {
   const int32_t nf = mesh.num_faces();
-  const int32_t nv = mesh.num_vertices();
   const auto& P = mesh.positions();
   const auto& T = mesh.triangles();
-
   t.face_normals.resize(nf);
   t.face_areas.resize(nf);
   t.face_centroids.resize(nf);
-  t.vertex_normals.assign(nv, Vec3::Zero());
+  t.vertex_normals.assign(mesh.num_vertices(), Vec3::Zero());
   for (int32_t f = 0; f < nf; ++f) {
     const Vec3 &a = P[T[f][0]], &b = P[T[f][1]], &c = P[T[f][2]];
     const Vec3 cr = (b - a).cross(c - a);
@@ -58,8 +55,12 @@ Topology build_topology(const TriMesh& mesh, double flat_angle) {
     const double len = n.norm();
     n = len > 0.0 ? Vec3(n / len) : Vec3::Zero();
   }
+}
 
-  // Edges: sort the sides of all faces by undirected key.
+// The sides of all faces (edges with two distinct ends), sorted by undirected key, then corner.
+std::vector<Side> sorted_sides(const TriMesh& mesh) {
+  const int32_t nf = mesh.num_faces();
+  const auto& T = mesh.triangles();
   std::vector<Side> sides;
   sides.reserve(static_cast<size_t>(nf) * 3);
   for (int32_t f = 0; f < nf; ++f) {
@@ -71,6 +72,37 @@ Topology build_topology(const TriMesh& mesh, double flat_angle) {
   std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) {
     return x.key != y.key ? x.key < y.key : x.corner < y.corner;
   });
+  return sides;
+}
+
+// The dihedral angle between faces f0 and f1 across edge (v0, v1) and whether the edge is
+// flat (angle at most flat_angle), convex or concave.
+EdgeKind manifold_edge_kind(const TriMesh& mesh, const Topology& t, int32_t v0, int32_t v1,
+                            int32_t f0, int32_t f1, double flat_angle, double& angle) {
+  const auto& P = mesh.positions();
+  const auto& T = mesh.triangles();
+  const Vec3& nf0 = t.face_normals[f0];
+  const Vec3& nf1 = t.face_normals[f1];
+  // atan2 stays accurate near 0 and pi, where acos of the dot product does not.
+  angle = std::atan2(nf0.cross(nf1).norm(), nf0.dot(nf1));
+  if (!(angle > flat_angle)) return EdgeKind::kFlat;
+  // Convex where each face's far vertex lies below the other face's plane.
+  auto far_vertex = [&](int32_t f) {
+    for (int32_t v : T[f])
+      if (v != v0 && v != v1) return v;
+    return v0;
+  };
+  const Vec3& a = P[v0];
+  const double s = nf0.dot(P[far_vertex(f1)] - a) + nf1.dot(P[far_vertex(f0)] - a);
+  return s < 0.0 ? EdgeKind::kConvex : s > 0.0 ? EdgeKind::kConcave : EdgeKind::kFlat;
+}
+
+// Each unique undirected edge once (in key order) with its length, faces, angle and kind;
+// per face its edges and its neighbours across manifold edges; the mean edge length.
+void build_edges(const TriMesh& mesh, double flat_angle, Topology& t) {
+  const int32_t nf = mesh.num_faces();
+  const auto& P = mesh.positions();
+  const std::vector<Side> sides = sorted_sides(mesh);
   t.face_edges.assign(nf, {-1, -1, -1});
   t.face_neighbors.assign(nf, {-1, -1, -1});
   for (size_t i = 0; i < sides.size();) {
@@ -88,29 +120,12 @@ Topology build_topology(const TriMesh& mesh, double flat_angle) {
     if (j - i > 2) ef[0] = -1;
     t.edge_faces.push_back(ef);
     for (size_t k = i; k < j; ++k) t.face_edges[sides[k].corner / 3][sides[k].corner % 3] = e;
-    if (manifold) {
-      t.face_neighbors[ef[0]][sides[i].corner % 3] = ef[1];
-      t.face_neighbors[ef[1]][sides[i + 1].corner % 3] = ef[0];
-    }
     double angle = 0.0;
     EdgeKind kind = j - i == 1 ? EdgeKind::kBoundary : EdgeKind::kNonManifold;
     if (manifold) {
-      const Vec3& nf0 = t.face_normals[ef[0]];
-      const Vec3& nf1 = t.face_normals[ef[1]];
-      // atan2 stays accurate near 0 and pi, where acos of the dot product does not.
-      angle = std::atan2(nf0.cross(nf1).norm(), nf0.dot(nf1));
-      kind = EdgeKind::kFlat;
-      if (angle > flat_angle) {
-        // Convex where each face's far vertex lies below the other face's plane.
-        auto far_vertex = [&](int32_t f) {
-          for (int32_t v : T[f])
-            if (v != v0 && v != v1) return v;
-          return v0;
-        };
-        const Vec3& a = P[v0];
-        const double s = nf0.dot(P[far_vertex(ef[1])] - a) + nf1.dot(P[far_vertex(ef[0])] - a);
-        kind = s < 0.0 ? EdgeKind::kConvex : s > 0.0 ? EdgeKind::kConcave : EdgeKind::kFlat;
-      }
+      t.face_neighbors[ef[0]][sides[i].corner % 3] = ef[1];
+      t.face_neighbors[ef[1]][sides[i + 1].corner % 3] = ef[0];
+      kind = manifold_edge_kind(mesh, t, v0, v1, ef[0], ef[1], flat_angle, angle);
     }
     t.edge_angles.push_back(angle);
     t.edge_kinds.push_back(kind);
@@ -120,7 +135,14 @@ Topology build_topology(const TriMesh& mesh, double flat_angle) {
     t.mean_edge_length = std::accumulate(t.edge_lengths.begin(), t.edge_lengths.end(), 0.0) /
                          static_cast<double>(t.edge_lengths.size());
   }
+}
 
+// Per vertex, in CSR form: its one-ring neighbours and its incident faces (a face with a
+// repeated vertex once), both ascending.
+void vertex_adjacency(const TriMesh& mesh, Topology& t) {
+  const int32_t nf = mesh.num_faces();
+  const int32_t nv = mesh.num_vertices();
+  const auto& T = mesh.triangles();
   std::vector<std::pair<int32_t, int32_t>> pairs;
   pairs.reserve(t.edge_vertices.size() * 2);
   for (const auto& e : t.edge_vertices) {
@@ -137,8 +159,11 @@ Topology build_topology(const TriMesh& mesh, double flat_angle) {
     }
   }
   t.vertex_faces = build_csr(nv, pairs);
+}
 
-  // Components over manifold edges, numbered in order of their smallest face.
+// Components of faces over manifold edges, numbered in order of their smallest face.
+void face_components(Topology& t) {
+  const int32_t nf = t.num_faces();
   t.face_component.assign(nf, -1);
   std::vector<int32_t> stack;
   for (int32_t f = 0; f < nf; ++f) {
@@ -157,6 +182,17 @@ Topology build_topology(const TriMesh& mesh, double flat_angle) {
       }
     }
   }
+}
+
+}  // namespace
+
+// Faces, then edges (which read the face normals), vertex adjacency and components.
+Topology build_topology(const TriMesh& mesh, double flat_angle) {
+  Topology t;
+  face_geometry(mesh, t);
+  build_edges(mesh, flat_angle, t);
+  vertex_adjacency(mesh, t);
+  face_components(t);
   return t;
 }
 
