@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "core/tri_mesh.h"
-#include <cefm/params.h>
 #include "core/topology.h"
 
 namespace cefm {
@@ -47,10 +46,12 @@ namespace cefm {
 // taken for a line source (which would give values below the straight-line distance).
 class FastMarching {
  public:
-  using Update = SplitParams::GeodesicUpdate;
+  // The front through the two supporting vertices of a triangle update: a plane wave
+  // (Kimmel-Sethian) or a circle around a virtual point source (Novotni-Klein).
+  enum class Update { kPlaneWave, kPointSource };
   FastMarching(const TriMesh& mesh, const Topology& topo, Update update = Update::kPlaneWave);
 
-  // The local solver used by later runs (see SplitParams::geodesic_update).
+  // The local solver used by later runs.
   void set_update(Update update) { update_ = update; }
   Update update() const { return update_; }
 
@@ -140,7 +141,15 @@ class FastMarching {
     int32_t v;  // local index; the order of local indices is that of mesh indices
   };
 
+  // Builds the region's tables (below) from face_in_; finish_region runs the steps in order.
   void finish_region();
+  void clear_region();
+  void collect_region();
+  Corner corner_geometry(const Tri& t, int i) const;
+  int32_t find_obtuse_corners(std::vector<ObtuseCorner>& obtuse) const;
+  void count_updates(const std::vector<ObtuseCorner>& obtuse);
+  void fill_face_updates(const std::vector<ObtuseCorner>& obtuse);
+  void fill_virtual_updates(const std::vector<ObtuseCorner>& obtuse);
   void unfold_corner(int32_t f, int i, Corner& c, Unfolding& u) const;
   // A local update (triangle_update or point_source_update in the .cpp), a template
   // argument so that the hot loop inlines it.
