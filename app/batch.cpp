@@ -3,8 +3,6 @@
 #include "app/batch.h"
 
 #include <cefm/batch.h>
-
-#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "app/cli.h"
@@ -79,7 +78,8 @@ int run_batch(BatchArgs& a) {
   o.params = params_from(a.overrides, a.clusters);
   o.stage = parse_stage(a.stage);
   o.formats = split_formats(a.formats);
-  const Shard shard = a.shard.empty() ? shard_from_environment(a.shard_count) : parse_shard(a.shard);
+  const Shard shard =
+      a.shard.empty() ? shard_from_environment(a.shard_count) : parse_shard(a.shard);
   o.shard_index = shard.index;
   o.shard_count = shard.count;
   const auto control = limit_threads(a.threads);
@@ -101,8 +101,7 @@ int run_batch(BatchArgs& a) {
   }
   if (!a.quiet) {
     std::cerr << "cefm: batch: " << summary.done << " done, " << summary.skipped << " skipped, "
-              << summary.failed << " failed (shard " << shard.index << "/" << shard.count
-              << ")\n";
+              << summary.failed << " failed (shard " << shard.index << "/" << shard.count << ")\n";
   }
   return summary.failed > 0 ? kExitSomeFailed : kExitOk;
 }
@@ -187,7 +186,8 @@ int merge_reports(const std::vector<std::string>& reports, const std::string& ou
 Command batch_command(CLI::App& parent) {
   auto a = std::make_shared<BatchArgs>();
   BatchOptions& o = a->options;
-  CLI::App* batch = parent.add_subcommand("batch", "Segment many meshes: folders, manifests, shards");
+  CLI::App* batch =
+      parent.add_subcommand("batch", "Segment many meshes: folders, manifests, shards");
   batch->add_option("INPUT", o.inputs, "Mesh files or folders (searched recursively)");
   batch->add_option("--manifest", o.manifest, "File of input paths, one a line ('-': stdin)");
   batch->add_option("--out-dir", o.out_dir, "Output folder: <stem>.<format>")->required();

@@ -4,10 +4,9 @@
 
 #include <cefm/params.h>
 #include <cefm/segment.h>
-
-#include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <memory>
 #include <string>

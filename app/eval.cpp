@@ -2,11 +2,10 @@
 #include <cefm/evaluate.h>
 #include <cefm/mesh.h>
 #include <cefm/write.h>
-
 #include <fmt/core.h>
-#include <nlohmann/json.hpp>
 
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "app/cli.h"
 #include "app/command.h"
@@ -52,8 +51,11 @@ int run_eval(const EvalArgs& a) {
     j["ref"] = a.refs[i];
     references.push_back(j);
   }
-  std::cout << json{{"mesh", a.mesh}, {"seg", a.seg}, {"references", references},
-                    {"mean", json::parse(to_json(e.mean))}}.dump(2)
+  std::cout << json{{"mesh", a.mesh},
+                    {"seg", a.seg},
+                    {"references", references},
+                    {"mean", json::parse(to_json(e.mean))}}
+                   .dump(2)
             << "\n";
   return kExitOk;
 }
@@ -62,8 +64,8 @@ int run_eval(const EvalArgs& a) {
 
 Command eval_command(CLI::App& parent) {
   auto a = std::make_shared<EvalArgs>();
-  CLI::App* eval = parent.add_subcommand(
-      "eval", "Score a segmentation against references with the PSB metrics");
+  CLI::App* eval =
+      parent.add_subcommand("eval", "Score a segmentation against references with the PSB metrics");
   eval->add_option("--mesh", a->mesh, "Mesh file")->required();
   eval->add_option("--seg", a->seg, "Segmentation to score (.seg)")->required();
   eval->add_option("--ref", a->refs, "Reference segmentation (.seg, repeatable)")->required();

@@ -1,10 +1,9 @@
 // `cefm info MESH [--json]`: counts, topology and defects of a mesh as read.
 #include <cefm/mesh.h>
-
 #include <fmt/core.h>
-#include <nlohmann/json.hpp>
 
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "app/cli.h"
 #include "app/command.h"

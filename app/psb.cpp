@@ -1,5 +1,7 @@
 // `cefm psb BENCHMARK_DIR -o RESULTS_DIR`: segment and score the Princeton Segmentation
 // Benchmark's models (src/eval/psb.h), or score its human segmentations against each other.
+#include "eval/psb.h"
+
 #include <cefm/mesh.h>
 #include <cefm/segment.h>
 
@@ -8,7 +10,6 @@
 
 #include "app/cli.h"
 #include "app/command.h"
-#include "eval/psb.h"
 #include "io/writers.h"
 
 namespace cefm {

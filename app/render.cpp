@@ -4,14 +4,6 @@
 #include <cefm/batch.h>
 #include <cefm/segment.h>
 #include <cefm/write.h>
-
-#include "api/mesh_data.h"
-#include "app/cli.h"
-#include "app/command.h"
-#include "eval/psb.h"
-#include "io/palette.h"
-#include "io/png.h"
-
 #include <stb_easy_font.h>
 
 #include <algorithm>
@@ -21,6 +13,13 @@
 #include <iostream>
 #include <stdexcept>
 #include <utility>
+
+#include "api/mesh_data.h"
+#include "app/cli.h"
+#include "app/command.h"
+#include "eval/psb.h"
+#include "io/palette.h"
+#include "io/png.h"
 
 namespace cefm {
 
@@ -55,7 +54,8 @@ RenderOptions make_options(const std::string& view, const std::optional<double>&
   } else if (background == "white") {
     o.background = {255, 255, 255, 255};
   } else {
-    throw Error(Error::Kind::kUsage, "--background takes white or transparent, not '" + background + "'");
+    throw Error(Error::Kind::kUsage,
+                "--background takes white or transparent, not '" + background + "'");
   }
   return o;
 }
@@ -73,10 +73,10 @@ std::vector<int32_t> labels_for_triangles(const Mesh& mesh, const std::string& s
     }
     return out;
   }
-  throw Error(Error::Kind::kInvalidInput,
-              seg_path + ": " + std::to_string(labels.size()) + " labels, but " + mesh.name() +
-                  " has " + std::to_string(mesh.num_faces()) + " faces (" +
-                  std::to_string(triangles) + " triangles)");
+  throw Error(Error::Kind::kInvalidInput, seg_path + ": " + std::to_string(labels.size()) +
+                                              " labels, but " + mesh.name() + " has " +
+                                              std::to_string(mesh.num_faces()) + " faces (" +
+                                              std::to_string(triangles) + " triangles)");
 }
 
 // Copies `src` (w x h RGBA) into `dst` (dst_w wide) at (x0, y0), alpha-blended over dst.
@@ -88,8 +88,8 @@ void blit(std::vector<uint8_t>& dst, int dst_w, int dst_h, int x0, int y0,
     for (int x = 0; x < w; ++x) {
       const int dx = x0 + x;
       if (dx < 0 || dx >= dst_w) continue;
-      const uint8_t* s = &src[4 * (static_cast<size_t>(y) * static_cast<size_t>(w) +
-                                   static_cast<size_t>(x))];
+      const uint8_t* s =
+          &src[4 * (static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x))];
       uint8_t* d = &dst[4 * (static_cast<size_t>(dy) * static_cast<size_t>(dst_w) +
                              static_cast<size_t>(dx))];
       const int a = s[3];
@@ -113,8 +113,8 @@ void fill_rect(std::vector<uint8_t>& rgba, int width, int height, int x0, int y0
                const std::array<uint8_t, 4>& color) {
   for (int y = std::max(0, y0); y < std::min(height, y0 + h); ++y) {
     for (int x = std::max(0, x0); x < std::min(width, x0 + w); ++x) {
-      uint8_t* d = &rgba[4 * (static_cast<size_t>(y) * static_cast<size_t>(width) +
-                              static_cast<size_t>(x))];
+      uint8_t* d =
+          &rgba[4 * (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x))];
       std::copy(color.begin(), color.end(), d);
     }
   }
@@ -150,8 +150,8 @@ Cell make_cell(int cell_w, int cell_h, const std::array<uint8_t, 4>& background,
   cell.failed = failed;
   cell.rgba.assign(static_cast<size_t>(cell_w) * static_cast<size_t>(cell_h) * 4, 0);
   fill_rect(cell.rgba, cell_w, cell_h, 0, 0, cell_w, cell_h, failed ? kFailedCell : background);
-  if (render != nullptr) blit(cell.rgba, cell_w, cell_h, 0, 0, render->rgba, render->width,
-                              render->height);
+  if (render != nullptr)
+    blit(cell.rgba, cell_w, cell_h, 0, 0, render->rgba, render->width, render->height);
   int scale = caption_scale(cell_w);
   const int band = caption_height(scale);
   const std::string text = fit_caption(caption, cell_w - 6, scale);
@@ -165,11 +165,11 @@ Cell make_cell(int cell_w, int cell_h, const std::array<uint8_t, 4>& background,
 }
 
 struct SheetItem {
-  std::string mesh;    // mesh file
-  std::string seg;     // labels; empty: segment
-  std::string like;    // colour like these labels (psb: the human cell follows cefm's)
-  std::string title;   // caption prefix ("stem", "12 cefm", "human")
-  std::string missing; // non-empty: this cell cannot be made (the reason)
+  std::string mesh;     // mesh file
+  std::string seg;      // labels; empty: segment
+  std::string like;     // colour like these labels (psb: the human cell follows cefm's)
+  std::string title;    // caption prefix ("stem", "12 cefm", "human")
+  std::string missing;  // non-empty: this cell cannot be made (the reason)
 };
 
 }  // namespace
@@ -228,7 +228,7 @@ std::vector<std::array<uint8_t, 3>> to_rgb(const std::vector<int32_t>& indices) 
 std::vector<std::array<uint8_t, 3>> part_palette(const TriMesh& mesh,
                                                  const std::vector<int32_t>& labels) {
   int32_t num_parts = 0;
-  const std::vector<int32_t> parts = compact_labels(labels, num_parts);
+  const std::vector<int32_t> parts = compact_labels(labels, &num_parts);
   return to_rgb(palette_indices(mesh, parts, num_parts));
 }
 
@@ -239,8 +239,8 @@ std::vector<std::array<uint8_t, 3>> part_palette_like(const TriMesh& mesh,
     throw std::invalid_argument("part_palette_like: the labellings differ in length");
   }
   int32_t n = 0, nr = 0;
-  const std::vector<int32_t> parts = compact_labels(labels, n);
-  const std::vector<int32_t> ref = compact_labels(reference, nr);
+  const std::vector<int32_t> parts = compact_labels(labels, &n);
+  const std::vector<int32_t> ref = compact_labels(reference, &nr);
   const std::vector<int32_t> ref_color = palette_indices(mesh, ref, nr);
   // Best overlapping reference part of each part: sorted (part, ref) pairs, counted in runs.
   std::vector<std::pair<int32_t, int32_t>> pairs;
@@ -305,8 +305,8 @@ Sheet build_sheet(const SheetArgs& a) {
   const int cell_w = cell_size[0], cell_h = cell_size[1];
   const int band = caption_height(caption_scale(cell_w));
   if (cell_h <= band + 8) throw Error(Error::Kind::kUsage, "--cell is too small for a caption");
-  const RenderOptions options = make_options(a.view, a.azimuth, a.elevation, cell_w,
-                                             cell_h - band, a.background, a.supersample);
+  const RenderOptions options = make_options(a.view, a.azimuth, a.elevation, cell_w, cell_h - band,
+                                             a.background, a.supersample);
   const bool psb = !a.psb_results.empty();
   if (psb && (!a.inputs.empty() || !a.manifest.empty())) {
     throw Error(Error::Kind::kUsage, "sheet: give meshes or --psb RESULTS_DIR, not both");
@@ -317,7 +317,8 @@ Sheet build_sheet(const SheetArgs& a) {
   if (psb) {
     if (a.benchmark.empty()) throw Error(Error::Kind::kUsage, "sheet: --psb needs --benchmark DIR");
     const auto layout = locate_psb(a.benchmark);
-    if (!layout) throw Error(Error::Kind::kIo, a.benchmark + ": no benchmark found (off/ and seg/)");
+    if (!layout)
+      throw Error(Error::Kind::kIo, a.benchmark + ": no benchmark found (off/ and seg/)");
     std::vector<int> ids;
     std::error_code ec;
     for (auto it = fs::directory_iterator(a.psb_results, ec); !ec && it != fs::end(it);
@@ -362,12 +363,13 @@ Sheet build_sheet(const SheetArgs& a) {
   if (columns == 0) {
     columns = psb ? 4 : static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n)) - 1e-9));
   }
-  if (psb && columns % 2 != 0) ++columns;  // a model's two cells stay side by side
+  if (psb && columns % 2 != 0) ++columns;       // a model's two cells stay side by side
   columns = std::max(1, std::min(columns, n));  // n is even in psb mode
   const int rows = (n + columns - 1) / columns;
   if (static_cast<int64_t>(columns) * cell_w > 32768 ||
       static_cast<int64_t>(rows) * cell_h > 32768) {
-    throw Error(Error::Kind::kUsage, "sheet: the sheet would exceed 32768 pixels; use fewer or smaller cells");
+    throw Error(Error::Kind::kUsage,
+                "sheet: the sheet would exceed 32768 pixels; use fewer or smaller cells");
   }
 
   Sheet sheet;
@@ -394,10 +396,9 @@ Sheet build_sheet(const SheetArgs& a) {
                           options);
         }
         const int parts = r.num_parts;
-        cell = make_cell(cell_w, cell_h, options.background, &r,
-                         item.title + " " + std::to_string(parts) +
-                             (parts == 1 ? " part" : " parts"),
-                         false);
+        cell = make_cell(
+            cell_w, cell_h, options.background, &r,
+            item.title + " " + std::to_string(parts) + (parts == 1 ? " part" : " parts"), false);
       } catch (const std::exception& e) {
         error = e.what();
       }
@@ -416,8 +417,8 @@ Sheet build_sheet(const SheetArgs& a) {
 int run_render(const RenderArgs& a) {
   if (a.output.empty()) throw Error(Error::Kind::kUsage, "render: -o OUT.png is required");
   const auto size = parse_image_size(a.size, "--size");
-  const RenderOptions options = make_options(a.view, a.azimuth, a.elevation, size[0], size[1],
-                                             a.background, a.supersample);
+  const RenderOptions options =
+      make_options(a.view, a.azimuth, a.elevation, size[0], size[1], a.background, a.supersample);
   const LabelledMesh lm = load_labelled_mesh(a.mesh, a.labels);
   const RenderResult r = render_labelled(lm.mesh(), lm.labels, options);
   const io::Status s = io::write_png(a.output, r.width, r.height, r.rgba);
@@ -433,10 +434,9 @@ int run_sheet(const SheetArgs& a) {
   for (const std::string& w : sheet.warnings) std::cerr << "warning: sheet: " << w << "\n";
   const io::Status s = io::write_png(a.output, sheet.width, sheet.height, sheet.rgba);
   if (!s) throw Error(Error::Kind::kIo, s.error().message());
-  std::cerr << a.output << ": " << sheet.cells << " cells, " << sheet.width << "x"
-            << sheet.height << (sheet.failed > 0 ? ", " + std::to_string(sheet.failed) +
-                                                       " failed\n"
-                                                 : std::string("\n"));
+  std::cerr << a.output << ": " << sheet.cells << " cells, " << sheet.width << "x" << sheet.height
+            << (sheet.failed > 0 ? ", " + std::to_string(sheet.failed) + " failed\n"
+                                 : std::string("\n"));
   return sheet.failed > 0 ? kExitSomeFailed : kExitOk;
 }
 

@@ -9,22 +9,22 @@
 
 #include <cefm/mesh.h>
 
-#include "api/mesh_data.h"
-#include "core/tri_mesh.h"
-#include "render/render.h"
-
 #include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "api/mesh_data.h"
+#include "core/tri_mesh.h"
+#include "render/render.h"
+
 namespace cefm {
 
 struct RenderArgs {
   std::string mesh;
-  std::string labels;      // .seg; empty: segment the mesh with cefm (default parameters)
-  std::string output;      // .png
+  std::string labels;  // .seg; empty: segment the mesh with cefm (default parameters)
+  std::string output;  // .png
   std::string view = "iso";
   std::optional<double> azimuth, elevation;  // degrees; each overrides the view's
   std::string size = "512x512";

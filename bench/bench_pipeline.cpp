@@ -2,7 +2,8 @@
 // SDF, GMM, graph cut, parts) on PSB meshes of about 10,000 and 20,000 faces and on the
 // generated revolution shape, with one and two threads. Counters give each stage's time per
 // run (ms) as cefm::segment measures it, and the part count. The mesh is read and repaired
-// outside the timed loop (segment() checks and repairs it again inside, as it must); the result is checked once (bench_common.h) before timing.
+// outside the timed loop (segment() checks and repairs it again inside, as every caller's
+// run does); the result is checked once (bench_common.h) before timing.
 #include "bench/bench_common.h"
 #include <cefm/params.h>
 #include <cefm/segment.h>

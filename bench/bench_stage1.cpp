@@ -1,6 +1,6 @@
-// Initial segmentation kernels (METHOD.md steps 2-4): EM on 10k and 20k values, alpha-expansion
-// on a PSB mesh's initial cut problem (k = 3) with each max-flow back end, connected parts.
-// The two back ends are checked once to give identical labels.
+// Initial segmentation kernels (docs/METHOD.md steps 2-4): EM on 10k and 20k values,
+// alpha-expansion on a PSB mesh's initial cut problem (k = 3) with each max-flow back end,
+// connected parts. The two back ends are checked once to give identical labels.
 #include "io/mesh_io.h"
 #include "method/gmm.h"
 #include "geometry/graph_cut.h"

@@ -2,12 +2,7 @@
 // from arrays of any type and layout, every failure a cefm::Error of the right kind, options
 // that do what they say, writers, readers, evaluation and parameters by name.
 #include <cefm/cefm.h>
-
-#include "api/mesh_data.h"
-#include "testing/shapes.h"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <cmath>
@@ -15,10 +10,14 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "api/mesh_data.h"
+#include "testing/shapes.h"
 
 namespace cefm {
 namespace {
@@ -72,7 +71,8 @@ class Api : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("cefm_api_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("cefm_api_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -83,8 +83,8 @@ class Api : public ::testing::Test {
 
 TEST_F(Api, ArraysOfEveryLayoutAndTypeGiveTheSameMesh) {
   const Arrays a = arrays_of(two_spheres());
-  const Mesh reference = Mesh::from_arrays(row_major(a.v.data(), a.nv, 3),
-                                           row_major(a.f.data(), a.nf, 3), "spheres");
+  const Mesh reference =
+      Mesh::from_arrays(row_major(a.v.data(), a.nv, 3), row_major(a.f.data(), a.nf, 3), "spheres");
   ASSERT_EQ(reference.num_vertices(), a.nv);
   ASSERT_EQ(reference.num_triangles(), a.nf);
   EXPECT_EQ(reference.num_faces(), a.nf);
@@ -92,22 +92,27 @@ TEST_F(Api, ArraysOfEveryLayoutAndTypeGiveTheSameMesh) {
   std::vector<double> vc(a.v.size());
   std::vector<int64_t> fc(a.f.size());
   for (int64_t i = 0; i < a.nv; ++i)
-    for (int c = 0; c < 3; ++c) vc[static_cast<size_t>(c * a.nv + i)] = a.v[static_cast<size_t>(3 * i + c)];
+    for (int c = 0; c < 3; ++c)
+      vc[static_cast<size_t>(c * a.nv + i)] = a.v[static_cast<size_t>(3 * i + c)];
   for (int64_t i = 0; i < a.nf; ++i)
-    for (int c = 0; c < 3; ++c) fc[static_cast<size_t>(c * a.nf + i)] = a.f[static_cast<size_t>(3 * i + c)];
+    for (int c = 0; c < 3; ++c)
+      fc[static_cast<size_t>(c * a.nf + i)] = a.f[static_cast<size_t>(3 * i + c)];
   const Mesh col = Mesh::from_arrays(col_major(vc.data(), a.nv, 3), col_major(fc.data(), a.nf, 3));
   // A strided view: every other row of a 2 #V x 4 array, and unsigned 32-bit indices.
   std::vector<double> wide(static_cast<size_t>(8 * a.nv), -7.0);
   for (int64_t i = 0; i < a.nv; ++i)
-    for (int c = 0; c < 3; ++c) wide[static_cast<size_t>(8 * i + c)] = a.v[static_cast<size_t>(3 * i + c)];
+    for (int c = 0; c < 3; ++c)
+      wide[static_cast<size_t>(8 * i + c)] = a.v[static_cast<size_t>(3 * i + c)];
   std::vector<uint32_t> fu(a.f.begin(), a.f.end());
   ArrayView strided{wide.data(), DataType::kFloat64, a.nv, 3, 8 * sizeof(double), sizeof(double)};
   const Mesh view = Mesh::from_arrays(strided, row_major(fu.data(), a.nf, 3));
   for (const Mesh* m : {&col, &view}) {
     ASSERT_EQ(m->num_vertices(), a.nv);
     ASSERT_EQ(m->num_triangles(), a.nf);
-    for (int64_t i = 0; i < 3 * a.nv; ++i) EXPECT_EQ(m->position_data()[i], reference.position_data()[i]);
-    for (int64_t i = 0; i < 3 * a.nf; ++i) EXPECT_EQ(m->triangle_data()[i], reference.triangle_data()[i]);
+    for (int64_t i = 0; i < 3 * a.nv; ++i)
+      EXPECT_EQ(m->position_data()[i], reference.position_data()[i]);
+    for (int64_t i = 0; i < 3 * a.nf; ++i)
+      EXPECT_EQ(m->triangle_data()[i], reference.triangle_data()[i]);
   }
   // float32 coordinates are taken exactly: 0.1f is not 0.1, and stays 0.1f.
   const float vf[9] = {0.1f, 0, 0, 1, 0, 0, 0, 1, 0};
@@ -157,8 +162,7 @@ TEST_F(Api, BadArraysAreInvalidInputNamingTheProblem) {
   const double fidx[3] = {0, 1, 2};
   EXPECT_NE(message_of(make(row_major(v, 3, 3), row_major(fidx, 1, 3))).find("integers"),
             std::string::npos);
-  EXPECT_EQ(kind_of(make(ArrayView{nullptr, DataType::kFloat64, 3, 3, 24, 8},
-                         row_major(f, 1, 3))),
+  EXPECT_EQ(kind_of(make(ArrayView{nullptr, DataType::kFloat64, 3, 3, 24, 8}, row_major(f, 1, 3))),
             Error::Kind::kInvalidInput);
   // An empty mesh is a mesh; segmenting it is invalid input.
   const Mesh empty;
@@ -344,14 +348,16 @@ TEST_F(Api, EvaluationScoresAgainstReferences) {
   const Scores& same = e.references[0];
   ASSERT_TRUE(same.cd.has_value());
   EXPECT_EQ(*same.cd, 0.0);
-  for (double x : {same.hd, same.rm, same.rf, same.ri, same.gce, same.lce}) EXPECT_NEAR(x, 0.0, 1e-12);
+  for (double x : {same.hd, same.rm, same.rf, same.ri, same.gce, same.lce})
+    EXPECT_NEAR(x, 0.0, 1e-12);
   // One segment has no cut: no cut discrepancy, so the mean's is the first one's alone.
   EXPECT_FALSE(e.references[1].cd.has_value());
   ASSERT_TRUE(e.mean.cd.has_value());
   EXPECT_EQ(*e.mean.cd, 0.0);
   EXPECT_DOUBLE_EQ(e.mean.ri, (same.ri + e.references[1].ri) / 2);
   EXPECT_GT(e.references[1].ri, 0.0);
-  EXPECT_EQ(kind_of([&] { evaluate(m, one, std::vector<std::vector<int32_t>>{}); }), Error::Kind::kInvalidInput);
+  EXPECT_EQ(kind_of([&] { evaluate(m, one, std::vector<std::vector<int32_t>>{}); }),
+            Error::Kind::kInvalidInput);
   EXPECT_EQ(kind_of([&] { evaluate(m, {0, 1}, one); }), Error::Kind::kInvalidInput);
   const json j = json::parse(to_json(e.references[1]));
   EXPECT_TRUE(j.at("cd").is_null());

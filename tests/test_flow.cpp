@@ -3,13 +3,7 @@
 // same JSON record (seconds aside, every stage's time measured); one bad input never stops the
 // others; shards partition the input list; outputs are whole.
 #include <cefm/cefm.h>
-
-#include "app/batch.h"
-#include "io/mesh_io.h"
-#include "testing/shapes.h"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
 #include <cstdio>
@@ -18,7 +12,12 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <set>
+
+#include "app/batch.h"
+#include "io/mesh_io.h"
+#include "testing/shapes.h"
 
 namespace cefm {
 namespace {
@@ -27,15 +26,16 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string off_text(const TriMesh& m) {
-  std::string s = "OFF\n" + std::to_string(m.num_vertices()) + " " +
-                  std::to_string(m.num_faces()) + " 0\n";
+  std::string s =
+      "OFF\n" + std::to_string(m.num_vertices()) + " " + std::to_string(m.num_faces()) + " 0\n";
   char buf[128];
   for (const Vec3& p : m.positions()) {
     std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", p.x(), p.y(), p.z());
     s += buf;
   }
   for (const Tri& t : m.triangles()) {
-    s += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " + std::to_string(t[2]) + "\n";
+    s += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " + std::to_string(t[2]) +
+         "\n";
   }
   return s;
 }
@@ -59,8 +59,8 @@ class FlowTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("cefm_flow_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("cefm_flow_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "in");
     // Shapes with parts: a dumbbell-like chain of spheres, a torus, an L, a box.
@@ -183,8 +183,8 @@ TEST_F(FlowTest, SegmentBatchAndLibraryGiveTheSameJsonAtOneTwoAndEightThreads) {
       SCOPED_TRACE(input);
       SegmentOptions options;
       options.threads = threads;
-      const json library = without_seconds(to_json(segment(read_mesh(input), Params{}, options)),
-                                           "library");
+      const json library =
+          without_seconds(to_json(segment(read_mesh(input), Params{}, options)), "library");
       const std::string segment_command =
           cefm_binary() + " segment " + input + " --json --threads " + std::to_string(threads);
       const json cli = without_seconds(run_command(segment_command, &status), "cefm segment");

@@ -253,8 +253,8 @@ TEST(Render, ASegmentationCanBeColouredLikeAnother) {
     thirds.push_back(cx < 1.0 ? 10 : (cx < 2.0 ? 20 : 30));
   }
   int32_t nh = 0, nt = 0;
-  const std::vector<int32_t> h = compact_labels(halves, nh);
-  const std::vector<int32_t> t = compact_labels(thirds, nt);
+  const std::vector<int32_t> h = compact_labels(halves, &nh);
+  const std::vector<int32_t> t = compact_labels(thirds, &nt);
   const auto ref = part_palette(b, thirds);
   const auto like = part_palette_like(b, halves, thirds);
   ASSERT_EQ(like.size(), 2u);
@@ -291,7 +291,7 @@ TEST(Render, ColouringSeparatesNeighboursAndTheirNeighbours) {
   EXPECT_EQ(pc[5], 3);
 
   int32_t parts = 0;
-  const std::vector<int32_t> compact = compact_labels({7, 7, -1, 3, 9, 3}, parts);
+  const std::vector<int32_t> compact = compact_labels({7, 7, -1, 3, 9, 3}, &parts);
   EXPECT_EQ(parts, 3);
   EXPECT_EQ(compact, (std::vector<int32_t>{0, 0, -1, 1, 2, 1}));
 }

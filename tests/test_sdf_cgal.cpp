@@ -72,7 +72,7 @@ TEST_P(SdfCgal, RawValuesCorrelate) {
   const TriMesh mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
   const Topology topo = build_topology(mesh);
   const RayCaster caster(mesh);
-  // cefm's raw SDF: METHOD.md's step 1 (cone, 1.5-MAD rejection, inverse-angle weights) with
+  // cefm's raw SDF: docs/METHOD.md step 1 (cone, 1.5-MAD rejection, inverse-angle weights) with
   // no smoothing, as CGAL's post-processing is off too.
   SdfParams params;
   params.smoothing_rings = 0;

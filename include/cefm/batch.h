@@ -8,36 +8,36 @@
 // failure belongs to its input: it is reported and the others go on.
 #pragma once
 
-#include <atomic>
-#include <cstddef>
-#include <functional>
-#include <string>
-#include <vector>
-
 #include <cefm/error.h>
 #include <cefm/mesh.h>
 #include <cefm/params.h>
 #include <cefm/segment.h>
 #include <cefm/write.h>
 
+#include <atomic>
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
 namespace cefm {
 
 // One input's outcome.
 struct FileResult {
-  size_t index = 0;         // position in the input list
-  std::string input;        // its path
+  size_t index = 0;   // position in the input list
+  std::string input;  // its path
   bool ok = false;
   Error::Kind error_kind = Error::Kind::kInternal;  // when !ok
-  std::string error;        // when !ok: the message, naming the file
-  Mesh mesh;                // when ok: the mesh as read
-  Segmentation segmentation;  // when ok
+  std::string error;                                // when !ok: the message, naming the file
+  Mesh mesh;                                        // when ok: the mesh as read
+  Segmentation segmentation;                        // when ok
 };
 
 struct FilesOptions {
   Params params;
   Stage stage = Stage::kFull;
-  size_t max_in_flight = 4;  // meshes loaded at once (at least 1)
-  int threads = 0;           // 0: the caller's thread pool
+  size_t max_in_flight = 4;                   // meshes loaded at once (at least 1)
+  int threads = 0;                            // 0: the caller's thread pool
   const std::atomic<bool>* cancel = nullptr;  // raised: inputs not yet started are skipped
 };
 
@@ -58,13 +58,13 @@ std::vector<std::string> collect_inputs(const std::vector<std::string>& inputs,
                                         const std::string& manifest = "");
 
 struct BatchOptions {
-  std::vector<std::string> inputs;     // files or folders (collect_inputs)
-  std::string manifest;                // optional, as collect_inputs
-  std::string out_dir;                 // outputs: <out_dir>/<stem>.<format>
+  std::vector<std::string> inputs;          // files or folders (collect_inputs)
+  std::string manifest;                     // optional, as collect_inputs
+  std::string out_dir;                      // outputs: <out_dir>/<stem>.<format>
   std::vector<std::string> formats{"seg"};  // any of seg ply obj glb json
   int shard_index = 0, shard_count = 1;     // take inputs whose sorted position is index mod count
-  bool skip_existing = false;          // skip inputs whose outputs all exist
-  std::string report;                  // NDJSON file each record is appended to; empty: none
+  bool skip_existing = false;               // skip inputs whose outputs all exist
+  std::string report;                       // NDJSON file each record is appended to; empty: none
   Params params;
   Stage stage = Stage::kFull;
   WriteOptions write;
@@ -76,9 +76,9 @@ struct BatchOptions {
 // One input's line of the report.
 struct BatchRecord {
   std::string input;
-  std::string status;                 // "ok" or "failed"
-  std::vector<std::string> outputs;   // files written
-  int64_t faces = 0;                  // when ok
+  std::string status;                // "ok" or "failed"
+  std::vector<std::string> outputs;  // files written
+  int64_t faces = 0;                 // when ok
   int32_t parts = 0;
   double seconds = 0.0;
   std::vector<std::string> warnings;
@@ -87,7 +87,7 @@ struct BatchRecord {
 };
 
 struct BatchSummary {
-  size_t inputs = 0;                 // of this shard
+  size_t inputs = 0;  // of this shard
   size_t done = 0, skipped = 0, failed = 0;
   size_t removed_temporaries = 0;    // left in out_dir by an earlier killed run
   std::vector<BatchRecord> records;  // in order of completion

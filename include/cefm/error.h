@@ -31,11 +31,16 @@ class Error : public std::runtime_error {
 // The kind's name: "invalid input", "I/O", "usage", "internal" or "cancelled".
 inline const char* to_string(Error::Kind kind) {
   switch (kind) {
-    case Error::Kind::kInvalidInput: return "invalid input";
-    case Error::Kind::kIo: return "I/O";
-    case Error::Kind::kUsage: return "usage";
-    case Error::Kind::kInternal: return "internal";
-    case Error::Kind::kCancelled: return "cancelled";
+    case Error::Kind::kInvalidInput:
+      return "invalid input";
+    case Error::Kind::kIo:
+      return "I/O";
+    case Error::Kind::kUsage:
+      return "usage";
+    case Error::Kind::kInternal:
+      return "internal";
+    case Error::Kind::kCancelled:
+      return "cancelled";
   }
   return "internal";
 }
@@ -44,11 +49,15 @@ inline const char* to_string(Error::Kind kind) {
 // input, 4 I/O, 5 internal (a cancelled run counts as internal: the CLI never cancels).
 inline int exit_code(Error::Kind kind) {
   switch (kind) {
-    case Error::Kind::kUsage: return 2;
-    case Error::Kind::kInvalidInput: return 3;
-    case Error::Kind::kIo: return 4;
+    case Error::Kind::kUsage:
+      return 2;
+    case Error::Kind::kInvalidInput:
+      return 3;
+    case Error::Kind::kIo:
+      return 4;
     case Error::Kind::kInternal:
-    case Error::Kind::kCancelled: return 5;
+    case Error::Kind::kCancelled:
+      return 5;
   }
   return 5;
 }

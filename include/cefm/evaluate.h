@@ -6,13 +6,13 @@
 // segment), as the benchmark's `.seg` files hold them for its triangle meshes.
 #pragma once
 
+#include <cefm/error.h>
+#include <cefm/mesh.h>
+
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <cefm/error.h>
-#include <cefm/mesh.h>
 
 namespace cefm {
 
@@ -22,11 +22,11 @@ struct Scores {
   // Cut discrepancy: mean geodesic distance between the two sides' cut boundaries, over the
   // mesh's average radius. Empty when either side has no cut (the evaluator's "NA").
   std::optional<double> cd;
-  double hd = 0.0;  // Hamming distance (rm + rf) / 2, area weighted
-  double rm = 0.0;  // missing rate
-  double rf = 0.0;  // false-alarm rate
-  double ri = 0.0;  // 1 - Rand index (what the benchmark reports as "Rand Index")
-  double gce = 0.0, lce = 0.0;              // consistency errors by area (the paper's tables)
+  double hd = 0.0;              // Hamming distance (rm + rf) / 2, area weighted
+  double rm = 0.0;              // missing rate
+  double rf = 0.0;              // false-alarm rate
+  double ri = 0.0;              // 1 - Rand index (what the benchmark reports as "Rand Index")
+  double gce = 0.0, lce = 0.0;  // consistency errors by area (the paper's tables)
   double gce_faces = 0.0, lce_faces = 0.0;  // the same by face counts
 };
 

@@ -13,13 +13,13 @@
 // accepted and repaired for segmentation, each repair reported as a warning.
 #pragma once
 
+#include <cefm/error.h>
+
 #include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <cefm/error.h>
 
 namespace cefm {
 
@@ -28,8 +28,18 @@ struct MeshData;
 }
 
 // The element type of an array a caller owns.
-enum class DataType { kFloat32, kFloat64, kInt8, kInt16, kInt32, kInt64, kUInt8, kUInt16,
-                      kUInt32, kUInt64 };
+enum class DataType {
+  kFloat32,
+  kFloat64,
+  kInt8,
+  kInt16,
+  kInt32,
+  kInt64,
+  kUInt8,
+  kUInt16,
+  kUInt32,
+  kUInt64
+};
 
 // A read-only 2-D array in the caller's memory: element (i, j) is the `type` value at
 // `data + i * row_stride + j * col_stride` bytes. This covers C order (numpy's default),
@@ -47,26 +57,64 @@ constexpr DataType data_type_of() {
   static_assert(sizeof(T) == 0, "cefm: no DataType for this element type");
   return DataType::kFloat64;
 }
-template <> constexpr DataType data_type_of<float>() { return DataType::kFloat32; }
-template <> constexpr DataType data_type_of<double>() { return DataType::kFloat64; }
-template <> constexpr DataType data_type_of<int8_t>() { return DataType::kInt8; }
-template <> constexpr DataType data_type_of<int16_t>() { return DataType::kInt16; }
-template <> constexpr DataType data_type_of<int32_t>() { return DataType::kInt32; }
-template <> constexpr DataType data_type_of<int64_t>() { return DataType::kInt64; }
-template <> constexpr DataType data_type_of<uint8_t>() { return DataType::kUInt8; }
-template <> constexpr DataType data_type_of<uint16_t>() { return DataType::kUInt16; }
-template <> constexpr DataType data_type_of<uint32_t>() { return DataType::kUInt32; }
-template <> constexpr DataType data_type_of<uint64_t>() { return DataType::kUInt64; }
+template <>
+constexpr DataType data_type_of<float>() {
+  return DataType::kFloat32;
+}
+template <>
+constexpr DataType data_type_of<double>() {
+  return DataType::kFloat64;
+}
+template <>
+constexpr DataType data_type_of<int8_t>() {
+  return DataType::kInt8;
+}
+template <>
+constexpr DataType data_type_of<int16_t>() {
+  return DataType::kInt16;
+}
+template <>
+constexpr DataType data_type_of<int32_t>() {
+  return DataType::kInt32;
+}
+template <>
+constexpr DataType data_type_of<int64_t>() {
+  return DataType::kInt64;
+}
+template <>
+constexpr DataType data_type_of<uint8_t>() {
+  return DataType::kUInt8;
+}
+template <>
+constexpr DataType data_type_of<uint16_t>() {
+  return DataType::kUInt16;
+}
+template <>
+constexpr DataType data_type_of<uint32_t>() {
+  return DataType::kUInt32;
+}
+template <>
+constexpr DataType data_type_of<uint64_t>() {
+  return DataType::kUInt64;
+}
 
 // Views of a contiguous rows x cols array, row-major (C) or column-major (Fortran, Eigen).
 template <typename T>
 ArrayView row_major(const T* data, int64_t rows, int64_t cols) {
-  return {data, data_type_of<T>(), rows, cols, static_cast<int64_t>(sizeof(T)) * cols,
+  return {data,
+          data_type_of<T>(),
+          rows,
+          cols,
+          static_cast<int64_t>(sizeof(T)) * cols,
           static_cast<int64_t>(sizeof(T))};
 }
 template <typename T>
 ArrayView col_major(const T* data, int64_t rows, int64_t cols) {
-  return {data, data_type_of<T>(), rows, cols, static_cast<int64_t>(sizeof(T)),
+  return {data,
+          data_type_of<T>(),
+          rows,
+          cols,
+          static_cast<int64_t>(sizeof(T)),
           static_cast<int64_t>(sizeof(T)) * rows};
 }
 
@@ -132,8 +180,8 @@ struct MeshInfo {
   int64_t degenerate_faces = 0;       // repeated index or zero area
   int64_t duplicate_faces = 0;        // same vertex set as an earlier triangle
   int64_t unreferenced_vertices = 0;
-  int64_t euler_characteristic = 0;   // V - E + F over referenced vertices
-  int64_t genus = -1;                 // -1 when open or non-manifold
+  int64_t euler_characteristic = 0;  // V - E + F over referenced vertices
+  int64_t genus = -1;                // -1 when open or non-manifold
   bool closed = false;
   bool manifold = false;
   std::array<double, 3> bbox_min{{0, 0, 0}}, bbox_max{{0, 0, 0}};

@@ -57,7 +57,7 @@ struct SdfParams {
 // Gaussian mixture fitted by EM to the normalised SDF (paper Sec. 3.1; Bilmes 1997).
 struct GmmParams {
   // k (paper: 3, or 2 for simple shapes, chosen by hand); 0 = automatic, by BIC over
-  // [auto_min_clusters, auto_max_clusters] (METHOD.md step 2). Automatic by PSB score.
+  // [auto_min_clusters, auto_max_clusters] (docs/METHOD.md step 2). Automatic by PSB score.
   int clusters = 0;
   int auto_min_clusters = 2;        // range searched when clusters == 0 (cefm's own)
   int auto_max_clusters = 4;
@@ -82,7 +82,7 @@ struct GraphCutParams {
   double mu = 0.8;                  // weight of e3, the SDF-difference term (Eq. 1)
   double eps = 1e-3;                // epsilon in e1, e2, e3 (Eqs. 2-4)
   double convex_edge_factor = 1.0;  // theta multiplier on convex edges (CGAL: 0.08); 1 = paper
-  bool normalize_edge_lengths = true;  // l_fg / mean edge length (METHOD.md step 3)
+  bool normalize_edge_lengths = true;  // l_fg / mean edge length (docs/METHOD.md step 3)
   int max_cycles = 10;              // expansion sweeps over all labels at most
 };
 
@@ -108,10 +108,10 @@ struct LocalDepthParams {
 struct SplitParams {
   int samples = 20;                 // uniformly sampled vertices (Sec. 3.2.3)
   int top_pairs = 10;               // pairs by GD, descending, among which max r wins (Eq. 8)
-  bool clamp_negative_depth = false;  // sum max(LD, 0) instead of LD (METHOD.md step 7)
+  bool clamp_negative_depth = false;  // sum max(LD, 0) instead of LD (docs/METHOD.md step 7)
   double mu = 0.8;                  // weight of e3 in the smoothing cut (Eq. 1, e2 dropped)
   double eps = 1e-3;                // as in Eqs. 2-4
-  bool normalize_edge_lengths = true;  // l_fg / mean edge length in e3 (METHOD.md step 3)
+  bool normalize_edge_lengths = true;  // l_fg / mean edge length in e3 (docs/METHOD.md step 3)
   int max_cycles = 10;              // expansion sweeps of the smoothing cut at most
   // Local solver of the fast marching: the plane wave of Kimmel and Sethian 1998 (the paper's
   // citation) or the circular front of a virtual point source (Novotni and Klein 2002;
@@ -128,7 +128,8 @@ struct RepairParams {
   double weld_tolerance = 0.0;
 };
 
-// The loop of Sec. 3.2: split until no part changes, with cefm's own guards (METHOD.md step 8).
+// The loop of Sec. 3.2: split until no part changes, with cefm's own guards
+// (docs/METHOD.md step 8).
 struct IterationParams {
   int max_depth = 6;                // a part is split at most this many times (cefm's own)
   int min_part_faces = 50;          // both halves of a split need this many faces (cefm's own)

@@ -13,16 +13,16 @@
 // between steps it checks the cancel flag and reports progress.
 #pragma once
 
+#include <cefm/error.h>
+#include <cefm/mesh.h>
+#include <cefm/params.h>
+
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <cefm/error.h>
-#include <cefm/mesh.h>
-#include <cefm/params.h>
 
 namespace cefm {
 
@@ -54,10 +54,10 @@ struct SegmentOptions {
 
 // One final part. `convexity` is C(P) of paper Eq. 5 (1 for a flat or tiny part).
 struct PartInfo {
-  int32_t faces = 0;   // triangles of the repaired mesh
-  double area = 0.0;   // mesh units squared
+  int32_t faces = 0;  // triangles of the repaired mesh
+  double area = 0.0;  // mesh units squared
   double convexity = 1.0;
-  int depth = 0;       // fast-marching splits that made it (0: an initial part)
+  int depth = 0;  // fast-marching splits that made it (0: an initial part)
 };
 
 // Wall-clock seconds of one call: `total` from start to finish; `topology` includes building
@@ -69,8 +69,8 @@ struct StageSeconds {
 
 // What the part loop of Sec. 3.2 and the final merge did (all 0 for Stage::kInitial).
 struct HeuristicCounts {
-  int generations = 0;      // deepest part judged + 1
-  int splits_tried = 0;     // parts whose C(P) was below the threshold and were split
+  int generations = 0;   // deepest part judged + 1
+  int splits_tried = 0;  // parts whose C(P) was below the threshold and were split
   int splits_kept = 0;
   int splits_rejected = 0;  // the split gave one side, or a side below the size guards
   int depth_capped = 0;     // parts left whole because of IterationParams::max_depth
@@ -78,18 +78,18 @@ struct HeuristicCounts {
 };
 
 struct Segmentation {
-  std::string input;        // the mesh's name (its file's path when read from one)
-  int64_t faces = 0;        // faces as the input counts them
+  std::string input;  // the mesh's name (its file's path when read from one)
+  int64_t faces = 0;  // faces as the input counts them
   int64_t triangles = 0;
   Stage stage = Stage::kFull;
-  Params params;            // the parameters used (clusters resolved from the options)
+  Params params;  // the parameters used (clusters resolved from the options)
   // One label per input face (what `.seg` holds; polygons take the label most of their
   // triangles have), and one per triangle, both 0..num_parts-1 in order of first appearance.
   std::vector<int32_t> labels;
   std::vector<int32_t> triangle_labels;
   int32_t num_parts = 0;
-  int32_t initial_parts = 0;  // parts after Sec. 3.1
-  int clusters = 0;           // GMM components used
+  int32_t initial_parts = 0;    // parts after Sec. 3.1
+  int clusters = 0;             // GMM components used
   std::vector<PartInfo> parts;  // per label
   // Per triangle: the raw SDF (mesh units) and its normalised value in [0, 1]; 0 for
   // triangles the repair dropped.

@@ -6,13 +6,13 @@
 // repair), with one label per triangle.
 #pragma once
 
-#include <cstdint>
-#include <string>
-#include <vector>
-
 #include <cefm/error.h>
 #include <cefm/mesh.h>
 #include <cefm/segment.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
 
 namespace cefm {
 

@@ -44,8 +44,6 @@ Scores evaluate(const Mesh& mesh, const std::vector<int32_t>& labels,
   return evaluate(mesh, labels, std::vector<std::vector<int32_t>>{reference}).references.front();
 }
 
-std::string to_json(const Scores& s, int indent) {
-  return scores_json(s).dump(indent);
-}
+std::string to_json(const Scores& s, int indent) { return scores_json(s).dump(indent); }
 
 }  // namespace cefm

@@ -43,7 +43,8 @@ Mesh to_mesh(const TriMesh& geometry, std::string name) {
   data->name = std::move(name);
   data->geometry = geometry;
   data->face_origin.resize(static_cast<size_t>(geometry.num_faces()));
-  for (size_t t = 0; t < data->face_origin.size(); ++t) data->face_origin[t] = static_cast<int32_t>(t);
+  for (size_t t = 0; t < data->face_origin.size(); ++t)
+    data->face_origin[t] = static_cast<int32_t>(t);
   data->input_faces = geometry.num_faces();
   return Mesh(std::move(data));
 }
@@ -61,15 +62,19 @@ const std::shared_ptr<const detail::MeshData>& empty_mesh() {
 size_t element_size(DataType type) {
   switch (type) {
     case DataType::kInt8:
-    case DataType::kUInt8: return 1;
+    case DataType::kUInt8:
+      return 1;
     case DataType::kInt16:
-    case DataType::kUInt16: return 2;
+    case DataType::kUInt16:
+      return 2;
     case DataType::kFloat32:
     case DataType::kInt32:
-    case DataType::kUInt32: return 4;
+    case DataType::kUInt32:
+      return 4;
     case DataType::kFloat64:
     case DataType::kInt64:
-    case DataType::kUInt64: return 8;
+    case DataType::kUInt64:
+      return 8;
   }
   return 0;
 }
@@ -94,13 +99,20 @@ double coordinate(const ArrayView& a, int64_t i, int64_t j) {
 // range check).
 int64_t index_value(const ArrayView& a, int64_t i, int64_t j) {
   switch (a.type) {
-    case DataType::kInt8: return read_as<int8_t>(a, i, j);
-    case DataType::kInt16: return read_as<int16_t>(a, i, j);
-    case DataType::kInt32: return read_as<int32_t>(a, i, j);
-    case DataType::kInt64: return read_as<int64_t>(a, i, j);
-    case DataType::kUInt8: return read_as<uint8_t>(a, i, j);
-    case DataType::kUInt16: return read_as<uint16_t>(a, i, j);
-    case DataType::kUInt32: return read_as<uint32_t>(a, i, j);
+    case DataType::kInt8:
+      return read_as<int8_t>(a, i, j);
+    case DataType::kInt16:
+      return read_as<int16_t>(a, i, j);
+    case DataType::kInt32:
+      return read_as<int32_t>(a, i, j);
+    case DataType::kInt64:
+      return read_as<int64_t>(a, i, j);
+    case DataType::kUInt8:
+      return read_as<uint8_t>(a, i, j);
+    case DataType::kUInt16:
+      return read_as<uint16_t>(a, i, j);
+    case DataType::kUInt32:
+      return read_as<uint32_t>(a, i, j);
     case DataType::kUInt64: {
       const uint64_t v = read_as<uint64_t>(a, i, j);
       return v > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
@@ -108,7 +120,8 @@ int64_t index_value(const ArrayView& a, int64_t i, int64_t j) {
                  : static_cast<int64_t>(v);
     }
     case DataType::kFloat32:
-    case DataType::kFloat64: break;
+    case DataType::kFloat64:
+      break;
   }
   return -1;
 }
@@ -161,8 +174,7 @@ Mesh Mesh::from_arrays(const ArrayView& positions, const ArrayView& triangles,
       if (i < 0 || i >= positions.rows) {
         throw Error(Error::Kind::kInvalidInput,
                     name + ": triangle " + std::to_string(t) + " has vertex index " +
-                        std::to_string(i) + " outside [0, " + std::to_string(positions.rows) +
-                        ")");
+                        std::to_string(i) + " outside [0, " + std::to_string(positions.rows) + ")");
       }
       loaded.triangles[static_cast<size_t>(t)][static_cast<size_t>(c)] = static_cast<int32_t>(i);
     }
@@ -190,8 +202,7 @@ std::array<int32_t, 3> Mesh::triangle(int64_t t) const {
 }
 
 const double* Mesh::position_data() const {
-  return data_->geometry.positions().empty() ? nullptr
-                                             : data_->geometry.positions()[0].data();
+  return data_->geometry.positions().empty() ? nullptr : data_->geometry.positions()[0].data();
 }
 
 const int32_t* Mesh::triangle_data() const {

@@ -16,11 +16,11 @@
 namespace cefm::detail {
 
 struct MeshData {
-  std::string name;                        // the file's path, or the caller's name
-  TriMesh geometry;                        // triangles as read (not repaired), validated
-  std::vector<int32_t> face_origin;        // per triangle: the input face it came from
-  int64_t input_faces = 0;                 // faces as the input counts them
-  std::vector<std::string> warnings;       // the reader's
+  std::string name;                           // the file's path, or the caller's name
+  TriMesh geometry;                           // triangles as read (not repaired), validated
+  std::vector<int32_t> face_origin;           // per triangle: the input face it came from
+  int64_t input_faces = 0;                    // faces as the input counts them
+  std::vector<std::string> warnings;          // the reader's
   std::shared_ptr<const io::GltfScene> gltf;  // glTF input only; its `mesh` is left empty
 };
 

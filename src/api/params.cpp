@@ -3,7 +3,6 @@
 #include <cefm/params.h>
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <type_traits>
 
@@ -93,9 +92,8 @@ void visit_params(Params& p, Visitor&& v) {
 std::string params_to_json(const Params& params, int indent) {
   Params copy = params;
   json j = json::object();
-  visit_params(copy, [&](const char* stage, const char* name, auto& value) {
-    j[stage][name] = value;
-  });
+  visit_params(copy,
+               [&](const char* stage, const char* name, auto& value) { j[stage][name] = value; });
   return j.dump(indent);
 }
 
@@ -115,7 +113,7 @@ void set_param(Params& params, const std::string& name, const std::string& value
       throw usage("parameter " + name + ": cannot parse '" + value + "'");
     }
     using T = std::decay_t<decltype(target)>;
-    const bool ok = std::is_same_v<T, bool> ? parsed.is_boolean()
+    const bool ok = std::is_same_v<T, bool>       ? parsed.is_boolean()
                     : std::is_floating_point_v<T> ? parsed.is_number()
                                                   : parsed.is_number_integer();
     if (!ok) throw usage("parameter " + name + ": '" + value + "' has the wrong type");
@@ -128,8 +126,8 @@ void set_param(Params& params, const std::string& assignment) {
   const auto eq = assignment.find('=');
   const auto dot = assignment.find('.');
   if (eq == std::string::npos || dot == std::string::npos || dot > eq) {
-    throw Error(Error::Kind::kUsage, "parameter override '" + assignment +
-                                         "' is not of the form stage.name=value");
+    throw Error(Error::Kind::kUsage,
+                "parameter override '" + assignment + "' is not of the form stage.name=value");
   }
   set_param(params, assignment.substr(0, eq), assignment.substr(eq + 1));
 }

@@ -1,7 +1,6 @@
 // cefm::segment and cefm::sdf: the method's steps (method/steps.h) on one mesh.
 #include <cefm/segment.h>
 #include <cefm/version.h>
-
 #include <tbb/task_arena.h>
 
 #include <nlohmann/json.hpp>
@@ -55,15 +54,21 @@ std::string to_json(const Segmentation& s, int indent) {
   j["clusters"] = s.clusters;
   j["initial_parts"] = s.initial_parts;
   j["parts"] = s.num_parts;
-  j["seconds"] = {{"total", s.seconds.total},         {"topology", s.seconds.topology},
-                  {"sdf", s.seconds.sdf},             {"gmm", s.seconds.gmm},
-                  {"graph_cut", s.seconds.graph_cut}, {"parts", s.seconds.parts},
+  j["seconds"] = {{"total", s.seconds.total},
+                  {"topology", s.seconds.topology},
+                  {"sdf", s.seconds.sdf},
+                  {"gmm", s.seconds.gmm},
+                  {"graph_cut", s.seconds.graph_cut},
+                  {"parts", s.seconds.parts},
                   {"heuristic", s.seconds.heuristic}};
   json parts = json::array();
   for (size_t i = 0; i < s.parts.size(); ++i) {
     const PartInfo& p = s.parts[i];
-    parts.push_back({{"label", i}, {"faces", p.faces}, {"area", p.area},
-                     {"convexity", p.convexity}, {"depth", p.depth}});
+    parts.push_back({{"label", i},
+                     {"faces", p.faces},
+                     {"area", p.area},
+                     {"convexity", p.convexity},
+                     {"depth", p.depth}});
   }
   j["part_list"] = parts;
   j["warnings"] = s.warnings;

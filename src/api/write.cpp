@@ -1,6 +1,5 @@
 // cefm::write and friends: one output file per call, chosen by extension (io/ does the bytes).
 #include <cefm/write.h>
-
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -34,9 +33,9 @@ void write_labelled(const std::string& path, const std::string& ext, const Mesh&
   const detail::MeshData& data = mesh.data();
   const TriMesh& m = data.geometry;
   if (triangle_labels.size() != static_cast<size_t>(m.num_faces())) {
-    throw Error(Error::Kind::kInvalidInput,
-                path + ": " + std::to_string(triangle_labels.size()) + " labels for the " +
-                    std::to_string(m.num_faces()) + " triangles of " + data.name);
+    throw Error(Error::Kind::kInvalidInput, path + ": " + std::to_string(triangle_labels.size()) +
+                                                " labels for the " + std::to_string(m.num_faces()) +
+                                                " triangles of " + data.name);
   }
   io::GltfWriteOptions gltf;
   gltf.color_parts = options.color_parts;
@@ -84,7 +83,8 @@ void write(const std::string& path, const Mesh& mesh, const std::vector<int32_t>
     throw Error(Error::Kind::kUsage, path + ": a .json record needs a Segmentation");
   }
   for (int32_t l : triangle_labels) {
-    if (l < 0) throw Error(Error::Kind::kInvalidInput, path + ": negative label " + std::to_string(l));
+    if (l < 0)
+      throw Error(Error::Kind::kInvalidInput, path + ": negative label " + std::to_string(l));
   }
   const std::vector<int32_t> faces =
       triangle_labels.size() == static_cast<size_t>(mesh.num_triangles())

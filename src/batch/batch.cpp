@@ -2,8 +2,6 @@
 // atomically and its record appended to the report as it finishes.
 #include <cefm/batch.h>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -11,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <set>
 
 namespace cefm {
@@ -173,7 +172,8 @@ std::vector<std::string> collect_inputs(const std::vector<std::string>& inputs,
   return paths;
 }
 
-BatchSummary batch(const BatchOptions& o, const std::function<void(const BatchRecord&)>& on_record) {
+BatchSummary batch(const BatchOptions& o,
+                   const std::function<void(const BatchRecord&)>& on_record) {
   check_batch_options(o);
   const std::vector<std::string> inputs = shard_inputs(collect_inputs(o.inputs, o.manifest), o);
   std::error_code ec;

@@ -7,7 +7,6 @@
 // Every node body is one step of steps::MeshState; the graph only decides when it runs. An
 // exception in a mesh's step becomes that mesh's error and the graph goes on with the others.
 #include <cefm/batch.h>
-
 #include <tbb/flow_graph.h>
 #include <tbb/task_arena.h>
 
@@ -184,8 +183,9 @@ void run_graph(const std::vector<std::string>& inputs, const FilesOptions& optio
                                           [&](JobPtr j) { return bodies.sdf(std::move(j)); });
   flow::function_node<JobPtr, JobPtr> initial(
       g, flow::unlimited, [&](JobPtr j) { return bodies.initial(std::move(j)); });
-  JobPorts open(g, flow::unlimited,
-                [&](JobPtr j, JobPorts::output_ports_type& out) { bodies.open(std::move(j), out); });
+  JobPorts open(g, flow::unlimited, [&](JobPtr j, JobPorts::output_ports_type& out) {
+    bodies.open(std::move(j), out);
+  });
   PartPorts check(g, flow::unlimited, [&](PartMsg m, PartPorts::output_ports_type& out) {
     bodies.check(std::move(m), out);
   });

@@ -40,7 +40,8 @@ class RegionGraph {
   // Adds `x` to the boundary between regions a and b (a != b), on both sides; a pair seen
   // for the first time starts from `x`. Throws std::invalid_argument when a == b.
   void add(int32_t a, int32_t b, const Boundary& x) {
-    if (a == b) throw std::invalid_argument("RegionGraph::add: a region has no boundary with itself");
+    if (a == b)
+      throw std::invalid_argument("RegionGraph::add: a region has no boundary with itself");
     accumulate(adjacency_[static_cast<size_t>(a)], b, x);
     accumulate(adjacency_[static_cast<size_t>(b)], a, x);
   }

@@ -7,9 +7,8 @@
 
 #include <cefm/evaluate.h>
 
-#include <nlohmann/json.hpp>
-
 #include <cstdint>
+#include <nlohmann/json.hpp>
 
 namespace cefm {
 

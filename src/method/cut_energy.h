@@ -1,4 +1,4 @@
-// The labeling problem of the paper's graph cut over mesh faces (Eqs. 1-4, METHOD.md step 3):
+// The labeling problem of the paper's graph cut over mesh faces (Eqs. 1-4, docs/METHOD.md step 3):
 // unary e1(f, x) = -log(P(f | x) + eps); across every manifold edge (f, g) the Potts weight
 // lambda * l_fg * (1 - log(theta_fg / pi + eps)) + mu * l_fg * (1 - log(d_fg + eps)).
 //
@@ -33,7 +33,7 @@ struct CutEnergy {
 // The energy of the initial segmentation: both smoothness terms, constants from params.
 CutEnergy initial_cut_energy(const GraphCutParams& params);
 
-// METHOD.md step 3 over all faces: nodes are faces, labels the k GMM components.
+// docs/METHOD.md step 3 over all faces: nodes are faces, labels the k GMM components.
 LabelingProblem initial_cut_problem(const Topology& topo, const std::vector<double>& nsdf,
                                     const std::vector<double>& posteriors, int k,
                                     const GraphCutParams& params);

@@ -1,4 +1,4 @@
-// The heuristic segmentation loop of paper Sec. 3.2 (METHOD.md step 8): every part whose
+// The heuristic segmentation loop of paper Sec. 3.2 (docs/METHOD.md step 8): every part whose
 // convexity C(P) (Eq. 5) is below ConvexityParams::threshold is split by fast marching
 // (method/split.h); every connected piece of a split is judged again, until no part changes.
 //

@@ -29,9 +29,12 @@ struct Candidate {
 
 double threshold_of(const MergeParams& p) {
   switch (p.criterion) {
-    case MergeParams::Criterion::kConcaveFraction: return p.max_concave_fraction;
-    case MergeParams::Criterion::kLocalDepth: return p.max_local_depth;
-    case MergeParams::Criterion::kSignedAngle: return p.max_signed_angle_deg;
+    case MergeParams::Criterion::kConcaveFraction:
+      return p.max_concave_fraction;
+    case MergeParams::Criterion::kLocalDepth:
+      return p.max_local_depth;
+    case MergeParams::Criterion::kSignedAngle:
+      return p.max_signed_angle_deg;
   }
   return 0.0;
 }
@@ -138,8 +141,8 @@ int greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<in
       const double v = boundary_concavity(boundary, mp);
       if (!(v <= threshold)) continue;
       const int32_t lo = std::min(a, other), hi = std::max(a, other);
-      queue.push(Candidate{v, lo, hi, version[static_cast<size_t>(lo)],
-                           version[static_cast<size_t>(hi)]});
+      queue.push(
+          Candidate{v, lo, hi, version[static_cast<size_t>(lo)], version[static_cast<size_t>(hi)]});
     }
   };
   for (int32_t a = 0; a < graph.size(); ++a) push_pairs(a, true);
@@ -233,17 +236,19 @@ MergeBoundary& MergeBoundary::operator+=(const MergeBoundary& other) {
 double boundary_concavity(const MergeBoundary& b, const MergeParams& params) {
   if (b.length <= 0.0 || b.edges == 0) return 0.0;
   switch (params.criterion) {
-    case MergeParams::Criterion::kConcaveFraction: return b.concave_length / b.length;
+    case MergeParams::Criterion::kConcaveFraction:
+      return b.concave_length / b.length;
     case MergeParams::Criterion::kLocalDepth:
       return (b.depth / b.length) / (b.length / static_cast<double>(b.edges));
-    case MergeParams::Criterion::kSignedAngle: return b.signed_angle / b.length * 180.0 / kPi;
+    case MergeParams::Criterion::kSignedAngle:
+      return b.signed_angle / b.length * 180.0 / kPi;
   }
   return 0.0;
 }
 
 MergeResult merge_parts(const TriMesh& mesh, const Topology& topo,
-                        const std::vector<int32_t>& labels,
-                        const std::vector<double>& local_depth, const Params& params) {
+                        const std::vector<int32_t>& labels, const std::vector<double>& local_depth,
+                        const Params& params) {
   const int32_t n = check_merge_input(mesh, topo, labels, local_depth, params.merge);
   MergeResult out;
   RegionGraph<MergeBoundary> graph(n);

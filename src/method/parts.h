@@ -1,4 +1,4 @@
-// Connected parts of a face labeling (paper Sec. 3.1, last step; METHOD.md step 4).
+// Connected parts of a face labeling (paper Sec. 3.1, last step; docs/METHOD.md step 4).
 //
 // Faces of one label that are not connected over manifold edges become separate parts (flood
 // fill over Topology::face_neighbors). Parts are numbered 0..n-1 in the order of their

@@ -1,4 +1,4 @@
-// The fast-marching split of one part into two (paper Sec. 3.2.3, Eq. 8; METHOD.md step 7).
+// The fast-marching split of one part into two (paper Sec. 3.2.3, Eq. 8; docs/METHOD.md step 7).
 //
 // Input: a mesh, its topology, the part (mesh face indices, any order), per-vertex local
 // depth (#V, kernels/local_depth.h) and per-face normalised SDF (#F, in [0,1]). Output: a

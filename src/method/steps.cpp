@@ -87,8 +87,7 @@ Repaired repair_input(const TriMesh& input, const RepairParams& params, RepairLo
 
 // A per-repaired-face array carried to the input's triangles (0 where a triangle was dropped).
 std::vector<double> to_input_triangles(const std::vector<double>& values,
-                                       const std::vector<int32_t>& face_origin,
-                                       size_t triangles) {
+                                       const std::vector<int32_t>& face_origin, size_t triangles) {
   std::vector<double> out(triangles, 0.0);
   for (size_t f = 0; f < face_origin.size(); ++f) {
     out[static_cast<size_t>(face_origin[f])] = values[f];
@@ -99,13 +98,17 @@ std::vector<double> to_input_triangles(const std::vector<double>& values,
 }  // namespace
 
 MeshState::MeshState(Mesh mesh, const Params& p, const SegmentOptions& options)
-    : input(std::move(mesh)), params(p), stage(options.stage), progress(options.progress),
-      cancel(options.cancel), start(Clock::now()) {
+    : input(std::move(mesh)),
+      params(p),
+      stage(options.stage),
+      progress(options.progress),
+      cancel(options.cancel),
+      start(Clock::now()) {
   if (options.clusters) {
     const int k = *options.clusters;
     if (k < 0 || k > 16) {
-      throw Error(Error::Kind::kUsage, "clusters must be 0 (automatic) or 1 to 16, not " +
-                                           std::to_string(k));
+      throw Error(Error::Kind::kUsage,
+                  "clusters must be 0 (automatic) or 1 to 16, not " + std::to_string(k));
     }
     params.gmm.clusters = k;
   }
@@ -182,8 +185,8 @@ void initial_segmentation(MeshState& s) {
         if (full(s)) s.local_depth = local_depth(s.repaired.mesh, s.topo, s.params.local_depth);
       });
   // What local depth added to the wall clock (nothing when a thread was free for it).
-  s.local_depth_extra = std::max(
-      0.0, seconds_since(t0) - s.seconds.gmm - s.seconds.graph_cut - s.seconds.parts);
+  s.local_depth_extra =
+      std::max(0.0, seconds_since(t0) - s.seconds.gmm - s.seconds.graph_cut - s.seconds.parts);
   report(s, "initial", full(s) ? 0.6 : 0.95);
 }
 

@@ -59,18 +59,18 @@ struct MeshState {
   SdfResult sdf;
   // initial
   InitialLabels initial;
-  std::vector<double> local_depth;    // per repaired vertex (full method only)
+  std::vector<double> local_depth;  // per repaired vertex (full method only)
   // parts (full method only)
   std::unique_ptr<PartLoop> parts;
   // merge
-  std::vector<int32_t> labels;        // per repaired face
+  std::vector<int32_t> labels;  // per repaired face
   std::vector<PartInfo> part_info;
   HeuristicCounts counts;
   // Time.
   StageSeconds seconds;
   std::chrono::steady_clock::time_point start;
   std::chrono::steady_clock::time_point heuristic_start;
-  double local_depth_extra = 0.0;     // what local depth added to the initial step's wall time
+  double local_depth_extra = 0.0;  // what local depth added to the initial step's wall time
   std::mutex progress_mutex;
 };
 

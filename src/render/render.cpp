@@ -91,28 +91,6 @@ Camera frame_camera(const BoundingBox& box, const ViewAngles& angles, int width,
   return cam;
 }
 
-std::vector<int32_t> compact_labels(const std::vector<int32_t>& labels, int32_t& num_parts) {
-  std::vector<int32_t> sorted;
-  for (int32_t l : labels) {
-    if (l >= 0) sorted.push_back(l);
-  }
-  std::sort(sorted.begin(), sorted.end());
-  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
-  // Ids by first appearance: rank of each distinct label, then renumber in face order.
-  std::vector<int32_t> first_id(sorted.size(), -1);
-  std::vector<int32_t> parts(labels.size(), -1);
-  int32_t next = 0;
-  for (size_t f = 0; f < labels.size(); ++f) {
-    if (labels[f] < 0) continue;
-    const size_t rank = static_cast<size_t>(
-        std::lower_bound(sorted.begin(), sorted.end(), labels[f]) - sorted.begin());
-    if (first_id[rank] < 0) first_id[rank] = next++;
-    parts[f] = first_id[rank];
-  }
-  num_parts = next;
-  return parts;
-}
-
 std::vector<std::vector<int32_t>> part_adjacency(const TriMesh& mesh,
                                                  const std::vector<int32_t>& parts,
                                                  int32_t num_parts) {
@@ -237,7 +215,7 @@ RenderResult frame_render(const TriMesh& mesh, const std::vector<int32_t>& label
   out.samples_per_side = s;
   out.camera = frame_camera(mesh.check().bbox, options.angles, options.width * s,
                             options.height * s, options.margin);
-  parts = compact_labels(labels, out.num_parts);
+  parts = compact_labels(labels, &out.num_parts);
   if (num_colors < static_cast<size_t>(out.num_parts)) {
     throw std::invalid_argument("render_mesh: " + std::to_string(num_colors) + " colours for " +
                                 std::to_string(out.num_parts) + " parts");

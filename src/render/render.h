@@ -6,6 +6,7 @@
 // (face -1 and depth +inf where the ray misses). Deterministic for any thread count.
 #pragma once
 
+#include "core/labels.h"
 #include "core/tri_mesh.h"
 
 #include <array>
@@ -81,10 +82,6 @@ struct RenderResult {
   int32_t num_parts = 0;
 };
 
-// Parts as compact ids: labels in order of first appearance become 0..K-1; negative labels
-// stay -1. Returns one id per face; `num_parts` receives K.
-std::vector<int32_t> compact_labels(const std::vector<int32_t>& labels, int32_t& num_parts);
-
 // For compact part ids (0..K-1, -1 ignored): adj[p] lists, ascending, the parts that share a
 // mesh edge with part p.
 std::vector<std::vector<int32_t>> part_adjacency(const TriMesh& mesh,
@@ -105,9 +102,10 @@ std::vector<int32_t> color_parts(const std::vector<std::vector<int32_t>>& adjace
 std::vector<int32_t> part_face_counts(const std::vector<int32_t>& parts, int32_t num_parts);
 
 // Renders `mesh` with one label per face and `part_colors[k]` for compact part k (parts as
-// compact_labels numbers them). Throws std::invalid_argument when labels.size() differs from
-// the face count, part_colors has fewer entries than parts, or the size is not positive, and
-// std::runtime_error when Embree fails.
+// compact_labels of core/labels.h numbers them: by first appearance, negative labels none).
+// Throws std::invalid_argument when labels.size() differs from the face count, part_colors
+// has fewer entries than parts, or the size is not positive, and std::runtime_error when
+// Embree fails.
 RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels,
                          const std::vector<std::array<uint8_t, 3>>& part_colors,
                          const RenderOptions& options);
