@@ -300,6 +300,106 @@ void draw_text(std::vector<uint8_t>& rgba, int width, int height, int x, int y,
   }
 }
 
+namespace {
+
+// The cells of a `--psb` sheet: for every <id>.seg of the results folder, cefm's result and
+// the model's first human segmentation coloured like it.
+std::vector<SheetItem> psb_items(const SheetArgs& a) {
+  if (a.benchmark.empty()) throw Error(Error::Kind::kUsage, "sheet: --psb needs --benchmark DIR");
+  const auto layout = locate_psb(a.benchmark);
+  if (!layout) throw Error(Error::Kind::kIo, a.benchmark + ": no benchmark found (off/ and seg/)");
+  std::vector<int> ids;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator(a.psb_results, ec); !ec && it != fs::end(it);
+       it.increment(ec)) {
+    const fs::path p = it->path();
+    if (p.extension() != ".seg") continue;
+    const std::string stem = p.stem().string();
+    if (stem.empty() || stem.size() > 9 ||
+        stem.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    ids.push_back(std::atoi(stem.c_str()));
+  }
+  if (ec) throw Error(Error::Kind::kIo, a.psb_results + ": cannot list folder: " + ec.message());
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (ids.empty()) throw Error(Error::Kind::kUsage, a.psb_results + ": no <id>.seg results");
+  std::vector<SheetItem> items;
+  for (int id : ids) {
+    const std::string off = (fs::path(layout->off_dir) / (std::to_string(id) + ".off")).string();
+    const std::string seg = (fs::path(a.psb_results) / (std::to_string(id) + ".seg")).string();
+    items.push_back({off, seg, "", std::to_string(id) + " cefm", ""});
+    const std::vector<std::string> humans = psb_human_segmentations(*layout, id);
+    SheetItem human{off, humans.empty() ? "" : humans.front(), seg, "human", ""};
+    if (humans.empty()) human.missing = "no human segmentation";
+    items.push_back(human);
+  }
+  return items;
+}
+
+// The cells of a sheet of mesh files, each with <labels_dir>/<stem>.seg when it exists.
+std::vector<SheetItem> file_items(const SheetArgs& a) {
+  std::vector<SheetItem> items;
+  for (const std::string& path : collect_inputs(a.inputs, a.manifest)) {
+    const std::string stem = fs::path(path).stem().string();
+    std::string seg;
+    if (!a.labels_dir.empty()) {
+      const fs::path candidate = fs::path(a.labels_dir) / (stem + ".seg");
+      std::error_code ec;
+      if (fs::is_regular_file(candidate, ec)) seg = candidate.string();
+    }
+    items.push_back({path, seg, "", stem, ""});
+  }
+  return items;
+}
+
+// Columns of the grid: as asked, else about square (psb: 4), a psb model's two cells side by
+// side. Throws kUsage when the sheet would be too large.
+int sheet_columns(const SheetArgs& a, int cells, int cell_w, int cell_h, bool psb) {
+  int columns = a.columns;
+  if (columns == 0) {
+    columns = psb ? 4 : static_cast<int>(std::ceil(std::sqrt(static_cast<double>(cells)) - 1e-9));
+  }
+  if (psb && columns % 2 != 0) ++columns;           // a model's two cells stay side by side
+  columns = std::max(1, std::min(columns, cells));  // cells is even in psb mode
+  const int rows = (cells + columns - 1) / columns;
+  if (static_cast<int64_t>(columns) * cell_w > 32768 ||
+      static_cast<int64_t>(rows) * cell_h > 32768) {
+    throw Error(Error::Kind::kUsage,
+                "sheet: the sheet would exceed 32768 pixels; use fewer or smaller cells");
+  }
+  return columns;
+}
+
+// One cell: the item's render captioned with its part count, or a red cell and `error`.
+Cell sheet_cell(const SheetItem& item, int cell_w, int cell_h, const RenderOptions& options,
+                std::string& error) {
+  error = item.missing;
+  if (error.empty()) {
+    try {
+      const LabelledMesh lm = load_labelled_mesh(item.mesh, item.seg);
+      RenderResult r;
+      if (item.like.empty()) {
+        r = render_labelled(lm.mesh(), lm.labels, options);
+      } else {
+        const std::vector<int32_t> like = labels_for_triangles(lm.source, item.like);
+        r = render_mesh(lm.mesh(), lm.labels, part_palette_like(lm.mesh(), lm.labels, like),
+                        options);
+      }
+      const int parts = r.num_parts;
+      return make_cell(
+          cell_w, cell_h, options.background, &r,
+          item.title + " " + std::to_string(parts) + (parts == 1 ? " part" : " parts"), false);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
+  return make_cell(cell_w, cell_h, options.background, nullptr, item.title + ": failed", true);
+}
+
+}  // namespace
+
 Sheet build_sheet(const SheetArgs& a) {
   const auto cell_size = parse_image_size(a.cell, "--cell");
   const int cell_w = cell_size[0], cell_h = cell_size[1];
@@ -312,100 +412,22 @@ Sheet build_sheet(const SheetArgs& a) {
     throw Error(Error::Kind::kUsage, "sheet: give meshes or --psb RESULTS_DIR, not both");
   }
   if (a.columns < 0) throw Error(Error::Kind::kUsage, "--columns must be positive");
-
-  std::vector<SheetItem> items;
-  if (psb) {
-    if (a.benchmark.empty()) throw Error(Error::Kind::kUsage, "sheet: --psb needs --benchmark DIR");
-    const auto layout = locate_psb(a.benchmark);
-    if (!layout)
-      throw Error(Error::Kind::kIo, a.benchmark + ": no benchmark found (off/ and seg/)");
-    std::vector<int> ids;
-    std::error_code ec;
-    for (auto it = fs::directory_iterator(a.psb_results, ec); !ec && it != fs::end(it);
-         it.increment(ec)) {
-      const fs::path p = it->path();
-      if (p.extension() != ".seg") continue;
-      const std::string stem = p.stem().string();
-      if (stem.empty() || stem.size() > 9 ||
-          stem.find_first_not_of("0123456789") != std::string::npos) {
-        continue;
-      }
-      ids.push_back(std::atoi(stem.c_str()));
-    }
-    if (ec) throw Error(Error::Kind::kIo, a.psb_results + ": cannot list folder: " + ec.message());
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    if (ids.empty()) throw Error(Error::Kind::kUsage, a.psb_results + ": no <id>.seg results");
-    for (int id : ids) {
-      const std::string off = (fs::path(layout->off_dir) / (std::to_string(id) + ".off")).string();
-      const std::string seg = (fs::path(a.psb_results) / (std::to_string(id) + ".seg")).string();
-      items.push_back({off, seg, "", std::to_string(id) + " cefm", ""});
-      const std::vector<std::string> humans = psb_human_segmentations(*layout, id);
-      SheetItem human{off, humans.empty() ? "" : humans.front(), seg, "human", ""};
-      if (humans.empty()) human.missing = "no human segmentation";
-      items.push_back(human);
-    }
-  } else {
-    for (const std::string& path : collect_inputs(a.inputs, a.manifest)) {
-      const std::string stem = fs::path(path).stem().string();
-      std::string seg;
-      if (!a.labels_dir.empty()) {
-        const fs::path candidate = fs::path(a.labels_dir) / (stem + ".seg");
-        std::error_code ec;
-        if (fs::is_regular_file(candidate, ec)) seg = candidate.string();
-      }
-      items.push_back({path, seg, "", stem, ""});
-    }
-  }
-
-  int columns = a.columns;
+  const std::vector<SheetItem> items = psb ? psb_items(a) : file_items(a);
   const int n = static_cast<int>(items.size());
-  if (columns == 0) {
-    columns = psb ? 4 : static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n)) - 1e-9));
-  }
-  if (psb && columns % 2 != 0) ++columns;       // a model's two cells stay side by side
-  columns = std::max(1, std::min(columns, n));  // n is even in psb mode
-  const int rows = (n + columns - 1) / columns;
-  if (static_cast<int64_t>(columns) * cell_w > 32768 ||
-      static_cast<int64_t>(rows) * cell_h > 32768) {
-    throw Error(Error::Kind::kUsage,
-                "sheet: the sheet would exceed 32768 pixels; use fewer or smaller cells");
-  }
+  const int columns = sheet_columns(a, n, cell_w, cell_h, psb);
 
   Sheet sheet;
   sheet.width = columns * cell_w;
-  sheet.height = rows * cell_h;
+  sheet.height = (n + columns - 1) / columns * cell_h;
   sheet.cells = n;
   sheet.rgba.assign(static_cast<size_t>(sheet.width) * static_cast<size_t>(sheet.height) * 4, 0);
   fill_rect(sheet.rgba, sheet.width, sheet.height, 0, 0, sheet.width, sheet.height,
             options.background);
-
   for (int i = 0; i < n; ++i) {
-    const SheetItem& item = items[static_cast<size_t>(i)];
-    Cell cell;
-    std::string error = item.missing;
-    if (error.empty()) {
-      try {
-        const LabelledMesh lm = load_labelled_mesh(item.mesh, item.seg);
-        RenderResult r;
-        if (item.like.empty()) {
-          r = render_labelled(lm.mesh(), lm.labels, options);
-        } else {
-          const std::vector<int32_t> like = labels_for_triangles(lm.source, item.like);
-          r = render_mesh(lm.mesh(), lm.labels, part_palette_like(lm.mesh(), lm.labels, like),
-                          options);
-        }
-        const int parts = r.num_parts;
-        cell = make_cell(
-            cell_w, cell_h, options.background, &r,
-            item.title + " " + std::to_string(parts) + (parts == 1 ? " part" : " parts"), false);
-      } catch (const std::exception& e) {
-        error = e.what();
-      }
-    }
+    std::string error;
+    const Cell cell = sheet_cell(items[static_cast<size_t>(i)], cell_w, cell_h, options, error);
     if (!error.empty()) {
-      cell = make_cell(cell_w, cell_h, options.background, nullptr, item.title + ": failed", true);
-      sheet.warnings.push_back(item.title + ": " + error);
+      sheet.warnings.push_back(items[static_cast<size_t>(i)].title + ": " + error);
       ++sheet.failed;
     }
     blit(sheet.rgba, sheet.width, sheet.height, (i % columns) * cell_w, (i / columns) * cell_h,

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The test suite under AddressSanitizer + UndefinedBehaviorSanitizer (-fno-sanitize-recover=all:
 # the first report ends the test), built into build-asan/ (or $CEFM_ASAN_BUILD_DIR), run
-# twice: with oneTBB held to one thread (CEFM_TEST_THREADS=1) and to two. Slow PSB tests and
-# Slurm tests are left out. Extra arguments go to CMake's configure step.
+# twice: with oneTBB held to one thread (CEFM_TEST_THREADS=1) and to two. Slow PSB tests,
+# Slurm tests and the install test (its consumer is built without the sanitizers, which an
+# instrumented libcefm cannot serve) are left out. Extra arguments go to CMake's configure step.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${CEFM_ASAN_BUILD_DIR:-$root/build-asan}
@@ -15,6 +16,6 @@ for threads in 1 2; do
   echo "== ASan+UBSan suite, CEFM_TEST_THREADS=$threads"
   start=$(date +%s)
   CEFM_TEST_THREADS=$threads ctest --test-dir "$build" --output-on-failure -j "$jobs" \
-    --timeout 1200 -LE 'slow|slurm'
+    --timeout 1200 -LE 'slow|slurm|install'
   echo "== CEFM_TEST_THREADS=$threads: $(( $(date +%s) - start )) s"
 done
