@@ -167,7 +167,13 @@ void prepare(MeshState& s) {
 void shape_diameter(MeshState& s) {
   check_cancel(s);
   const Clock::time_point t0 = Clock::now();
-  s.sdf = compute_sdf(s.repaired.mesh, s.topo, s.params.sdf, *s.caster);
+  // The rays of one face at a time, so a raised cancel flag stops the longest step too.
+  const RayCaster& caster = *s.caster;
+  const SdfRayFunction cast = [&s, &caster](const CasterRay* r, std::size_t n, CasterHit* h) {
+    check_cancel(s);
+    caster.intersect(r, n, h, Facing::kFirstHitInside);
+  };
+  s.sdf = compute_sdf(s.repaired.mesh, s.topo, s.params.sdf, cast);
   s.caster.reset();
   if (s.sdf.faces_without_hits == s.repaired.mesh.num_faces()) s.warnings.push_back(kNoSdfWarning);
   s.seconds.sdf = seconds_since(t0);

@@ -74,7 +74,8 @@ struct MeshState {
   std::mutex progress_mutex;
 };
 
-// Throws cefm::Error (kCancelled) when the state's cancel flag is raised.
+// Throws cefm::Error (kCancelled) when the state's cancel flag is raised. The steps call it
+// on entry, between parts, and per face while casting the SDF's rays.
 void check_cancel(const MeshState& state);
 
 // Repairs the input for segmentation (RepairParams, then core/tri_mesh.h's repairs), gathers
