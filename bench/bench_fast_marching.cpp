@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_common.h"
 #include "io/mesh_io.h"
 #include "geometry/fast_marching.h"
 #include "method/local_depth.h"
@@ -36,17 +37,12 @@ struct Input {
 const Input& psb_input() {
   static const std::unique_ptr<Input> in = [] {
     auto out = std::make_unique<Input>();
-    const std::string path = std::string(CEFM_DATA_DIR) + "/psb/off/1.off";
-    if (!std::filesystem::exists(path)) {
-      out->error = "PSB data absent: " + path;
+    const bench::BenchMesh& psb = bench::psb_mesh(1);
+    if (!psb.error.empty()) {
+      out->error = psb.error;
       return out;
     }
-    auto loaded = io::read_mesh(path);
-    if (!loaded.ok()) {
-      out->error = loaded.error().message();
-      return out;
-    }
-    out->mesh = TriMesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
+    out->mesh = psb.mesh;
     out->topo = build_topology(out->mesh);
     out->local_depth = local_depth(out->mesh, out->topo, LocalDepthParams{});
     return out;

@@ -1,6 +1,7 @@
 // Shape diameter function: whole kernel (rays/s, faces/s) on PSB meshes of about 10k and 20k
 // faces and on an icosphere, with one and two threads; and the bare Embree ray paths (single
 // rays, 4/8/16-wide packets, 1M streams) on the same cones.
+#include "bench/bench_common.h"
 #include "io/mesh_io.h"
 #include "geometry/ray_caster.h"
 #include "method/sdf.h"
@@ -38,17 +39,12 @@ const Prepared& prepared(int id) {
   if (id == 0) {
     slot->mesh = icosphere(5, 1.0);
   } else {
-    const std::string path = std::string(CEFM_DATA_DIR) + "/psb/off/" + std::to_string(id) + ".off";
-    if (!std::filesystem::exists(path)) {
-      slot->error = "PSB data absent: " + path;
+    const bench::BenchMesh& psb = bench::psb_mesh(id);
+    if (!psb.error.empty()) {
+      slot->error = psb.error;
       return *slot;
     }
-    auto loaded = io::read_mesh(path);
-    if (!loaded.ok()) {
-      slot->error = loaded.error().message();
-      return *slot;
-    }
-    slot->mesh = TriMesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
+    slot->mesh = psb.mesh;
   }
   slot->topo = build_topology(slot->mesh);
   slot->caster = std::make_unique<RayCaster>(slot->mesh);

@@ -1,6 +1,7 @@
 // Initial segmentation kernels (docs/METHOD.md steps 2-4): EM on 10k and 20k values,
 // alpha-expansion on a PSB mesh's initial cut problem (k = 3) with each max-flow back end,
 // connected parts. The two back ends are checked once to give identical labels.
+#include "bench/bench_common.h"
 #include "io/mesh_io.h"
 #include "method/gmm.h"
 #include "geometry/graph_cut.h"
@@ -75,17 +76,12 @@ const Stage1Input& stage1_input(int id) {
   auto& slot = cache[id];
   if (slot) return *slot;
   slot = std::make_unique<Stage1Input>();
-  const std::string path = std::string(CEFM_DATA_DIR) + "/psb/off/" + std::to_string(id) + ".off";
-  if (!std::filesystem::exists(path)) {
-    slot->error = "PSB data absent: " + path;
+  const bench::BenchMesh& psb = bench::psb_mesh(id);
+  if (!psb.error.empty()) {
+    slot->error = psb.error;
     return *slot;
   }
-  auto loaded = io::read_mesh(path);
-  if (!loaded.ok()) {
-    slot->error = loaded.error().message();
-    return *slot;
-  }
-  const TriMesh mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));
+  const TriMesh& mesh = psb.mesh;
   const Params params;
   slot->topo = build_topology(mesh);
   slot->nsdf = compute_sdf(mesh, slot->topo, params.sdf).normalized;
@@ -96,7 +92,7 @@ const Stage1Input& stage1_input(int id) {
       alpha_expansion(slot->problem, {}, params.graph_cut.max_cycles, MaxFlowBackend::kCefm);
   const auto boost =
       alpha_expansion(slot->problem, {}, params.graph_cut.max_cycles, MaxFlowBackend::kBoost);
-  if (boost != slot->labels) slot->error = "max-flow back ends disagree on " + path;
+  if (boost != slot->labels) slot->error = "max-flow back ends disagree on " + psb.name;
   return *slot;
 }
 
