@@ -49,6 +49,11 @@ Mesh to_mesh(const TriMesh& geometry, std::string name) {
   return Mesh(std::move(data));
 }
 
+steps::InputMesh step_input(const Mesh& mesh) {
+  const MeshData& data = mesh.data();
+  return {data.name, &data.geometry, &data.face_origin, data.input_faces, &data.warnings};
+}
+
 }  // namespace detail
 
 namespace {

@@ -12,6 +12,7 @@
 #include "core/tri_mesh.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
+#include "method/steps.h"
 
 namespace cefm::detail {
 
@@ -31,6 +32,9 @@ Mesh make_mesh(std::string name, io::LoadedMesh loaded,
 // A public mesh of a TriMesh's triangles (one input face per triangle), for tests and
 // benchmarks that build their shapes in code.
 Mesh to_mesh(const TriMesh& geometry, std::string name = "mesh");
+
+// The steps' view of a public mesh (valid while `mesh` lives).
+steps::InputMesh step_input(const Mesh& mesh);
 
 // The TriMesh behind a public mesh.
 inline const TriMesh& geometry(const Mesh& mesh) { return mesh.data().geometry; }

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/mesh_data.h"
 #include "method/steps.h"
 
 namespace cefm {
@@ -28,14 +29,14 @@ Segmentation segment(const Mesh& mesh) { return segment(mesh, Params{}, SegmentO
 
 Segmentation segment(const Mesh& mesh, const Params& params, const SegmentOptions& options) {
   return steps::guarded(mesh.name(), [&] {
-    steps::MeshState state(mesh, params, options);
+    steps::MeshState state(detail::step_input(mesh), params, options);
     return with_threads(options.threads, [&] { return steps::run(state); });
   });
 }
 
 SdfValues sdf(const Mesh& mesh, const Params& params, const SegmentOptions& options) {
   return steps::guarded(mesh.name(), [&] {
-    steps::MeshState state(mesh, params, options);
+    steps::MeshState state(detail::step_input(mesh), params, options);
     return with_threads(options.threads, [&] {
       steps::prepare(state);
       steps::shape_diameter(state);

@@ -15,6 +15,7 @@
 #include <mutex>
 #include <tuple>
 
+#include "api/mesh_data.h"
 #include "method/steps.h"
 
 namespace cefm {
@@ -89,7 +90,8 @@ struct Bodies {
       SegmentOptions so;
       so.stage = options.stage;
       so.cancel = options.cancel;
-      job->state = std::make_unique<steps::MeshState>(job->mesh, options.params, so);
+      job->state =
+          std::make_unique<steps::MeshState>(detail::step_input(job->mesh), options.params, so);
       steps::prepare(*job->state);
     });
     return job;

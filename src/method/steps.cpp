@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <utility>
 
-#include "api/mesh_data.h"
 #include "core/labels.h"
 #include "core/parallel.h"
 #include "geometry/graph_cut.h"
@@ -97,7 +96,7 @@ std::vector<double> to_input_triangles(const std::vector<double>& values,
 
 }  // namespace
 
-MeshState::MeshState(Mesh mesh, const Params& p, const SegmentOptions& options)
+MeshState::MeshState(InputMesh mesh, const Params& p, const SegmentOptions& options)
     : input(std::move(mesh)),
       params(p),
       stage(options.stage),
@@ -125,23 +124,23 @@ MeshState::~MeshState() = default;
 
 void check_cancel(const MeshState& state) {
   if (state.cancel != nullptr && state.cancel->load(std::memory_order_relaxed)) {
-    throw Error(Error::Kind::kCancelled, state.input.name() + ": cancelled");
+    throw Error(Error::Kind::kCancelled, state.input.name + ": cancelled");
   }
 }
 
 void prepare(MeshState& s) {
   check_cancel(s);
-  const detail::MeshData& data = s.input.data();
-  if (data.geometry.num_faces() == 0) {
-    throw Error(Error::Kind::kInvalidInput, data.name + ": the mesh has no faces");
+  const InputMesh& in = s.input;
+  if (in.geometry->num_faces() == 0) {
+    throw Error(Error::Kind::kInvalidInput, in.name + ": the mesh has no faces");
   }
-  s.warnings = data.warnings;
+  s.warnings = *in.warnings;
   RepairLog log;
-  s.repaired = repair_input(data.geometry, s.params.repair, log);
+  s.repaired = repair_input(*in.geometry, s.params.repair, log);
   for (const std::string& m : log.messages()) s.warnings.push_back(m);
   if (s.repaired.mesh.num_faces() == 0) {
     throw Error(Error::Kind::kInvalidInput,
-                data.name + ": every face is degenerate; nothing to segment");
+                in.name + ": every face is degenerate; nothing to segment");
   }
   const MeshCheck& c = s.repaired.mesh.check();
   if (!c.closed) {
@@ -242,16 +241,16 @@ void merge(MeshState& s) {
 }
 
 Segmentation result(MeshState& s) {
-  const detail::MeshData& data = s.input.data();
-  const size_t triangles = static_cast<size_t>(data.geometry.num_faces());
+  const InputMesh& in = s.input;
+  const size_t triangles = static_cast<size_t>(in.geometry->num_faces());
   Segmentation out;
-  out.input = data.name;
-  out.faces = data.input_faces;
+  out.input = in.name;
+  out.faces = in.faces;
   out.triangles = static_cast<int64_t>(triangles);
   out.stage = s.stage;
   out.params = s.params;
-  out.triangle_labels = labels_to_input(data.geometry, s.repaired.face_origin, s.labels);
-  out.labels = face_labels(data.face_origin, data.input_faces, out.triangle_labels);
+  out.triangle_labels = labels_to_input(*in.geometry, s.repaired.face_origin, s.labels);
+  out.labels = face_labels(*in.face_origin, in.faces, out.triangle_labels);
   out.num_parts = static_cast<int32_t>(s.part_info.size());
   out.initial_parts = s.initial.num_parts;
   out.clusters = s.initial.clusters;
@@ -267,7 +266,7 @@ Segmentation result(MeshState& s) {
 }
 
 SdfValues sdf_values(MeshState& s) {
-  const size_t triangles = static_cast<size_t>(s.input.num_triangles());
+  const size_t triangles = static_cast<size_t>(s.input.geometry->num_faces());
   SdfValues out;
   out.raw = to_input_triangles(s.sdf.raw, s.repaired.face_origin, triangles);
   out.normalized = to_input_triangles(s.sdf.normalized, s.repaired.face_origin, triangles);

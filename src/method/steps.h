@@ -10,7 +10,6 @@
 // same Segmentation. Each step records its own wall-clock time into the state.
 #pragma once
 
-#include <cefm/mesh.h>
 #include <cefm/params.h>
 #include <cefm/segment.h>
 
@@ -38,14 +37,25 @@ struct InitialLabels {
   int32_t num_parts = 0;
 };
 
+// What the steps need of the mesh they are given: its triangles as read (validated, not
+// repaired), how the input counted its faces, and the reader's warnings. The pointed-to data
+// must outlive the state (src/api/mesh_data.h makes one of a cefm::Mesh).
+struct InputMesh {
+  std::string name;
+  const TriMesh* geometry = nullptr;
+  const std::vector<int32_t>* face_origin = nullptr;  // per triangle: its input face
+  int64_t faces = 0;                                  // faces as the input counts them
+  const std::vector<std::string>* warnings = nullptr;
+};
+
 // Everything one mesh carries from step to step, in the order the steps fill it.
 struct MeshState {
   // Checks the options (cefm::Error kUsage) and resolves the cluster count into `params`.
-  MeshState(Mesh input, const Params& params, const SegmentOptions& options);
+  MeshState(InputMesh input, const Params& params, const SegmentOptions& options);
   ~MeshState();
 
   // Given.
-  Mesh input;
+  InputMesh input;
   Params params;
   Stage stage = Stage::kFull;
   std::function<void(const Progress&)> progress;
