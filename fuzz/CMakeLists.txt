@@ -13,7 +13,8 @@ set(cefm_fuzz_flags -fsanitize=${CEFM_FUZZ_SANITIZERS} -fno-sanitize-recover=all
 
 file(GLOB CEFM_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/io/*.cpp)
 add_library(cefm_fuzz_io STATIC ${CEFM_FUZZ_IO_SOURCES})
-target_include_directories(cefm_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(cefm_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src
+                           ${PROJECT_SOURCE_DIR}/include)
 target_compile_options(cefm_fuzz_io PRIVATE -fsanitize=fuzzer-no-link ${cefm_fuzz_flags})
 target_link_libraries(cefm_fuzz_io PUBLIC Eigen3::Eigen
                       PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json stb::stb)
