@@ -1,0 +1,648 @@
+// Labelled glTF writer: edits the input's JSON (read by gltf_read.cpp), so everything it does
+// not understand passes through unchanged, and adds the labels as a feature-id attribute.
+// Plain meshes from the other formats are first made into a one-node document.
+#include "io/gltf.h"
+
+#include "io/gltf_document.h"
+#include "io/palette.h"
+#include "io/writers.h"
+
+#include <tiny_gltf.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+namespace cefm::io {
+namespace {
+
+using gltf_detail::component_value;
+using gltf_detail::Corners;
+using gltf_detail::Dense;
+using gltf_detail::Document;
+using gltf_detail::ends_with_ci;
+using gltf_detail::expand_triangles;
+using gltf_detail::kFeatureAttribute;
+using gltf_detail::kFloat;
+using gltf_detail::kUByte;
+using gltf_detail::kUInt;
+using gltf_detail::kUShort;
+using gltf_detail::primitive_indices;
+using gltf_detail::primitive_mode;
+using gltf_detail::read_accessor;
+using gltf_detail::where_accessor;
+using gltf_detail::where_primitive;
+using nlohmann::json;
+
+constexpr int kArrayBuffer = TINYGLTF_TARGET_ARRAY_BUFFER;
+constexpr int kElementArrayBuffer = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
+constexpr const char* kFeatureExtension = "EXT_mesh_features";
+
+// The binary buffer of the written file, appended to in 4-byte aligned pieces.
+class Bin {
+ public:
+  size_t append(const void* data, size_t size, size_t align = 4) {
+    while (bytes_.size() % align != 0) bytes_.push_back('\0');
+    const size_t offset = bytes_.size();
+    bytes_.append(static_cast<const char*>(data), size);
+    return offset;
+  }
+  const std::string& bytes() const { return bytes_; }
+
+ private:
+  std::string bytes_;
+};
+
+const char* type_name(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR:
+      return "SCALAR";
+    case TINYGLTF_TYPE_VEC2:
+      return "VEC2";
+    case TINYGLTF_TYPE_VEC3:
+      return "VEC3";
+    case TINYGLTF_TYPE_VEC4:
+      return "VEC4";
+    case TINYGLTF_TYPE_MAT2:
+      return "MAT2";
+    case TINYGLTF_TYPE_MAT3:
+      return "MAT3";
+    default:
+      return "MAT4";
+  }
+}
+
+struct Writer {
+  const Document& src;
+  const std::string& name;
+  json out;
+  Bin bin;
+  std::map<int32_t, int> part_materials;  // label -> material index
+
+  // A new bufferView + accessor over `count` elements of `elem` bytes. Vertex attributes get a
+  // 4-byte aligned stride, as the spec requires.
+  int add_accessor(const uint8_t* data, size_t count, size_t elem, int component_type, int type,
+                   bool normalized, bool vertex_attribute, const json& min = json(),
+                   const json& max = json()) {
+    const size_t stride = vertex_attribute ? (elem + 3) / 4 * 4 : elem;
+    std::string packed(count * stride, '\0');
+    for (size_t i = 0; i < count; ++i) std::memcpy(&packed[i * stride], data + i * elem, elem);
+    const size_t length = count == 0 ? 0 : (count - 1) * stride + elem;
+    const size_t offset = bin.append(packed.data(), std::max<size_t>(length, 1));
+    json view = {
+        {"buffer", 0}, {"byteOffset", offset}, {"byteLength", std::max<size_t>(length, 1)}};
+    if (vertex_attribute) {
+      view["target"] = kArrayBuffer;
+      if (stride != elem) view["byteStride"] = stride;
+    } else {
+      view["target"] = kElementArrayBuffer;
+    }
+    out["bufferViews"].push_back(view);
+    json acc = {{"bufferView", out["bufferViews"].size() - 1},
+                {"componentType", component_type},
+                {"count", count},
+                {"type", type_name(type)}};
+    if (normalized) acc["normalized"] = true;
+    if (!min.is_null()) acc["min"] = min;
+    if (!max.is_null()) acc["max"] = max;
+    out["accessors"].push_back(acc);
+    return static_cast<int>(out["accessors"].size() - 1);
+  }
+
+  // Accessor `index`'s elements at `source` positions, as a new accessor; POSITION gets
+  // min/max (the raw stored values, as the spec defines them).
+  Result<int> gather(int index, const std::vector<uint32_t>& source, bool with_bounds) {
+    auto d = read_accessor(src, index, name);
+    if (!d) return d.error();
+    const Dense& a = d.value();
+    std::vector<uint8_t> data(source.size() * a.elem);
+    for (size_t i = 0; i < source.size(); ++i) {
+      if (source[i] >= a.count) {
+        return invalid_input(name, where_accessor(index),
+                             "has " + std::to_string(a.count) +
+                                 " elements, fewer than the primitive's POSITION");
+      }
+      std::memcpy(&data[i * a.elem], &a.bytes[source[i] * a.elem], a.elem);
+    }
+    json min, max;
+    if (with_bounds && !source.empty()) {
+      Dense g = a;
+      g.bytes = data;
+      g.count = source.size();
+      const size_t nc = static_cast<size_t>(a.components);
+      std::vector<double> lo(nc, std::numeric_limits<double>::max());
+      std::vector<double> hi(nc, -std::numeric_limits<double>::max());
+      for (size_t i = 0; i < g.count; ++i) {
+        for (int c = 0; c < a.components; ++c) {
+          const double v = component_value(g, i, c, false);
+          lo[static_cast<size_t>(c)] = std::min(lo[static_cast<size_t>(c)], v);
+          hi[static_cast<size_t>(c)] = std::max(hi[static_cast<size_t>(c)], v);
+        }
+      }
+      min = json::array();
+      max = json::array();
+      for (int c = 0; c < a.components; ++c) {
+        if (a.component_type == kFloat) {
+          min.push_back(lo[static_cast<size_t>(c)]);
+          max.push_back(hi[static_cast<size_t>(c)]);
+        } else {
+          min.push_back(static_cast<int64_t>(lo[static_cast<size_t>(c)]));
+          max.push_back(static_cast<int64_t>(hi[static_cast<size_t>(c)]));
+        }
+      }
+    }
+    return add_accessor(data.data(), source.size(), a.elem, a.component_type, a.type,
+                        a.normalized, true, min, max);
+  }
+
+  int add_feature_ids(const std::vector<int32_t>& ids, int32_t max_label) {
+    if (max_label <= 255) {
+      std::vector<uint8_t> v(ids.begin(), ids.end());
+      return add_accessor(v.data(), v.size(), 1, kUByte, TINYGLTF_TYPE_SCALAR, false, true);
+    }
+    if (max_label <= 65535) {
+      std::vector<uint16_t> v(ids.begin(), ids.end());
+      return add_accessor(reinterpret_cast<const uint8_t*>(v.data()), v.size(), 2, kUShort,
+                          TINYGLTF_TYPE_SCALAR, false, true);
+    }
+    std::vector<float> v(ids.begin(), ids.end());
+    return add_accessor(reinterpret_cast<const uint8_t*>(v.data()), v.size(), 4, kFloat,
+                        TINYGLTF_TYPE_SCALAR, false, true);
+  }
+
+  static std::array<float, 3> linear_color(int32_t label) {
+    const std::array<uint8_t, 3> c = part_color(label);
+    std::array<float, 3> out{};
+    for (int i = 0; i < 3; ++i) {
+      const double s = c[static_cast<size_t>(i)] / 255.0;
+      out[static_cast<size_t>(i)] = static_cast<float>(
+          s <= 0.04045 ? s / 12.92 : std::pow((s + 0.055) / 1.055, 2.4));
+    }
+    return out;
+  }
+
+  int add_colors(const std::vector<int32_t>& ids) {
+    std::vector<float> v;
+    v.reserve(ids.size() * 3);
+    for (int32_t id : ids) {
+      const auto c = linear_color(id);
+      v.insert(v.end(), c.begin(), c.end());
+    }
+    return add_accessor(reinterpret_cast<const uint8_t*>(v.data()), ids.size(), 12, kFloat,
+                        TINYGLTF_TYPE_VEC3, false, true);
+  }
+
+  int part_material(int32_t label) {
+    auto it = part_materials.find(label);
+    if (it != part_materials.end()) return it->second;
+    const auto c = linear_color(label);
+    json mat = {{"name", "part_" + std::to_string(label)},
+                {"pbrMetallicRoughness",
+                 {{"baseColorFactor", {c[0], c[1], c[2], 1.0}},
+                  {"metallicFactor", 0.0},
+                  {"roughnessFactor", 0.8}}}};
+    out["materials"].push_back(mat);
+    const int index = static_cast<int>(out["materials"].size() - 1);
+    part_materials[label] = index;
+    return index;
+  }
+
+  // Puts the feature-id description first in the primitive's EXT_mesh_features, keeping other
+  // feature id sets that do not use attribute 0.
+  static void set_feature_extension(json& prim, int64_t feature_count) {
+    json entry = {{"featureCount", feature_count}, {"attribute", 0}};
+    json ids = json::array({entry});
+    if (prim.contains("extensions") && prim["extensions"].is_object() &&
+        prim["extensions"].contains(kFeatureExtension)) {
+      const json& old = prim["extensions"][kFeatureExtension];
+      if (old.is_object() && old.contains("featureIds") && old["featureIds"].is_array()) {
+        for (const json& f : old["featureIds"]) {
+          if (!(f.is_object() && f.contains("attribute") && f["attribute"] == 0)) ids.push_back(f);
+        }
+      }
+    }
+    if (!prim.contains("extensions") || !prim["extensions"].is_object()) {
+      prim["extensions"] = json::object();
+    }
+    json ext = prim["extensions"].value(kFeatureExtension, json::object());
+    if (!ext.is_object()) ext = json::object();
+    ext["featureIds"] = ids;
+    prim["extensions"][kFeatureExtension] = ext;
+  }
+
+  // A copy of `prim` whose vertices are the (vertex, label) pairs of the selected triangles,
+  // re-indexed as a triangle list. `select` < 0 takes every triangle.
+  Result<json> reindexed(const json& prim, const tinygltf::Primitive& tp,
+                         const std::vector<Corners>& tris, const int32_t* labels, int32_t select,
+                         const GltfWriteOptions& options) {
+    std::unordered_map<uint64_t, uint32_t> vertex_of;
+    std::vector<uint32_t> source;
+    std::vector<int32_t> ids;
+    std::vector<uint32_t> indices;
+    std::set<int32_t> distinct;
+    for (size_t t = 0; t < tris.size(); ++t) {
+      const int32_t l = labels[t];
+      if (select >= 0 && l != select) continue;
+      distinct.insert(l);
+      for (uint32_t v : tris[t]) {
+        const uint64_t key = (uint64_t{v} << 32) | static_cast<uint32_t>(l);
+        auto [it, added] = vertex_of.emplace(key, static_cast<uint32_t>(source.size()));
+        if (added) {
+          source.push_back(v);
+          ids.push_back(l);
+        }
+        indices.push_back(it->second);
+      }
+    }
+    json p = prim;
+    json attributes = json::object();
+    for (const auto& [attr, acc] : tp.attributes) {
+      if (attr == kFeatureAttribute || (options.color_parts && attr == "COLOR_0")) continue;
+      auto g = gather(acc, source, attr == "POSITION");
+      if (!g) return g.error();
+      attributes[attr] = g.value();
+    }
+    if (!tp.targets.empty()) {
+      json targets = json::array();
+      for (const auto& target : tp.targets) {
+        json t = json::object();
+        for (const auto& [attr, acc] : target) {
+          auto g = gather(acc, source, attr == "POSITION");
+          if (!g) return g.error();
+          t[attr] = g.value();
+        }
+        targets.push_back(t);
+      }
+      p["targets"] = targets;
+    }
+    const int32_t max_label = distinct.empty() ? 0 : *distinct.rbegin();
+    attributes[kFeatureAttribute] = add_feature_ids(ids, max_label);
+    if (options.color_parts) attributes["COLOR_0"] = add_colors(ids);
+    p["attributes"] = attributes;
+    if (source.size() <= 65535) {
+      std::vector<uint16_t> v(indices.begin(), indices.end());
+      p["indices"] = add_accessor(reinterpret_cast<const uint8_t*>(v.data()), v.size(), 2, kUShort,
+                                  TINYGLTF_TYPE_SCALAR, false, false);
+    } else {
+      p["indices"] = add_accessor(reinterpret_cast<const uint8_t*>(indices.data()),
+                                  indices.size(), 4, kUInt, TINYGLTF_TYPE_SCALAR, false, false);
+    }
+    p.erase("mode");
+    set_feature_extension(p, static_cast<int64_t>(distinct.size()));
+    return p;
+  }
+
+  // The primitive(s) that replace primitive `pi` of mesh `mi` given its triangles' labels.
+  Result<std::vector<json>> label_primitive(int mi, int pi, const int32_t* labels, size_t count,
+                                            const GltfWriteOptions& options) {
+    const tinygltf::Primitive& tp =
+        src.model.meshes[static_cast<size_t>(mi)].primitives[static_cast<size_t>(pi)];
+    const json& prim = src.doc.at("meshes")
+                           .at(static_cast<size_t>(mi))
+                           .at("primitives")
+                           .at(static_cast<size_t>(pi));
+    const int pos = tp.attributes.at("POSITION");
+    const size_t vertices = src.model.accessors[static_cast<size_t>(pos)].count;
+    auto idx = primitive_indices(src, tp, vertices, mi, pi, name);
+    if (!idx) return idx.error();
+    const std::vector<Corners> tris = expand_triangles(idx.value(), primitive_mode(tp));
+    if (tris.size() != count) {
+      return invalid_input(name, where_primitive(mi, pi),
+                           "the labels do not match the primitive's triangles");
+    }
+    std::set<int32_t> distinct(labels, labels + count);
+    std::vector<json> result;
+    if (distinct.size() == 1) {
+      // One part: keep the primitive as it is and add a constant feature id.
+      const int32_t l = *distinct.begin();
+      json p = prim;
+      std::vector<int32_t> ids(vertices, l);
+      p["attributes"][kFeatureAttribute] = add_feature_ids(ids, l);
+      if (options.color_parts) p["attributes"]["COLOR_0"] = add_colors(ids);
+      if (options.primitive_per_part) p["material"] = part_material(l);
+      set_feature_extension(p, 1);
+      result.push_back(std::move(p));
+    } else if (options.primitive_per_part) {
+      for (int32_t l : distinct) {
+        auto p = reindexed(prim, tp, tris, labels, l, options);
+        if (!p) return p.error();
+        p.value()["material"] = part_material(l);
+        result.push_back(std::move(p).value());
+      }
+    } else {
+      auto p = reindexed(prim, tp, tris, labels, -1, options);
+      if (!p) return p.error();
+      result.push_back(std::move(p).value());
+    }
+    return result;
+  }
+};
+
+std::string base64(const std::string& bytes) {
+  static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const uint32_t v = (uint32_t{static_cast<uint8_t>(bytes[i])} << 16) |
+                       (uint32_t{static_cast<uint8_t>(bytes[i + 1])} << 8) |
+                       uint32_t{static_cast<uint8_t>(bytes[i + 2])};
+    out += kTable[(v >> 18) & 63];
+    out += kTable[(v >> 12) & 63];
+    out += kTable[(v >> 6) & 63];
+    out += kTable[v & 63];
+  }
+  if (i < bytes.size()) {
+    uint32_t v = uint32_t{static_cast<uint8_t>(bytes[i])} << 16;
+    if (i + 1 < bytes.size()) v |= uint32_t{static_cast<uint8_t>(bytes[i + 1])} << 8;
+    out += kTable[(v >> 18) & 63];
+    out += kTable[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? kTable[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::string sniff_mime(const std::vector<unsigned char>& b) {
+  if (b.size() >= 8 && b[0] == 0x89 && b[1] == 'P' && b[2] == 'N' && b[3] == 'G') {
+    return "image/png";
+  }
+  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return "image/jpeg";
+  if (b.size() >= 12 && std::memcmp(b.data(), "RIFF", 4) == 0 &&
+      std::memcmp(b.data() + 8, "WEBP", 4) == 0) {
+    return "image/webp";
+  }
+  if (b.size() >= 12 && b[0] == 0xAB && b[1] == 'K' && b[2] == 'T' && b[3] == 'X') {
+    return "image/ktx2";
+  }
+  return {};
+}
+
+std::string glb_bytes(const json& j, const std::string& bin) {
+  std::string text = j.dump();
+  while (text.size() % 4 != 0) text += ' ';
+  std::string data = bin;
+  while (data.size() % 4 != 0) data += '\0';
+  const uint32_t total = static_cast<uint32_t>(12 + 8 + text.size() +
+                                               (data.empty() ? 0 : 8 + data.size()));
+  std::string out;
+  out.reserve(total);
+  auto put = [&](uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
+  out += "glTF";
+  put(2);
+  put(total);
+  put(static_cast<uint32_t>(text.size()));
+  put(0x4E4F534Au);
+  out += text;
+  if (!data.empty()) {
+    put(static_cast<uint32_t>(data.size()));
+    put(0x004E4942u);
+    out += data;
+  }
+  return out;
+}
+
+Result<std::string> format_labelled(const GltfScene& source,
+                                    const std::vector<int32_t>& triangle_labels,
+                                    const GltfWriteOptions& options, bool binary) {
+  const std::string name = "glTF output";
+  if (!source.model) return invalid_input(name, "", "the scene has no glTF document");
+  if (triangle_labels.size() != source.origins.size()) {
+    return invalid_input(name, "", std::to_string(triangle_labels.size()) + " labels for " +
+                                       std::to_string(source.origins.size()) + " triangles");
+  }
+  for (int32_t l : triangle_labels) {
+    if (l < 0) return invalid_input(name, "", "labels must be non-negative");
+  }
+  const Document& src = *static_cast<const Document*>(source.model.get());
+  Writer w{src, name, src.doc, {}, {}};
+  json& out = w.out;
+  const tinygltf::Model& m = src.model;
+
+  // One buffer: every input buffer in turn (bufferViews rebased), then images given by URI,
+  // then the new accessors.
+  std::vector<size_t> base(m.buffers.size(), 0);
+  for (size_t b = 0; b < m.buffers.size(); ++b) {
+    base[b] = w.bin.append(m.buffers[b].data.data(), m.buffers[b].data.size(), 16);
+  }
+  if (out.contains("bufferViews") && out["bufferViews"].is_array()) {
+    for (size_t i = 0; i < out["bufferViews"].size() && i < m.bufferViews.size(); ++i) {
+      const tinygltf::BufferView& bv = m.bufferViews[i];
+      json& j = out["bufferViews"][i];
+      if (bv.buffer < 0 || static_cast<size_t>(bv.buffer) >= base.size()) continue;
+      j["buffer"] = 0;
+      j["byteOffset"] = bv.byteOffset + base[static_cast<size_t>(bv.buffer)];
+    }
+  } else {
+    out["bufferViews"] = json::array();
+  }
+  if (!out.contains("accessors") || !out["accessors"].is_array()) out["accessors"] = json::array();
+  std::vector<std::string> warnings;
+  if (out.contains("images") && out["images"].is_array()) {
+    for (size_t i = 0; i < out["images"].size() && i < m.images.size(); ++i) {
+      json& j = out["images"][i];
+      if (!j.is_object() || !j.contains("uri")) continue;
+      const tinygltf::Image& im = m.images[i];
+      if (im.image.empty()) continue;  // not loadable: the URI stays as it was
+      std::string mime = im.mimeType.empty() ? sniff_mime(im.image) : im.mimeType;
+      if (mime.empty()) continue;
+      const size_t offset = w.bin.append(im.image.data(), im.image.size());
+      out["bufferViews"].push_back(
+          {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", im.image.size()}});
+      j.erase("uri");
+      j["bufferView"] = out["bufferViews"].size() - 1;
+      j["mimeType"] = mime;
+    }
+  }
+
+  // Triangle runs per (node, primitive), in traversal order.
+  struct Run {
+    int32_t node, mesh, primitive;
+    size_t begin, end;
+  };
+  std::vector<Run> runs;
+  for (size_t t = 0; t < source.origins.size(); ++t) {
+    const GltfFaceOrigin& o = source.origins[t];
+    if (runs.empty() || runs.back().node != o.node || runs.back().primitive != o.primitive ||
+        runs.back().mesh != o.mesh) {
+      runs.push_back({o.node, o.mesh, o.primitive, t, t + 1});
+    } else {
+      runs.back().end = t + 1;
+    }
+  }
+  std::vector<char> claimed(m.meshes.size(), 0);
+  for (size_t r = 0; r < runs.size();) {
+    const int32_t node = runs[r].node;
+    const int32_t mi = runs[r].mesh;
+    size_t r_end = r;
+    while (r_end < runs.size() && runs[r_end].node == node) ++r_end;
+    if (mi < 0 || static_cast<size_t>(mi) >= m.meshes.size() || node < 0 ||
+        static_cast<size_t>(node) >= m.nodes.size()) {
+      return invalid_input(name, "", "the face origins do not match the document");
+    }
+    // A mesh instanced by several nodes gets a copy per further node, so each instance
+    // carries its own labels.
+    size_t target = static_cast<size_t>(mi);
+    if (claimed[target]) {
+      out["meshes"].push_back(src.doc.at("meshes").at(target));
+      target = out["meshes"].size() - 1;
+      out["nodes"][static_cast<size_t>(node)]["mesh"] = target;
+    }
+    claimed[static_cast<size_t>(mi)] = 1;
+    const json& prims_in = src.doc.at("meshes").at(static_cast<size_t>(mi)).at("primitives");
+    json prims_out = json::array();
+    for (size_t pi = 0; pi < prims_in.size(); ++pi) {
+      const Run* run = nullptr;
+      for (size_t k = r; k < r_end; ++k) {
+        if (runs[k].primitive == static_cast<int32_t>(pi)) run = &runs[k];
+      }
+      if (run == nullptr) {
+        prims_out.push_back(prims_in[pi]);
+        continue;
+      }
+      auto replaced = w.label_primitive(mi, static_cast<int>(pi), &triangle_labels[run->begin],
+                                        run->end - run->begin, options);
+      if (!replaced) return replaced.error();
+      for (json& p : replaced.value()) prims_out.push_back(std::move(p));
+    }
+    out["meshes"][target]["primitives"] = prims_out;
+    r = r_end;
+  }
+
+  if (!out.contains("extensionsUsed") || !out["extensionsUsed"].is_array()) {
+    out["extensionsUsed"] = json::array();
+  }
+  if (std::find(out["extensionsUsed"].begin(), out["extensionsUsed"].end(),
+                json(kFeatureExtension)) == out["extensionsUsed"].end()) {
+    out["extensionsUsed"].push_back(kFeatureExtension);
+  }
+  if (out["bufferViews"].empty()) out.erase("bufferViews");
+  if (out["accessors"].empty()) out.erase("accessors");
+  const std::string& bin = w.bin.bytes();
+  if (bin.empty()) {
+    out.erase("buffers");
+  } else {
+    json buffer = {{"byteLength", bin.size()}};
+    if (!binary) buffer["uri"] = "data:application/octet-stream;base64," + base64(bin);
+    out["buffers"] = json::array({buffer});
+  }
+  if (binary) return glb_bytes(out, bin);
+  return out.dump(1) + "\n";
+}
+
+}  // namespace
+
+Result<std::string> format_gltf_labelled(const GltfScene& source,
+                                         const std::vector<int32_t>& triangle_labels,
+                                         const GltfWriteOptions& options, bool binary) {
+  try {
+    return format_labelled(source, triangle_labels, options, binary);
+  } catch (const nlohmann::json::exception& e) {
+    return invalid_input("glTF output", "", std::string("the document's JSON does not match its "
+                                                        "model: ") + e.what());
+  }
+}
+
+Status write_gltf_labelled(const std::string& path, const GltfScene& source,
+                           const std::vector<int32_t>& triangle_labels,
+                           const GltfWriteOptions& options) {
+  auto bytes = format_gltf_labelled(source, triangle_labels, options, !ends_with_ci(path, ".gltf"));
+  if (!bytes) {
+    IoError e = bytes.error();
+    e.file = path;
+    return e;
+  }
+  return write_file_atomic(path, bytes.value());
+}
+
+Result<std::string> format_glb_plain(const std::vector<Vec3>& positions,
+                                     const std::vector<Tri>& triangles) {
+  const std::string name = "glTF output";
+  std::vector<float> pos;
+  pos.reserve(positions.size() * 3);
+  std::array<float, 3> lo{}, hi{};
+  for (size_t v = 0; v < positions.size(); ++v) {
+    for (int c = 0; c < 3; ++c) {
+      const float x = static_cast<float>(positions[v][c]);
+      if (!std::isfinite(x)) {
+        return invalid_input(name, "vertex " + std::to_string(v), "position is not finite");
+      }
+      pos.push_back(x);
+      lo[static_cast<size_t>(c)] = v == 0 ? x : std::min(lo[static_cast<size_t>(c)], x);
+      hi[static_cast<size_t>(c)] = v == 0 ? x : std::max(hi[static_cast<size_t>(c)], x);
+    }
+  }
+  std::vector<uint32_t> idx;
+  idx.reserve(triangles.size() * 3);
+  for (size_t f = 0; f < triangles.size(); ++f) {
+    for (int32_t v : triangles[f]) {
+      if (v < 0 || static_cast<size_t>(v) >= positions.size()) {
+        return invalid_input(name, "triangle " + std::to_string(f), "vertex index out of range");
+      }
+      idx.push_back(static_cast<uint32_t>(v));
+    }
+  }
+  if (idx.empty() || pos.empty()) return invalid_input(name, "", "the mesh has no faces");
+  Bin bin;
+  const size_t pos_offset = bin.append(pos.data(), pos.size() * sizeof(float));
+  const size_t idx_offset = bin.append(idx.data(), idx.size() * sizeof(uint32_t));
+  json j = {
+      {"asset", {{"version", "2.0"}, {"generator", "cefm"}}},
+      {"scene", 0},
+      {"scenes", json::array({{{"nodes", {0}}}})},
+      {"nodes", json::array({{{"mesh", 0}}})},
+      {"meshes", json::array({{{"primitives",
+                                json::array({{{"attributes", {{"POSITION", 0}}},
+                                              {"indices", 1}}})}}})},
+      {"accessors",
+       json::array({{{"bufferView", 0},
+                     {"componentType", kFloat},
+                     {"count", positions.size()},
+                     {"type", "VEC3"},
+                     {"min", {lo[0], lo[1], lo[2]}},
+                     {"max", {hi[0], hi[1], hi[2]}}},
+                    {{"bufferView", 1},
+                     {"componentType", kUInt},
+                     {"count", idx.size()},
+                     {"type", "SCALAR"}}})},
+      {"bufferViews", json::array({{{"buffer", 0},
+                                    {"byteOffset", pos_offset},
+                                    {"byteLength", pos.size() * sizeof(float)},
+                                    {"target", kArrayBuffer}},
+                                   {{"buffer", 0},
+                                    {"byteOffset", idx_offset},
+                                    {"byteLength", idx.size() * sizeof(uint32_t)},
+                                    {"target", kElementArrayBuffer}}})},
+      {"buffers", json::array({{{"byteLength", bin.bytes().size()}}})}};
+  return glb_bytes(j, bin.bytes());
+}
+
+Status write_glb_mesh(const std::string& path, const std::vector<Vec3>& positions,
+                      const std::vector<Tri>& triangles, const std::vector<int32_t>& labels,
+                      const GltfWriteOptions& options) {
+  if (labels.size() != triangles.size()) {
+    return invalid_input(path, "", std::to_string(labels.size()) + " labels for " +
+                                       std::to_string(triangles.size()) + " triangles");
+  }
+  auto plain = format_glb_plain(positions, triangles);
+  if (!plain) {
+    IoError e = plain.error();
+    e.file = path;
+    return e;
+  }
+  auto scene = parse_glb(plain.value(), path);
+  if (!scene) return scene.error();
+  return write_gltf_labelled(path, scene.value(), labels, options);
+}
+
+}  // namespace cefm::io
