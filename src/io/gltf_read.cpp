@@ -58,6 +58,7 @@ bool keep_image_bytes(tinygltf::Image* image, const int /*index*/, std::string* 
   return true;
 }
 
+// Bytes per component of a glTF componentType; 0 for an unknown one.
 int component_size(int type) {
   switch (type) {
     case kByte:
@@ -74,6 +75,7 @@ int component_size(int type) {
   }
 }
 
+// Components per element of a glTF accessor type; 0 for an unknown one.
 int component_count(int type) {
   switch (type) {
     case TINYGLTF_TYPE_SCALAR:
@@ -132,23 +134,11 @@ Result<const uint8_t*> view_range(const Document& d, int view, uint64_t offset, 
   return buf.data.data() + bv.byteOffset + offset;
 }
 
-}  // namespace
-
-namespace gltf_detail {
-
-std::string where_accessor(int index) { return "accessor " + std::to_string(index); }
-
-std::string where_primitive(int mesh, int prim) {
-  return "mesh " + std::to_string(mesh) + " primitive " + std::to_string(prim);
-}
-
-Result<Dense> read_accessor(const Document& d, int index, const std::string& name) {
-  const tinygltf::Model& m = d.model;
-  const std::string where = where_accessor(index);
-  if (index < 0 || static_cast<size_t>(index) >= m.accessors.size()) {
-    return invalid_input(name, where, "the accessor does not exist");
-  }
-  const tinygltf::Accessor& a = m.accessors[static_cast<size_t>(index)];
+// The accessor's element layout (type, component type, count, bytes per element), refused
+// when unknown or when the count is more than the file's data can justify. `bytes` is left
+// empty.
+Result<Dense> accessor_layout(const Document& d, const tinygltf::Accessor& a,
+                              const std::string& name, const std::string& where) {
   Dense out;
   out.component_type = a.componentType;
   out.type = a.type;
@@ -173,78 +163,120 @@ Result<Dense> read_accessor(const Document& d, int index, const std::string& nam
     return invalid_input(name, where,
                          "count " + std::to_string(out.count) + " is larger than the file's data");
   }
+  return out;
+}
+
+// Copies the accessor's elements out of its bufferView (honouring byteStride) into
+// `out->bytes`; an accessor without bufferView keeps its zeros.
+Status copy_view_elements(const Document& d, const tinygltf::Accessor& a,
+                          const std::string& name, const std::string& where, Dense* out) {
+  const tinygltf::Model& m = d.model;
+  if (a.bufferView < 0) return Ok{};
+  if (static_cast<size_t>(a.bufferView) >= m.bufferViews.size()) {
+    return invalid_input(name, where,
+                         "bufferView " + std::to_string(a.bufferView) + " does not exist");
+  }
+  const tinygltf::BufferView& bv = m.bufferViews[static_cast<size_t>(a.bufferView)];
+  const size_t stride = bv.byteStride == 0 ? out->elem : bv.byteStride;
+  if (stride < out->elem) {
+    return invalid_input(name, where,
+                         "byteStride " + std::to_string(stride) + " is smaller than an element (" +
+                             std::to_string(out->elem) + " bytes)");
+  }
+  if (out->count == 0) return Ok{};
+  if (out->count > bv.byteLength) {
+    return invalid_input(name, where,
+                         "count " + std::to_string(out->count) + " does not fit in bufferView " +
+                             std::to_string(a.bufferView));
+  }
+  const uint64_t span = uint64_t{stride} * (out->count - 1) + out->elem;
+  auto base = view_range(d, a.bufferView, a.byteOffset, span, name, where);
+  if (!base) return base.error();
+  const uint8_t* p = base.value();
+  for (size_t i = 0; i < out->count; ++i) {
+    std::memcpy(out->bytes.data() + i * out->elem, p + i * stride, out->elem);
+  }
+  return Ok{};
+}
+
+// Sparse index i of an index array stored with `isize` bytes per index.
+uint32_t sparse_index(const uint8_t* indices, int isize, uint64_t i) {
+  uint32_t target = 0;
+  if (isize == 1) {
+    target = indices[i];
+  } else if (isize == 2) {
+    uint16_t v;
+    std::memcpy(&v, indices + 2 * i, 2);
+    target = v;
+  } else {
+    std::memcpy(&target, indices + 4 * i, 4);
+  }
+  return target;
+}
+
+// Writes a sparse accessor's substitute values over the elements its indices name, after
+// checking its count, index type and both data ranges.
+Status apply_sparse(const Document& d, const tinygltf::Accessor& a, const std::string& name,
+                    const std::string& where, Dense* out) {
+  if (!a.sparse.isSparse) return Ok{};
+  const int sc = a.sparse.count;
+  if (sc < 1 || static_cast<size_t>(sc) > out->count) {
+    return invalid_input(name, where, "sparse count " + std::to_string(sc) + " is not in [1, " +
+                                          std::to_string(out->count) + "]");
+  }
+  const int isize = component_size(a.sparse.indices.componentType);
+  if (isize == 0 || a.sparse.indices.componentType == kByte ||
+      a.sparse.indices.componentType == kShort || a.sparse.indices.componentType == kFloat) {
+    return invalid_input(name, where, "sparse indices have an invalid componentType");
+  }
+  if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0) {
+    return invalid_input(name, where, "negative sparse byteOffset");
+  }
+  const uint64_t n = static_cast<uint64_t>(sc);
+  auto ip = view_range(d, a.sparse.indices.bufferView,
+                       static_cast<uint64_t>(a.sparse.indices.byteOffset), n * isize, name,
+                       where + " sparse indices");
+  if (!ip) return ip.error();
+  auto vp = view_range(d, a.sparse.values.bufferView,
+                       static_cast<uint64_t>(a.sparse.values.byteOffset), n * out->elem, name,
+                       where + " sparse values");
+  if (!vp) return vp.error();
+  for (uint64_t i = 0; i < n; ++i) {
+    const uint32_t target = sparse_index(ip.value(), isize, i);
+    if (target >= out->count) {
+      return invalid_input(name, where, "sparse index " + std::to_string(target) +
+                                            " out of range (count " +
+                                            std::to_string(out->count) + ")");
+    }
+    std::memcpy(out->bytes.data() + size_t{target} * out->elem, vp.value() + i * out->elem,
+                out->elem);
+  }
+  return Ok{};
+}
+
+}  // namespace
+
+namespace gltf_detail {
+
+std::string where_accessor(int index) { return "accessor " + std::to_string(index); }
+
+std::string where_primitive(int mesh, int prim) {
+  return "mesh " + std::to_string(mesh) + " primitive " + std::to_string(prim);
+}
+
+// Reads in turn the accessor's layout, its bufferView's elements and its sparse substitutes.
+Result<Dense> read_accessor(const Document& d, int index, const std::string& name) {
+  const std::string where = where_accessor(index);
+  if (index < 0 || static_cast<size_t>(index) >= d.model.accessors.size()) {
+    return invalid_input(name, where, "the accessor does not exist");
+  }
+  const tinygltf::Accessor& a = d.model.accessors[static_cast<size_t>(index)];
+  auto layout = accessor_layout(d, a, name, where);
+  if (!layout) return layout.error();
+  Dense out = std::move(layout).value();
   out.bytes.assign(out.count * out.elem, 0);
-  if (a.bufferView >= 0) {
-    if (static_cast<size_t>(a.bufferView) >= m.bufferViews.size()) {
-      return invalid_input(name, where,
-                           "bufferView " + std::to_string(a.bufferView) + " does not exist");
-    }
-    const tinygltf::BufferView& bv = m.bufferViews[static_cast<size_t>(a.bufferView)];
-    const size_t stride = bv.byteStride == 0 ? out.elem : bv.byteStride;
-    if (stride < out.elem) {
-      return invalid_input(name, where,
-                           "byteStride " + std::to_string(stride) +
-                               " is smaller than an element (" + std::to_string(out.elem) +
-                               " bytes)");
-    }
-    if (out.count > 0) {
-      if (out.count > bv.byteLength) {
-        return invalid_input(name, where, "count " + std::to_string(out.count) +
-                                              " does not fit in bufferView " +
-                                              std::to_string(a.bufferView));
-      }
-      const uint64_t span = uint64_t{stride} * (out.count - 1) + out.elem;
-      auto base = view_range(d, a.bufferView, a.byteOffset, span, name, where);
-      if (!base) return base.error();
-      const uint8_t* p = base.value();
-      for (size_t i = 0; i < out.count; ++i) {
-        std::memcpy(out.bytes.data() + i * out.elem, p + i * stride, out.elem);
-      }
-    }
-  }
-  if (a.sparse.isSparse) {
-    const int sc = a.sparse.count;
-    if (sc < 1 || static_cast<size_t>(sc) > out.count) {
-      return invalid_input(name, where, "sparse count " + std::to_string(sc) + " is not in [1, " +
-                                            std::to_string(out.count) + "]");
-    }
-    const int isize = component_size(a.sparse.indices.componentType);
-    if (isize == 0 || a.sparse.indices.componentType == kByte ||
-        a.sparse.indices.componentType == kShort || a.sparse.indices.componentType == kFloat) {
-      return invalid_input(name, where, "sparse indices have an invalid componentType");
-    }
-    if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0) {
-      return invalid_input(name, where, "negative sparse byteOffset");
-    }
-    const uint64_t n = static_cast<uint64_t>(sc);
-    auto ip = view_range(d, a.sparse.indices.bufferView,
-                         static_cast<uint64_t>(a.sparse.indices.byteOffset), n * isize, name,
-                         where + " sparse indices");
-    if (!ip) return ip.error();
-    auto vp = view_range(d, a.sparse.values.bufferView,
-                         static_cast<uint64_t>(a.sparse.values.byteOffset), n * out.elem, name,
-                         where + " sparse values");
-    if (!vp) return vp.error();
-    for (uint64_t i = 0; i < n; ++i) {
-      uint32_t target = 0;
-      if (isize == 1) {
-        target = ip.value()[i];
-      } else if (isize == 2) {
-        uint16_t v;
-        std::memcpy(&v, ip.value() + 2 * i, 2);
-        target = v;
-      } else {
-        std::memcpy(&target, ip.value() + 4 * i, 4);
-      }
-      if (target >= out.count) {
-        return invalid_input(name, where, "sparse index " + std::to_string(target) +
-                                              " out of range (count " +
-                                              std::to_string(out.count) + ")");
-      }
-      std::memcpy(out.bytes.data() + size_t{target} * out.elem, vp.value() + i * out.elem,
-                  out.elem);
-    }
-  }
+  if (auto s = copy_view_elements(d, a, name, where, &out); !s) return s.error();
+  if (auto s = apply_sparse(d, a, name, where, &out); !s) return s.error();
   return out;
 }
 
@@ -361,11 +393,13 @@ bool ends_with_ci(const std::string& s, const std::string& suffix) {
 
 namespace {
 
+// Whether a primitive mode is one of the triangle modes (list, strip, fan).
 bool is_triangle_mode(int mode) {
   return mode == TINYGLTF_MODE_TRIANGLES || mode == TINYGLTF_MODE_TRIANGLE_STRIP ||
          mode == TINYGLTF_MODE_TRIANGLE_FAN;
 }
 
+// The node's transform relative to its parent, from its matrix or its TRS properties.
 Result<Eigen::Matrix4d> local_transform(const tinygltf::Node& n, int index,
                                         const std::string& name) {
   const std::string where = "node " + std::to_string(index);
@@ -416,12 +450,10 @@ Status check_required_extensions(const json& doc, const std::string& name) {
   return Ok{};
 }
 
-Result<GltfScene> build_scene(std::shared_ptr<Document> doc, const std::string& name) {
-  const tinygltf::Model& m = doc->model;
-  GltfScene scene;
-  std::vector<std::string>& warnings = scene.mesh.warnings;
-  // Roots: the default scene, else scene 0, else every node that is nobody's child.
-  std::vector<int> roots;
+// The nodes the scene starts from: the default scene's, else scene 0's, else (with a warning)
+// every node that is nobody's child.
+Result<std::vector<int>> scene_roots(const tinygltf::Model& m, const std::string& name,
+                                     std::vector<std::string>* warnings) {
   if (!m.scenes.empty()) {
     size_t s = 0;
     if (m.defaultScene >= 0 && static_cast<size_t>(m.defaultScene) < m.scenes.size()) {
@@ -430,20 +462,195 @@ Result<GltfScene> build_scene(std::shared_ptr<Document> doc, const std::string& 
       return invalid_input(name, "scene", "default scene " + std::to_string(m.defaultScene) +
                                               " does not exist");
     }
-    roots = m.scenes[s].nodes;
-  } else {
-    std::vector<char> is_child(m.nodes.size(), 0);
-    for (const tinygltf::Node& n : m.nodes) {
-      for (int c : n.children) {
-        if (c >= 0 && static_cast<size_t>(c) < m.nodes.size()) is_child[static_cast<size_t>(c)] = 1;
-      }
-    }
-    for (size_t i = 0; i < m.nodes.size(); ++i) {
-      if (!is_child[i]) roots.push_back(static_cast<int>(i));
-    }
-    if (!roots.empty()) warnings.push_back("the file has no scene: every root node is used");
+    return m.scenes[s].nodes;
   }
+  std::vector<char> is_child(m.nodes.size(), 0);
+  for (const tinygltf::Node& n : m.nodes) {
+    for (int c : n.children) {
+      if (c >= 0 && static_cast<size_t>(c) < m.nodes.size()) is_child[static_cast<size_t>(c)] = 1;
+    }
+  }
+  std::vector<int> roots;
+  for (size_t i = 0; i < m.nodes.size(); ++i) {
+    if (!is_child[i]) roots.push_back(static_cast<int>(i));
+  }
+  if (!roots.empty()) warnings->push_back("the file has no scene: every root node is used");
+  return roots;
+}
 
+// What the node traversal gathers: the scene so far, whether a primitive with feature ids has
+// been seen (from then on every triangle gets one), and the warnings given once already.
+struct SceneBuild {
+  GltfScene scene;
+  bool any_feature_ids = false;
+  std::set<std::string> reported;
+};
+
+// Adds warning `w` to the scene unless the same warning was given before.
+void warn_once(SceneBuild* b, const std::string& w) {
+  if (b->reported.insert(w).second) b->scene.mesh.warnings.push_back(w);
+}
+
+// How one node places its mesh: the node's index and its world transform as a linear part
+// and a shift; `flip` when the transform mirrors, so the winding is reversed.
+struct Placement {
+  int32_t node = -1;
+  Eigen::Matrix3d linear;
+  Eigen::Vector3d shift;
+  bool flip = false;
+};
+
+// The primitive's POSITION accessor `accessor`, refused when its data exists only in
+// Draco-compressed form or it is not VEC3 of float or 8/16-bit integers.
+Result<Dense> primitive_positions(const Document& doc, const tinygltf::Primitive& prim,
+                                  int accessor, const std::string& where,
+                                  const std::string& name) {
+  const tinygltf::Model& m = doc.model;
+  if (prim.extensions.count("KHR_draco_mesh_compression") > 0 && accessor >= 0 &&
+      static_cast<size_t>(accessor) < m.accessors.size() &&
+      m.accessors[static_cast<size_t>(accessor)].bufferView < 0 &&
+      !m.accessors[static_cast<size_t>(accessor)].sparse.isSparse) {
+    return invalid_input(name, where,
+                         "the positions are stored only with the extension "
+                         "KHR_draco_mesh_compression, which cefm cannot decode");
+  }
+  auto pos = read_accessor(doc, accessor, name);
+  if (!pos) return pos.error();
+  if (pos.value().type != TINYGLTF_TYPE_VEC3 || pos.value().component_type == kUInt) {
+    return invalid_input(name, where_accessor(accessor),
+                         "POSITION must be VEC3 of FLOAT or (quantised) 8/16-bit integers");
+  }
+  return pos;
+}
+
+// Appends the vertices of positions accessor `accessor` (read as `pa`) in world space;
+// refuses a vertex whose placed position is not finite.
+Status append_positions(const Dense& pa, const Placement& at, int accessor,
+                        const std::string& name, std::vector<Vec3>* positions) {
+  for (size_t v = 0; v < pa.count; ++v) {
+    const Eigen::Vector3d p(component_value(pa, v, 0, true), component_value(pa, v, 1, true),
+                            component_value(pa, v, 2, true));
+    const Eigen::Vector3d w = at.linear * p + at.shift;
+    if (!w.allFinite()) {
+      return invalid_input(name, where_accessor(accessor),
+                           "vertex " + std::to_string(v) + " is not finite");
+    }
+    positions->push_back(w);
+  }
+  return Ok{};
+}
+
+// Fills `feature` (one entry per vertex) from the primitive's `_FEATURE_ID_0` attribute and
+// says whether it had a usable one; an unusable one is ignored with a warning.
+bool read_feature_ids(const Document& doc, const tinygltf::Primitive& prim,
+                      const std::string& where, const std::string& name, SceneBuild* b,
+                      std::vector<int32_t>* feature) {
+  auto fit = prim.attributes.find(kFeatureAttribute);
+  if (fit == prim.attributes.end()) return false;
+  auto fa = read_accessor(doc, fit->second, name);
+  if (!fa || fa.value().components != 1 || fa.value().count < feature->size()) {
+    warn_once(b, where + ": unusable _FEATURE_ID_0 attribute ignored");
+    return false;
+  }
+  for (size_t v = 0; v < feature->size(); ++v) {
+    const double id = component_value(fa.value(), v, 0, false);
+    (*feature)[v] = static_cast<int32_t>(std::lround(id));
+  }
+  return true;
+}
+
+// Appends the primitive's triangles (vertex indices offset by `base`, winding reversed when
+// the placement mirrors) with their origins and, once any exist, their first corner's
+// feature id.
+void append_triangles(const std::vector<Corners>& tris, size_t base, const Placement& at,
+                      int32_t mesh, int32_t prim, const std::vector<int32_t>& feature,
+                      SceneBuild* b) {
+  GltfScene& scene = b->scene;
+  for (size_t t = 0; t < tris.size(); ++t) {
+    Tri tri = {static_cast<int32_t>(base + tris[t][0]), static_cast<int32_t>(base + tris[t][1]),
+               static_cast<int32_t>(base + tris[t][2])};
+    if (at.flip) std::swap(tri[1], tri[2]);
+    scene.mesh.triangles.push_back(tri);
+    scene.origins.push_back({at.node, mesh, prim, static_cast<int32_t>(t)});
+    if (b->any_feature_ids) scene.feature_ids.push_back(feature[tris[t][0]]);
+  }
+}
+
+// Adds primitive `pi` of mesh `mi` as placed by one node: positions, triangles and feature
+// ids. Primitives that are not triangles or have no POSITION are skipped with a warning.
+Status add_primitive(const Document& doc, int mi, int pi, const Placement& at,
+                     const std::string& name, SceneBuild* b) {
+  const tinygltf::Primitive& prim =
+      doc.model.meshes[static_cast<size_t>(mi)].primitives[static_cast<size_t>(pi)];
+  const std::string where = where_primitive(mi, pi);
+  const int mode = primitive_mode(prim);
+  if (!is_triangle_mode(mode)) {
+    warn_once(b, where + ": mode " + std::to_string(mode) + " is not triangles; skipped");
+    return Ok{};
+  }
+  auto pos_it = prim.attributes.find("POSITION");
+  if (pos_it == prim.attributes.end()) {
+    warn_once(b, where + ": no POSITION attribute; skipped");
+    return Ok{};
+  }
+  auto pos = primitive_positions(doc, prim, pos_it->second, where, name);
+  if (!pos) return pos.error();
+  const Dense& pa = pos.value();
+  auto idx = primitive_indices(doc, prim, pa.count, mi, pi, name);
+  if (!idx) return idx.error();
+  const std::vector<Corners> tris = expand_triangles(idx.value(), mode);
+  if (mode == TINYGLTF_MODE_TRIANGLES && idx.value().size() % 3 != 0) {
+    warn_once(b, where + ": index count is not a multiple of 3; the rest is ignored");
+  }
+  if (tris.empty()) return Ok{};
+  GltfScene& scene = b->scene;
+  const size_t base = scene.mesh.positions.size();
+  if (base + pa.count > static_cast<size_t>(std::numeric_limits<int32_t>::max()) ||
+      scene.mesh.triangles.size() + tris.size() >
+          static_cast<size_t>(std::numeric_limits<int32_t>::max())) {
+    return invalid_input(name, where, "the scene has more than 2^31 vertices or triangles");
+  }
+  auto placed = append_positions(pa, at, pos_it->second, name, &scene.mesh.positions);
+  if (!placed) return placed.error();
+  std::vector<int32_t> feature(pa.count, -1);
+  const bool has_feature = read_feature_ids(doc, prim, where, name, b, &feature);
+  if (has_feature && !b->any_feature_ids) {
+    scene.feature_ids.assign(scene.mesh.triangles.size(), -1);
+    b->any_feature_ids = true;
+  }
+  append_triangles(tris, base, at, mi, pi, feature, b);
+  return Ok{};
+}
+
+// Adds every primitive of node `index`'s mesh (if it has one) placed by the node's world
+// transform.
+Status add_node_mesh(const Document& doc, int index, const Eigen::Matrix4d& world,
+                     const std::string& name, SceneBuild* b) {
+  const tinygltf::Model& m = doc.model;
+  const tinygltf::Node& node = m.nodes[static_cast<size_t>(index)];
+  if (node.mesh < 0) return Ok{};
+  if (static_cast<size_t>(node.mesh) >= m.meshes.size()) {
+    return invalid_input(name, "node " + std::to_string(index),
+                         "mesh " + std::to_string(node.mesh) + " does not exist");
+  }
+  Placement at;
+  at.node = index;
+  at.linear = world.topLeftCorner<3, 3>();
+  at.shift = world.topRightCorner<3, 1>();
+  at.flip = at.linear.determinant() < 0;
+  const tinygltf::Mesh& mesh = m.meshes[static_cast<size_t>(node.mesh)];
+  for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+    auto added = add_primitive(doc, node.mesh, static_cast<int>(pi), at, name, b);
+    if (!added) return added.error();
+  }
+  return Ok{};
+}
+
+// Walks the node tree depth first from `roots` (children in document order), refusing
+// missing nodes and nodes reached twice, and adds each node's mesh in world space.
+Status walk_nodes(const Document& doc, const std::vector<int>& roots, const std::string& name,
+                  SceneBuild* b) {
+  const tinygltf::Model& m = doc.model;
   std::vector<char> visited(m.nodes.size(), 0);
   struct Item {
     int node;
@@ -453,11 +660,6 @@ Result<GltfScene> build_scene(std::shared_ptr<Document> doc, const std::string& 
   for (auto it = roots.rbegin(); it != roots.rend(); ++it) {
     stack.push_back({*it, Eigen::Matrix4d::Identity()});
   }
-  bool any_feature_ids = false;
-  std::set<std::string> reported;
-  auto warn_once = [&](const std::string& w) {
-    if (reported.insert(w).second) warnings.push_back(w);
-  };
   while (!stack.empty()) {
     const Item item = stack.back();
     stack.pop_back();
@@ -476,102 +678,25 @@ Result<GltfScene> build_scene(std::shared_ptr<Document> doc, const std::string& 
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) {
       stack.push_back({*it, world});
     }
-    if (node.mesh < 0) continue;
-    if (static_cast<size_t>(node.mesh) >= m.meshes.size()) {
-      return invalid_input(name, "node " + std::to_string(item.node),
-                           "mesh " + std::to_string(node.mesh) + " does not exist");
-    }
-    const Eigen::Matrix3d linear = world.topLeftCorner<3, 3>();
-    const Eigen::Vector3d shift = world.topRightCorner<3, 1>();
-    const bool flip = linear.determinant() < 0;
-    const tinygltf::Mesh& mesh = m.meshes[static_cast<size_t>(node.mesh)];
-    for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
-      const tinygltf::Primitive& prim = mesh.primitives[pi];
-      const int pidx = static_cast<int>(pi);
-      const std::string where = where_primitive(node.mesh, pidx);
-      const int mode = primitive_mode(prim);
-      if (!is_triangle_mode(mode)) {
-        warn_once(where + ": mode " + std::to_string(mode) + " is not triangles; skipped");
-        continue;
-      }
-      auto pos_it = prim.attributes.find("POSITION");
-      if (pos_it == prim.attributes.end()) {
-        warn_once(where + ": no POSITION attribute; skipped");
-        continue;
-      }
-      if (prim.extensions.count("KHR_draco_mesh_compression") > 0 &&
-          pos_it->second >= 0 && static_cast<size_t>(pos_it->second) < m.accessors.size() &&
-          m.accessors[static_cast<size_t>(pos_it->second)].bufferView < 0 &&
-          !m.accessors[static_cast<size_t>(pos_it->second)].sparse.isSparse) {
-        return invalid_input(name, where,
-                             "the positions are stored only with the extension "
-                             "KHR_draco_mesh_compression, which cefm cannot decode");
-      }
-      auto pos = read_accessor(*doc, pos_it->second, name);
-      if (!pos) return pos.error();
-      const Dense& pa = pos.value();
-      if (pa.type != TINYGLTF_TYPE_VEC3 || pa.component_type == kUInt) {
-        return invalid_input(name, where_accessor(pos_it->second),
-                             "POSITION must be VEC3 of FLOAT or (quantised) 8/16-bit integers");
-      }
-      auto idx = primitive_indices(*doc, prim, pa.count, node.mesh, pidx, name);
-      if (!idx) return idx.error();
-      const std::vector<Corners> tris = expand_triangles(idx.value(), mode);
-      if (mode == TINYGLTF_MODE_TRIANGLES && idx.value().size() % 3 != 0) {
-        warn_once(where + ": index count is not a multiple of 3; the rest is ignored");
-      }
-      if (tris.empty()) continue;
-      const size_t base = scene.mesh.positions.size();
-      if (base + pa.count > static_cast<size_t>(std::numeric_limits<int32_t>::max()) ||
-          scene.mesh.triangles.size() + tris.size() >
-              static_cast<size_t>(std::numeric_limits<int32_t>::max())) {
-        return invalid_input(name, where, "the scene has more than 2^31 vertices or triangles");
-      }
-      for (size_t v = 0; v < pa.count; ++v) {
-        const Eigen::Vector3d p(component_value(pa, v, 0, true), component_value(pa, v, 1, true),
-                                component_value(pa, v, 2, true));
-        const Eigen::Vector3d w = linear * p + shift;
-        if (!w.allFinite()) {
-          return invalid_input(name, where_accessor(pos_it->second),
-                               "vertex " + std::to_string(v) + " is not finite");
-        }
-        scene.mesh.positions.push_back(w);
-      }
-      std::vector<int32_t> feature(pa.count, -1);
-      bool has_feature = false;
-      auto fit = prim.attributes.find(kFeatureAttribute);
-      if (fit != prim.attributes.end()) {
-        auto fa = read_accessor(*doc, fit->second, name);
-        if (fa && fa.value().components == 1 && fa.value().count >= pa.count) {
-          has_feature = true;
-          for (size_t v = 0; v < pa.count; ++v) {
-            const double id = component_value(fa.value(), v, 0, false);
-            feature[v] = static_cast<int32_t>(std::lround(id));
-          }
-        } else {
-          warn_once(where + ": unusable _FEATURE_ID_0 attribute ignored");
-        }
-      }
-      if (has_feature && !any_feature_ids) {
-        scene.feature_ids.assign(scene.mesh.triangles.size(), -1);
-        any_feature_ids = true;
-      }
-      for (size_t t = 0; t < tris.size(); ++t) {
-        Tri tri = {static_cast<int32_t>(base + tris[t][0]), static_cast<int32_t>(base + tris[t][1]),
-                   static_cast<int32_t>(base + tris[t][2])};
-        if (flip) std::swap(tri[1], tri[2]);
-        scene.mesh.triangles.push_back(tri);
-        scene.origins.push_back({item.node, node.mesh, pidx, static_cast<int32_t>(t)});
-        if (any_feature_ids) scene.feature_ids.push_back(feature[tris[t][0]]);
-      }
-    }
+    if (auto s = add_node_mesh(doc, item.node, world, name, b); !s) return s.error();
   }
+  return Ok{};
+}
+
+// The scene's triangles in world space in traversal order, each its own input face, with the
+// document kept for writing back.
+Result<GltfScene> build_scene(std::shared_ptr<Document> doc, const std::string& name) {
+  SceneBuild b;
+  auto roots = scene_roots(doc->model, name, &b.scene.mesh.warnings);
+  if (!roots) return roots.error();
+  if (auto s = walk_nodes(*doc, roots.value(), name, &b); !s) return s.error();
+  GltfScene& scene = b.scene;
   const size_t nt = scene.mesh.triangles.size();
   scene.mesh.face_origin.resize(nt);
   for (size_t t = 0; t < nt; ++t) scene.mesh.face_origin[t] = static_cast<int32_t>(t);
   scene.mesh.input_faces = static_cast<int64_t>(nt);
   scene.model = std::move(doc);
-  return scene;
+  return std::move(scene);
 }
 
 // Common tail of both loaders: checks tinygltf's verdict and computes buffer totals.
@@ -596,12 +721,14 @@ Result<GltfScene> finish_load(std::shared_ptr<Document> doc, bool ok, const std:
   return scene;
 }
 
+// A tinygltf loader that keeps image bytes undecoded.
 tinygltf::TinyGLTF make_loader() {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&keep_image_bytes, nullptr);
   return loader;
 }
 
+// The little-endian 32-bit number at `p`.
 uint32_t read_u32(const char* p) {
   uint32_t v;
   std::memcpy(&v, p, 4);
