@@ -63,6 +63,7 @@ class Bin {
   std::string bytes_;
 };
 
+// The glTF accessor type name ("SCALAR", "VEC3", ...) of a tinygltf type code.
 const char* type_name(int type) {
   switch (type) {
     case TINYGLTF_TYPE_SCALAR:
@@ -82,6 +83,8 @@ const char* type_name(int type) {
   }
 }
 
+// The output document being built: the input's JSON edited in place, the one binary buffer,
+// and the part materials added so far.
 struct Writer {
   const Document& src;
   const std::string& name;
@@ -165,6 +168,7 @@ struct Writer {
                         a.normalized, true, min, max);
   }
 
+  // The feature-id accessor for per-vertex labels, in the smallest type that holds them.
   int add_feature_ids(const std::vector<int32_t>& ids, int32_t max_label) {
     if (max_label <= 255) {
       std::vector<uint8_t> v(ids.begin(), ids.end());
@@ -180,6 +184,7 @@ struct Writer {
                         TINYGLTF_TYPE_SCALAR, false, true);
   }
 
+  // The part colour of `label` in linear RGB.
   static std::array<float, 3> linear_color(int32_t label) {
     const std::array<uint8_t, 3> c = part_color(label);
     std::array<float, 3> out{};
@@ -191,6 +196,7 @@ struct Writer {
     return out;
   }
 
+  // A COLOR_0 accessor holding each vertex's part colour.
   int add_colors(const std::vector<int32_t>& ids) {
     std::vector<float> v;
     v.reserve(ids.size() * 3);
@@ -202,6 +208,7 @@ struct Writer {
                         TINYGLTF_TYPE_VEC3, false, true);
   }
 
+  // The material of part `label`'s colour, added on first use.
   int part_material(int32_t label) {
     auto it = part_materials.find(label);
     if (it != part_materials.end()) return it->second;
@@ -348,6 +355,7 @@ struct Writer {
   }
 };
 
+// `bytes` in base64 with padding, for a data URI.
 std::string base64(const std::string& bytes) {
   static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
@@ -373,6 +381,7 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
+// The MIME type of PNG, JPEG, WebP or KTX2 image bytes; empty for anything else.
 std::string sniff_mime(const std::vector<unsigned char>& b) {
   if (b.size() >= 8 && b[0] == 0x89 && b[1] == 'P' && b[2] == 'N' && b[3] == 'G') {
     return "image/png";
@@ -388,6 +397,7 @@ std::string sniff_mime(const std::vector<unsigned char>& b) {
   return {};
 }
 
+// A GLB file: header, the JSON chunk (space-padded) and the binary chunk (zero-padded).
 std::string glb_bytes(const json& j, const std::string& bin) {
   std::string text = j.dump();
   while (text.size() % 4 != 0) text += ' ';
@@ -412,10 +422,10 @@ std::string glb_bytes(const json& j, const std::string& bin) {
   return out;
 }
 
-Result<std::string> format_labelled(const GltfScene& source,
-                                    const std::vector<int32_t>& triangle_labels,
-                                    const GltfWriteOptions& options, bool binary) {
-  const std::string name = "glTF output";
+// Refuses labels that are not one non-negative label per triangle of a scene that kept its
+// document.
+Status check_labels(const GltfScene& source, const std::vector<int32_t>& triangle_labels,
+                    const std::string& name) {
   if (!source.model) return invalid_input(name, "", "the scene has no glTF document");
   if (triangle_labels.size() != source.origins.size()) {
     return invalid_input(name, "", std::to_string(triangle_labels.size()) + " labels for " +
@@ -424,16 +434,16 @@ Result<std::string> format_labelled(const GltfScene& source,
   for (int32_t l : triangle_labels) {
     if (l < 0) return invalid_input(name, "", "labels must be non-negative");
   }
-  const Document& src = *static_cast<const Document*>(source.model.get());
-  Writer w{src, name, src.doc, {}, {}};
-  json& out = w.out;
-  const tinygltf::Model& m = src.model;
+  return Ok{};
+}
 
-  // One buffer: every input buffer in turn (bufferViews rebased), then images given by URI,
-  // then the new accessors.
+// Copies every input buffer into the output buffer in turn (16-byte aligned) and points the
+// input's bufferViews at their data's new place.
+void rebase_buffers(const tinygltf::Model& m, Writer* w) {
+  json& out = w->out;
   std::vector<size_t> base(m.buffers.size(), 0);
   for (size_t b = 0; b < m.buffers.size(); ++b) {
-    base[b] = w.bin.append(m.buffers[b].data.data(), m.buffers[b].data.size(), 16);
+    base[b] = w->bin.append(m.buffers[b].data.data(), m.buffers[b].data.size(), 16);
   }
   if (out.contains("bufferViews") && out["bufferViews"].is_array()) {
     for (size_t i = 0; i < out["bufferViews"].size() && i < m.bufferViews.size(); ++i) {
@@ -446,33 +456,40 @@ Result<std::string> format_labelled(const GltfScene& source,
   } else {
     out["bufferViews"] = json::array();
   }
-  if (!out.contains("accessors") || !out["accessors"].is_array()) out["accessors"] = json::array();
-  std::vector<std::string> warnings;
-  if (out.contains("images") && out["images"].is_array()) {
-    for (size_t i = 0; i < out["images"].size() && i < m.images.size(); ++i) {
-      json& j = out["images"][i];
-      if (!j.is_object() || !j.contains("uri")) continue;
-      const tinygltf::Image& im = m.images[i];
-      if (im.image.empty()) continue;  // not loadable: the URI stays as it was
-      std::string mime = im.mimeType.empty() ? sniff_mime(im.image) : im.mimeType;
-      if (mime.empty()) continue;
-      const size_t offset = w.bin.append(im.image.data(), im.image.size());
-      out["bufferViews"].push_back(
-          {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", im.image.size()}});
-      j.erase("uri");
-      j["bufferView"] = out["bufferViews"].size() - 1;
-      j["mimeType"] = mime;
-    }
-  }
+}
 
-  // Triangle runs per (node, primitive), in traversal order.
-  struct Run {
-    int32_t node, mesh, primitive;
-    size_t begin, end;
-  };
+// Moves the bytes of images given by URI into the output buffer, each behind a new bufferView
+// with its MIME type; an image whose bytes or type are unknown keeps its URI.
+void embed_images(const tinygltf::Model& m, Writer* w) {
+  json& out = w->out;
+  if (!out.contains("images") || !out["images"].is_array()) return;
+  for (size_t i = 0; i < out["images"].size() && i < m.images.size(); ++i) {
+    json& j = out["images"][i];
+    if (!j.is_object() || !j.contains("uri")) continue;
+    const tinygltf::Image& im = m.images[i];
+    if (im.image.empty()) continue;  // not loadable: the URI stays as it was
+    std::string mime = im.mimeType.empty() ? sniff_mime(im.image) : im.mimeType;
+    if (mime.empty()) continue;
+    const size_t offset = w->bin.append(im.image.data(), im.image.size());
+    out["bufferViews"].push_back(
+        {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", im.image.size()}});
+    j.erase("uri");
+    j["bufferView"] = out["bufferViews"].size() - 1;
+    j["mimeType"] = mime;
+  }
+}
+
+// Consecutive triangles [begin, end) of the scene that one node instanced from one primitive.
+struct Run {
+  int32_t node, mesh, primitive;
+  size_t begin, end;
+};
+
+// The scene's triangles grouped into runs per (node, primitive), in traversal order.
+std::vector<Run> triangle_runs(const std::vector<GltfFaceOrigin>& origins) {
   std::vector<Run> runs;
-  for (size_t t = 0; t < source.origins.size(); ++t) {
-    const GltfFaceOrigin& o = source.origins[t];
+  for (size_t t = 0; t < origins.size(); ++t) {
+    const GltfFaceOrigin& o = origins[t];
     if (runs.empty() || runs.back().node != o.node || runs.back().primitive != o.primitive ||
         runs.back().mesh != o.mesh) {
       runs.push_back({o.node, o.mesh, o.primitive, t, t + 1});
@@ -480,55 +497,83 @@ Result<std::string> format_labelled(const GltfScene& source,
       runs.back().end = t + 1;
     }
   }
-  std::vector<char> claimed(m.meshes.size(), 0);
+  return runs;
+}
+
+// Writes the labelled primitives of the mesh that runs [r, r_end) (all of one node) come
+// from. A mesh instanced by several nodes gets a copy per further node, so each instance
+// carries its own labels; `claimed` marks the meshes already used.
+Status label_instance(const std::vector<Run>& runs, size_t r, size_t r_end,
+                      const std::vector<int32_t>& triangle_labels,
+                      const GltfWriteOptions& options, std::vector<char>* claimed, Writer* w) {
+  const tinygltf::Model& m = w->src.model;
+  json& out = w->out;
+  const int32_t node = runs[r].node;
+  const int32_t mi = runs[r].mesh;
+  if (mi < 0 || static_cast<size_t>(mi) >= m.meshes.size() || node < 0 ||
+      static_cast<size_t>(node) >= m.nodes.size()) {
+    return invalid_input(w->name, "", "the face origins do not match the document");
+  }
+  size_t target = static_cast<size_t>(mi);
+  if ((*claimed)[target]) {
+    out["meshes"].push_back(w->src.doc.at("meshes").at(target));
+    target = out["meshes"].size() - 1;
+    out["nodes"][static_cast<size_t>(node)]["mesh"] = target;
+  }
+  (*claimed)[static_cast<size_t>(mi)] = 1;
+  const json& prims_in = w->src.doc.at("meshes").at(static_cast<size_t>(mi)).at("primitives");
+  json prims_out = json::array();
+  for (size_t pi = 0; pi < prims_in.size(); ++pi) {
+    const Run* run = nullptr;
+    for (size_t k = r; k < r_end; ++k) {
+      if (runs[k].primitive == static_cast<int32_t>(pi)) run = &runs[k];
+    }
+    if (run == nullptr) {
+      prims_out.push_back(prims_in[pi]);
+      continue;
+    }
+    auto replaced = w->label_primitive(mi, static_cast<int>(pi), &triangle_labels[run->begin],
+                                       run->end - run->begin, options);
+    if (!replaced) return replaced.error();
+    for (json& p : replaced.value()) prims_out.push_back(std::move(p));
+  }
+  out["meshes"][target]["primitives"] = prims_out;
+  return Ok{};
+}
+
+// Labels every mesh instance of the scene, one node's runs at a time.
+Status label_meshes(const std::vector<Run>& runs, const std::vector<int32_t>& triangle_labels,
+                    const GltfWriteOptions& options, Writer* w) {
+  std::vector<char> claimed(w->src.model.meshes.size(), 0);
   for (size_t r = 0; r < runs.size();) {
-    const int32_t node = runs[r].node;
-    const int32_t mi = runs[r].mesh;
     size_t r_end = r;
-    while (r_end < runs.size() && runs[r_end].node == node) ++r_end;
-    if (mi < 0 || static_cast<size_t>(mi) >= m.meshes.size() || node < 0 ||
-        static_cast<size_t>(node) >= m.nodes.size()) {
-      return invalid_input(name, "", "the face origins do not match the document");
-    }
-    // A mesh instanced by several nodes gets a copy per further node, so each instance
-    // carries its own labels.
-    size_t target = static_cast<size_t>(mi);
-    if (claimed[target]) {
-      out["meshes"].push_back(src.doc.at("meshes").at(target));
-      target = out["meshes"].size() - 1;
-      out["nodes"][static_cast<size_t>(node)]["mesh"] = target;
-    }
-    claimed[static_cast<size_t>(mi)] = 1;
-    const json& prims_in = src.doc.at("meshes").at(static_cast<size_t>(mi)).at("primitives");
-    json prims_out = json::array();
-    for (size_t pi = 0; pi < prims_in.size(); ++pi) {
-      const Run* run = nullptr;
-      for (size_t k = r; k < r_end; ++k) {
-        if (runs[k].primitive == static_cast<int32_t>(pi)) run = &runs[k];
-      }
-      if (run == nullptr) {
-        prims_out.push_back(prims_in[pi]);
-        continue;
-      }
-      auto replaced = w.label_primitive(mi, static_cast<int>(pi), &triangle_labels[run->begin],
-                                        run->end - run->begin, options);
-      if (!replaced) return replaced.error();
-      for (json& p : replaced.value()) prims_out.push_back(std::move(p));
-    }
-    out["meshes"][target]["primitives"] = prims_out;
+    while (r_end < runs.size() && runs[r_end].node == runs[r].node) ++r_end;
+    auto labelled = label_instance(runs, r, r_end, triangle_labels, options, &claimed, w);
+    if (!labelled) return labelled.error();
     r = r_end;
   }
+  return Ok{};
+}
 
-  if (!out.contains("extensionsUsed") || !out["extensionsUsed"].is_array()) {
-    out["extensionsUsed"] = json::array();
+// Lists EXT_mesh_features in the document's extensionsUsed, once.
+void declare_feature_extension(json* out) {
+  json& o = *out;
+  if (!o.contains("extensionsUsed") || !o["extensionsUsed"].is_array()) {
+    o["extensionsUsed"] = json::array();
   }
-  if (std::find(out["extensionsUsed"].begin(), out["extensionsUsed"].end(),
-                json(kFeatureExtension)) == out["extensionsUsed"].end()) {
-    out["extensionsUsed"].push_back(kFeatureExtension);
+  if (std::find(o["extensionsUsed"].begin(), o["extensionsUsed"].end(),
+                json(kFeatureExtension)) == o["extensionsUsed"].end()) {
+    o["extensionsUsed"].push_back(kFeatureExtension);
   }
+}
+
+// The finished file: empty bufferViews and accessors dropped, the one buffer described (as a
+// base64 data URI in JSON glTF), then GLB bytes or indented JSON text.
+std::string finish_output(bool binary, Writer* w) {
+  json& out = w->out;
   if (out["bufferViews"].empty()) out.erase("bufferViews");
   if (out["accessors"].empty()) out.erase("accessors");
-  const std::string& bin = w.bin.bytes();
+  const std::string& bin = w->bin.bytes();
   if (bin.empty()) {
     out.erase("buffers");
   } else {
@@ -538,6 +583,26 @@ Result<std::string> format_labelled(const GltfScene& source,
   }
   if (binary) return glb_bytes(out, bin);
   return out.dump(1) + "\n";
+}
+
+// The source document with labels added: one buffer holding the input buffers, then the
+// images given by URI, then the new accessors; the labelled meshes; the extension declared.
+Result<std::string> format_labelled(const GltfScene& source,
+                                    const std::vector<int32_t>& triangle_labels,
+                                    const GltfWriteOptions& options, bool binary) {
+  const std::string name = "glTF output";
+  if (auto s = check_labels(source, triangle_labels, name); !s) return s.error();
+  const Document& src = *static_cast<const Document*>(source.model.get());
+  Writer w{src, name, src.doc, {}, {}};
+  rebase_buffers(src.model, &w);
+  if (!w.out.contains("accessors") || !w.out["accessors"].is_array()) {
+    w.out["accessors"] = json::array();
+  }
+  embed_images(src.model, &w);
+  auto labelled = label_meshes(triangle_runs(source.origins), triangle_labels, options, &w);
+  if (!labelled) return labelled.error();
+  declare_feature_extension(&w.out);
+  return finish_output(binary, &w);
 }
 
 }  // namespace
