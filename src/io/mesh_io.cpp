@@ -183,259 +183,349 @@ bool next_content(LineCursor* cur, std::vector<std::string_view>* tokens) {
   return false;
 }
 
-}  // namespace
-
-Result<LoadedMesh> parse_off(std::string_view bytes, const std::string& name) {
-  LineCursor cur(bytes);
-  std::vector<std::string_view> tok;
+// What the OFF reader carries from one step to the next.
+struct OffState {
+  explicit OffState(std::string_view bytes) : cur(bytes) {}
+  LineCursor cur;
+  std::vector<std::string_view> tok;  // tokens of the current line
   LoadedMesh mesh;
-  if (auto e = not_text(bytes); !e.empty()) return invalid_input(name, "", e);
-  if (!next_content(&cur, &tok)) return invalid_input(name, "", "empty file (no OFF header)");
+  int64_t nv = 0;        // vertices, as the header counts them
+  int64_t nf = 0;        // faces, as the header counts them
+  int64_t polygons = 0;  // faces of more than 3 vertices
+  int64_t coloured = 0;  // faces with values after their indices
+  std::vector<int32_t> poly;
+};
 
-  // Header: "[ST][C][N][4]OFF" optionally followed by the counts, or the counts alone.
+// Reads the header's first line: "[ST][C][N][4]OFF" optionally followed by the counts, "OFF"
+// glued to the counts, or the counts alone. Moves on to the counts' line when they are not
+// on this one, and returns the index of the first count among the tokens.
+Result<size_t> off_keyword(const std::string& name, OffState* st) {
+  std::vector<std::string_view>& tok = st->tok;
   size_t first = 0;
   if (is_off_keyword(tok[0])) {
     if (tok[0].find('n') != std::string_view::npos) {
-      return invalid_input(name, line_at(cur.line()), "n-dimensional OFF is not supported");
+      return invalid_input(name, line_at(st->cur.line()), "n-dimensional OFF is not supported");
     }
     if (tok[0].find('4') != std::string_view::npos) {
-      return invalid_input(name, line_at(cur.line()), "4D OFF is not supported");
+      return invalid_input(name, line_at(st->cur.line()), "4D OFF is not supported");
     }
     first = 1;
   } else if (tok[0].size() > 3 && tok[0].substr(0, 3) == "OFF" &&  // "OFF12 34 0"
              std::isdigit(static_cast<unsigned char>(tok[0][3]))) {
     tok[0].remove_prefix(3);
-    mesh.warnings.push_back("counts glued to the OFF keyword");
+    st->mesh.warnings.push_back("counts glued to the OFF keyword");
   } else {
     int64_t probe = 0;
     if (parse_int(tok[0], &probe) != NumberStatus::kOk) {
-      return invalid_input(name, line_at(cur.line()),
+      return invalid_input(name, line_at(st->cur.line()),
                            "not an OFF file: expected 'OFF', found " + quoted(tok[0]));
     }
-    mesh.warnings.push_back("no OFF keyword before the counts");
+    st->mesh.warnings.push_back("no OFF keyword before the counts");
   }
   if (first < tok.size() && tok[first] == "BINARY") {
-    return invalid_input(name, line_at(cur.line()), "binary OFF is not supported");
+    return invalid_input(name, line_at(st->cur.line()), "binary OFF is not supported");
   }
   if (first == tok.size()) {
-    if (!next_content(&cur, &tok)) {
-      return invalid_input(name, line_at(cur.line()),
+    if (!next_content(&st->cur, &tok)) {
+      return invalid_input(name, line_at(st->cur.line()),
                            "file ends before the vertex and face counts");
     }
     first = 0;
   }
+  return first;
+}
+
+// Reads the vertex and face counts from token `first` on, refuses counts the remaining bytes
+// cannot hold, and reserves memory for as many records as those bytes could.
+Status off_counts(size_t first, const std::string& name, OffState* st) {
+  const std::vector<std::string_view>& tok = st->tok;
+  const std::string where = line_at(st->cur.line());
   if (tok.size() - first < 2) {
-    return invalid_input(name, line_at(cur.line()),
-                         "expected vertex, face and edge counts, found one number");
+    return invalid_input(name, where, "expected vertex, face and edge counts, found one number");
   }
-  int64_t nv = 0;
-  int64_t nf = 0;
+  int64_t& nv = st->nv;
+  int64_t& nf = st->nf;
   if (auto e = integer(tok[first], "vertex count", &nv); !e.empty()) {
-    return invalid_input(name, line_at(cur.line()), e);
+    return invalid_input(name, where, e);
   }
   if (auto e = integer(tok[first + 1], "face count", &nf); !e.empty()) {
-    return invalid_input(name, line_at(cur.line()), e);
+    return invalid_input(name, where, e);
   }
-  if (nv < 0) {
-    return invalid_input(name, line_at(cur.line()), "negative vertex count " + std::to_string(nv));
-  }
-  if (nf < 0) {
-    return invalid_input(name, line_at(cur.line()), "negative face count " + std::to_string(nf));
-  }
+  if (nv < 0) return invalid_input(name, where, "negative vertex count " + std::to_string(nv));
+  if (nf < 0) return invalid_input(name, where, "negative face count " + std::to_string(nf));
   // Every record takes at least one character and a line end, so counts beyond half the
   // remaining bytes cannot be true: refused before anything is allocated. Reservations
   // assume the smallest valid records, "0 0 0\n" (6 bytes) and "3 0 1 2\n" (8 bytes).
-  const int64_t rem = static_cast<int64_t>(cur.remaining());
+  const int64_t rem = static_cast<int64_t>(st->cur.remaining());
   if (nv > rem || nf > rem || 2 * (nv + nf) > rem + 1) {
-    return invalid_input(name, line_at(cur.line()),
+    return invalid_input(name, where,
                          "header claims " + std::to_string(nv) + " vertices and " +
                              std::to_string(nf) + " faces, but only " + std::to_string(rem) +
                              " bytes follow (file truncated or counts wrong)");
   }
-  if (nv > kMaxIndex) return invalid_input(name, line_at(cur.line()), "more than 2^31-1 vertices");
-  if (nf > kMaxIndex) return invalid_input(name, line_at(cur.line()), "more than 2^31-1 faces");
+  if (nv > kMaxIndex) return invalid_input(name, where, "more than 2^31-1 vertices");
+  if (nf > kMaxIndex) return invalid_input(name, where, "more than 2^31-1 faces");
+  LoadedMesh& mesh = st->mesh;
   mesh.positions.reserve(static_cast<size_t>(std::min(nv, (rem + 1) / 6)));
   mesh.triangles.reserve(static_cast<size_t>(std::min(nf, (rem + 1) / 8)));
   mesh.face_origin.reserve(mesh.triangles.capacity());
   mesh.input_faces = nf;
+  return Ok{};
+}
 
-  for (int64_t v = 0; v < nv; ++v) {
-    if (!next_content(&cur, &tok)) {
+// Reads the vertex lines: three finite coordinates each (further values are ignored).
+Status off_vertices(const std::string& name, OffState* st) {
+  const std::vector<std::string_view>& tok = st->tok;
+  for (int64_t v = 0; v < st->nv; ++v) {
+    if (!next_content(&st->cur, &st->tok)) {
       return invalid_input(
-          name, line_at(cur.line()),
-          "file ends after " + std::to_string(v) + " of " + std::to_string(nv) + " vertices");
+          name, line_at(st->cur.line()),
+          "file ends after " + std::to_string(v) + " of " + std::to_string(st->nv) + " vertices");
     }
     if (tok.size() < 3) {
-      return invalid_input(name, line_at(cur.line()),
+      return invalid_input(name, line_at(st->cur.line()),
                            "vertex " + std::to_string(v) + " has " + std::to_string(tok.size()) +
                                " coordinates, expected 3");
     }
     Vec3 p;
     for (int k = 0; k < 3; ++k) {
       if (auto e = coordinate(tok[static_cast<size_t>(k)], &p[k]); !e.empty()) {
-        return invalid_input(name, line_at(cur.line()), "vertex " + std::to_string(v) + ": " + e);
+        return invalid_input(name, line_at(st->cur.line()),
+                             "vertex " + std::to_string(v) + ": " + e);
       }
     }
-    mesh.positions.push_back(p);
+    st->mesh.positions.push_back(p);
   }
+  return Ok{};
+}
 
-  int64_t polygons = 0;
-  int64_t coloured = 0;
-  std::vector<int32_t> poly;
-  for (int64_t f = 0; f < nf; ++f) {
-    if (!next_content(&cur, &tok)) {
+// Reads face f's line (a vertex count, that many vertex indices, optionally colour values)
+// and adds its fan triangulation.
+Status off_face(int64_t f, const std::string& name, OffState* st) {
+  const std::vector<std::string_view>& tok = st->tok;
+  const std::string where = line_at(st->cur.line());
+  const std::string fname = "face " + std::to_string(f);
+  int64_t n = 0;
+  if (auto e = integer(tok[0], "vertex count", &n); !e.empty()) {
+    return invalid_input(name, where, fname + ": " + e);
+  }
+  if (n < 3) {
+    return invalid_input(name, where,
+                         fname + " has " + std::to_string(n) + " vertices (at least 3 needed)");
+  }
+  if (static_cast<int64_t>(tok.size()) - 1 < n) {
+    return invalid_input(name, where,
+                         fname + " lists " + std::to_string(tok.size() - 1) + " of " +
+                             std::to_string(n) + " vertex indices");
+  }
+  if (static_cast<int64_t>(tok.size()) - 1 > n) ++st->coloured;
+  st->poly.clear();
+  for (int64_t k = 0; k < n; ++k) {
+    int64_t idx = 0;
+    if (auto e = integer(tok[static_cast<size_t>(k + 1)], "vertex index", &idx); !e.empty()) {
+      return invalid_input(name, where, fname + ": " + e);
+    }
+    if (idx < 0 || idx >= st->nv) {
+      return invalid_input(name, where,
+                           fname + ": vertex index " + std::to_string(idx) + " out of range (" +
+                               std::to_string(st->nv) + " vertices)");
+    }
+    st->poly.push_back(static_cast<int32_t>(idx));
+  }
+  if (n > 3) ++st->polygons;
+  add_polygon(st->poly, static_cast<int32_t>(f), &st->mesh);
+  return Ok{};
+}
+
+// Reads the face lines; warns once about faces that carry colour values.
+Status off_faces(const std::string& name, OffState* st) {
+  for (int64_t f = 0; f < st->nf; ++f) {
+    if (!next_content(&st->cur, &st->tok)) {
       return invalid_input(
-          name, line_at(cur.line()),
-          "file ends after " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
+          name, line_at(st->cur.line()),
+          "file ends after " + std::to_string(f) + " of " + std::to_string(st->nf) + " faces");
     }
-    const std::string fname = "face " + std::to_string(f);
-    int64_t n = 0;
-    if (auto e = integer(tok[0], "vertex count", &n); !e.empty()) {
-      return invalid_input(name, line_at(cur.line()), fname + ": " + e);
-    }
-    if (n < 3) {
-      return invalid_input(name, line_at(cur.line()),
-                           fname + " has " + std::to_string(n) + " vertices (at least 3 needed)");
-    }
-    if (static_cast<int64_t>(tok.size()) - 1 < n) {
-      return invalid_input(name, line_at(cur.line()),
-                           fname + " lists " + std::to_string(tok.size() - 1) + " of " +
-                               std::to_string(n) + " vertex indices");
-    }
-    if (static_cast<int64_t>(tok.size()) - 1 > n) ++coloured;
-    poly.clear();
-    for (int64_t k = 0; k < n; ++k) {
-      int64_t idx = 0;
-      if (auto e = integer(tok[static_cast<size_t>(k + 1)], "vertex index", &idx); !e.empty()) {
-        return invalid_input(name, line_at(cur.line()), fname + ": " + e);
-      }
-      if (idx < 0 || idx >= nv) {
-        return invalid_input(name, line_at(cur.line()),
-                             fname + ": vertex index " + std::to_string(idx) + " out of range (" +
-                                 std::to_string(nv) + " vertices)");
-      }
-      poly.push_back(static_cast<int32_t>(idx));
-    }
-    if (n > 3) ++polygons;
-    add_polygon(poly, static_cast<int32_t>(f), &mesh);
+    if (auto s = off_face(f, name, st); !s) return s.error();
   }
-  if (coloured > 0) {
-    mesh.warnings.push_back(std::to_string(coloured) +
-                            " faces carry values after their indices (colours), ignored");
+  if (st->coloured > 0) {
+    st->mesh.warnings.push_back(std::to_string(st->coloured) +
+                                " faces carry values after their indices (colours), ignored");
   }
-  if (next_content(&cur, &tok)) {
-    mesh.warnings.push_back("content after the last face ignored (from " + line_at(cur.line()) +
-                            ")");
+  return Ok{};
+}
+
+}  // namespace
+
+// Header, counts, vertices, faces; content after the last face is ignored with a warning.
+Result<LoadedMesh> parse_off(std::string_view bytes, const std::string& name) {
+  OffState st(bytes);
+  if (auto e = not_text(bytes); !e.empty()) return invalid_input(name, "", e);
+  if (!next_content(&st.cur, &st.tok)) {
+    return invalid_input(name, "", "empty file (no OFF header)");
   }
-  return finish(std::move(mesh), polygons, name);
+  auto first = off_keyword(name, &st);
+  if (!first) return first.error();
+  if (auto s = off_counts(first.value(), name, &st); !s) return s.error();
+  if (auto s = off_vertices(name, &st); !s) return s.error();
+  if (auto s = off_faces(name, &st); !s) return s.error();
+  if (next_content(&st.cur, &st.tok)) {
+    st.mesh.warnings.push_back("content after the last face ignored (from " +
+                               line_at(st.cur.line()) + ")");
+  }
+  return finish(std::move(st.mesh), st.polygons, name);
 }
 
 // ------------------------------------------------------------------------------------------
 // OBJ
 
-Result<LoadedMesh> parse_obj(std::string_view bytes, const std::string& name) {
-  LineCursor cur(bytes);
-  std::vector<std::string_view> tok;
+namespace {
+
+// What the OBJ reader carries from one line to the next.
+struct ObjState {
+  explicit ObjState(std::string_view bytes) : cur(bytes) {}
+  LineCursor cur;
+  std::vector<std::string_view> tok;  // tokens of the current line
   LoadedMesh mesh;
   std::vector<int32_t> poly;
-  int64_t polygons = 0;
-  int64_t max_index = -1;  // largest absolute index used, checked once all vertices are in
-  int64_t max_index_line = 0;
+  int64_t polygons = 0;          // faces of more than 3 vertices
+  int64_t max_index = -1;        // largest absolute index used, checked once all vertices are in
+  int64_t max_index_line = 0;    // the line it is used on
   int64_t skipped_elements = 0;  // l, p, curv, surf
-  int64_t unknown = 0;
-  if (auto e = not_text(bytes); !e.empty()) return invalid_input(name, "", e);
-  std::string_view line;
-  while (cur.next(&line)) {
-    split(line, '#', &tok);
-    if (tok.empty()) continue;
-    const std::string_view kw = tok[0];
-    if (kw == "v") {
-      if (tok.size() < 4) {
-        return invalid_input(
-            name, line_at(cur.line()),
-            "vertex has " + std::to_string(tok.size() - 1) + " coordinates, expected 3");
-      }
-      Vec3 p;
-      for (int k = 0; k < 3; ++k) {
-        if (auto e = coordinate(tok[static_cast<size_t>(k + 1)], &p[k]); !e.empty()) {
-          return invalid_input(name, line_at(cur.line()), e);
-        }
-      }
-      if (static_cast<int64_t>(mesh.positions.size()) >= kMaxIndex) {
-        return invalid_input(name, line_at(cur.line()), "more than 2^31-1 vertices");
-      }
-      mesh.positions.push_back(p);
-    } else if (kw == "f" || kw == "fo") {
-      if (tok.size() < 4) {
-        return invalid_input(
-            name, line_at(cur.line()),
-            "face has " + std::to_string(tok.size() - 1) + " vertices (at least 3 needed)");
-      }
-      const int64_t nv = static_cast<int64_t>(mesh.positions.size());
-      poly.clear();
-      for (size_t k = 1; k < tok.size(); ++k) {
-        std::string_view ref = tok[k].substr(0, tok[k].find('/'));
-        int64_t idx = 0;
-        if (auto e = integer(ref, "vertex index", &idx); !e.empty()) {
-          return invalid_input(name, line_at(cur.line()), e);
-        }
-        if (idx == 0) {
-          return invalid_input(name, line_at(cur.line()), "vertex index 0 (OBJ counts from 1)");
-        }
-        if (idx < 0) {
-          if (-idx > nv) {
-            return invalid_input(name, line_at(cur.line()),
-                                 "relative vertex index " + std::to_string(idx) +
-                                     " reaches before " + "the first vertex (" +
-                                     std::to_string(nv) + " vertices so far)");
-          }
-          idx = nv + idx;
-        } else {
-          idx -= 1;
-          if (idx >= kMaxIndex) {
-            return invalid_input(name, line_at(cur.line()),
-                                 "vertex index " + std::to_string(idx + 1) + " out of range");
-          }
-          if (idx > max_index) {
-            max_index = idx;
-            max_index_line = cur.line();
-          }
-        }
-        poly.push_back(static_cast<int32_t>(idx));
-      }
-      if (mesh.input_faces >= kMaxIndex) {
-        return invalid_input(name, line_at(cur.line()), "more than 2^31-1 faces");
-      }
-      if (poly.size() > 3) ++polygons;
-      add_polygon(poly, static_cast<int32_t>(mesh.input_faces), &mesh);
-      ++mesh.input_faces;
-    } else if (kw == "l" || kw == "p" || kw == "curv" || kw == "curv2" || kw == "surf") {
-      ++skipped_elements;
-    } else if (kw == "vt" || kw == "vn" || kw == "vp" || kw == "g" || kw == "o" || kw == "s" ||
-               kw == "usemtl" || kw == "mtllib" || kw == "usemap" || kw == "maplib" || kw == "mg" ||
-               kw == "lod" || kw == "bevel" || kw == "c_interp" || kw == "d_interp" ||
-               kw == "shadow_obj" || kw == "trace_obj" || kw == "cstype" || kw == "deg" ||
-               kw == "bmat" || kw == "step" || kw == "parm" || kw == "trim" || kw == "hole" ||
-               kw == "scrv" || kw == "sp" || kw == "end" || kw == "con" || kw == "ctech" ||
-               kw == "stech") {
-      // Attributes and grouping that do not change the geometry.
-    } else {
-      ++unknown;
+  int64_t unknown = 0;           // lines with statements not listed here
+};
+
+// Reads a `v` line: three finite coordinates (a fourth, w, is ignored).
+Status obj_vertex(const std::string& name, ObjState* st) {
+  const std::vector<std::string_view>& tok = st->tok;
+  if (tok.size() < 4) {
+    return invalid_input(
+        name, line_at(st->cur.line()),
+        "vertex has " + std::to_string(tok.size() - 1) + " coordinates, expected 3");
+  }
+  Vec3 p;
+  for (int k = 0; k < 3; ++k) {
+    if (auto e = coordinate(tok[static_cast<size_t>(k + 1)], &p[k]); !e.empty()) {
+      return invalid_input(name, line_at(st->cur.line()), e);
     }
   }
-  if (max_index >= static_cast<int64_t>(mesh.positions.size())) {
-    return invalid_input(name, line_at(max_index_line),
-                         "vertex index " + std::to_string(max_index + 1) + " out of range (" +
+  if (static_cast<int64_t>(st->mesh.positions.size()) >= kMaxIndex) {
+    return invalid_input(name, line_at(st->cur.line()), "more than 2^31-1 vertices");
+  }
+  st->mesh.positions.push_back(p);
+  return Ok{};
+}
+
+// The 0-based vertex a face's vertex reference names ("7", "7/1", "-2//3": texture and normal
+// parts are ignored; negative counts back from the last vertex so far). Absolute indices are
+// checked against the vertex count once the whole file is read.
+Result<int32_t> obj_vertex_index(std::string_view token, const std::string& name,
+                                 ObjState* st) {
+  const int64_t nv = static_cast<int64_t>(st->mesh.positions.size());
+  std::string_view ref = token.substr(0, token.find('/'));
+  int64_t idx = 0;
+  if (auto e = integer(ref, "vertex index", &idx); !e.empty()) {
+    return invalid_input(name, line_at(st->cur.line()), e);
+  }
+  if (idx == 0) {
+    return invalid_input(name, line_at(st->cur.line()), "vertex index 0 (OBJ counts from 1)");
+  }
+  if (idx < 0) {
+    if (-idx > nv) {
+      return invalid_input(name, line_at(st->cur.line()),
+                           "relative vertex index " + std::to_string(idx) + " reaches before " +
+                               "the first vertex (" + std::to_string(nv) + " vertices so far)");
+    }
+    return static_cast<int32_t>(nv + idx);
+  }
+  idx -= 1;
+  if (idx >= kMaxIndex) {
+    return invalid_input(name, line_at(st->cur.line()),
+                         "vertex index " + std::to_string(idx + 1) + " out of range");
+  }
+  if (idx > st->max_index) {
+    st->max_index = idx;
+    st->max_index_line = st->cur.line();
+  }
+  return static_cast<int32_t>(idx);
+}
+
+// Reads an `f` or `fo` line of at least three vertex references and adds its fan
+// triangulation.
+Status obj_face(const std::string& name, ObjState* st) {
+  const std::vector<std::string_view>& tok = st->tok;
+  if (tok.size() < 4) {
+    return invalid_input(
+        name, line_at(st->cur.line()),
+        "face has " + std::to_string(tok.size() - 1) + " vertices (at least 3 needed)");
+  }
+  st->poly.clear();
+  for (size_t k = 1; k < tok.size(); ++k) {
+    auto idx = obj_vertex_index(tok[k], name, st);
+    if (!idx) return idx.error();
+    st->poly.push_back(idx.value());
+  }
+  LoadedMesh& mesh = st->mesh;
+  if (mesh.input_faces >= kMaxIndex) {
+    return invalid_input(name, line_at(st->cur.line()), "more than 2^31-1 faces");
+  }
+  if (st->poly.size() > 3) ++st->polygons;
+  add_polygon(st->poly, static_cast<int32_t>(mesh.input_faces), &mesh);
+  ++mesh.input_faces;
+  return Ok{};
+}
+
+// Whether a statement is a line, point or free-form element, which cefm skips.
+bool is_obj_skipped_element(std::string_view kw) {
+  return kw == "l" || kw == "p" || kw == "curv" || kw == "curv2" || kw == "surf";
+}
+
+// Whether a statement sets attributes or grouping that do not change the geometry.
+bool is_obj_attribute(std::string_view kw) {
+  return kw == "vt" || kw == "vn" || kw == "vp" || kw == "g" || kw == "o" || kw == "s" ||
+         kw == "usemtl" || kw == "mtllib" || kw == "usemap" || kw == "maplib" || kw == "mg" ||
+         kw == "lod" || kw == "bevel" || kw == "c_interp" || kw == "d_interp" ||
+         kw == "shadow_obj" || kw == "trace_obj" || kw == "cstype" || kw == "deg" ||
+         kw == "bmat" || kw == "step" || kw == "parm" || kw == "trim" || kw == "hole" ||
+         kw == "scrv" || kw == "sp" || kw == "end" || kw == "con" || kw == "ctech" ||
+         kw == "stech";
+}
+
+}  // namespace
+
+// Statement by statement; then the largest absolute index must name a vertex, and what was
+// skipped is reported.
+Result<LoadedMesh> parse_obj(std::string_view bytes, const std::string& name) {
+  ObjState st(bytes);
+  if (auto e = not_text(bytes); !e.empty()) return invalid_input(name, "", e);
+  std::string_view line;
+  while (st.cur.next(&line)) {
+    split(line, '#', &st.tok);
+    if (st.tok.empty()) continue;
+    const std::string_view kw = st.tok[0];
+    if (kw == "v") {
+      if (auto s = obj_vertex(name, &st); !s) return s.error();
+    } else if (kw == "f" || kw == "fo") {
+      if (auto s = obj_face(name, &st); !s) return s.error();
+    } else if (is_obj_skipped_element(kw)) {
+      ++st.skipped_elements;
+    } else if (!is_obj_attribute(kw)) {
+      ++st.unknown;
+    }
+  }
+  LoadedMesh& mesh = st.mesh;
+  if (st.max_index >= static_cast<int64_t>(mesh.positions.size())) {
+    return invalid_input(name, line_at(st.max_index_line),
+                         "vertex index " + std::to_string(st.max_index + 1) + " out of range (" +
                              std::to_string(mesh.positions.size()) + " vertices)");
   }
-  if (skipped_elements > 0) {
-    mesh.warnings.push_back(std::to_string(skipped_elements) +
+  if (st.skipped_elements > 0) {
+    mesh.warnings.push_back(std::to_string(st.skipped_elements) +
                             " line, point or free-form elements skipped");
   }
-  if (unknown > 0) {
-    mesh.warnings.push_back(std::to_string(unknown) + " lines with unknown statements skipped");
+  if (st.unknown > 0) {
+    mesh.warnings.push_back(std::to_string(st.unknown) + " lines with unknown statements skipped");
   }
-  return finish(std::move(mesh), polygons, name);
+  return finish(std::move(mesh), st.polygons, name);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -667,9 +757,86 @@ class PlyBody {
   std::string reason_;
 };
 
-}  // namespace
+// The parsed PLY header: the body's format, the elements in file order, and where the body
+// starts.
+struct PlyHeader {
+  PlyFormat format = PlyFormat::kAscii;
+  std::vector<PlyElement> elements;
+  int64_t unknown_lines = 0;  // header lines not understood
+  size_t body = 0;            // offset of the body's first byte
+  int64_t body_line = 0;      // line the body starts on
+};
 
-Result<LoadedMesh> parse_ply(std::string_view bytes, const std::string& name) {
+// Reads a `format <format> <version>` line.
+Status ply_format_line(const std::vector<std::string_view>& tok, const std::string& where,
+                       const std::string& name, PlyFormat* format) {
+  if (tok.size() < 2) return invalid_input(name, where, "format line without a format");
+  if (tok[1] == "ascii") {
+    *format = PlyFormat::kAscii;
+  } else if (tok[1] == "binary_little_endian") {
+    *format = PlyFormat::kLittle;
+  } else if (tok[1] == "binary_big_endian") {
+    *format = PlyFormat::kBig;
+  } else {
+    return invalid_input(name, where, "unknown PLY format " + quoted(tok[1]));
+  }
+  return Ok{};
+}
+
+// Reads an `element <name> <count>` line (header line `line`) and starts that element.
+Status ply_element_line(const std::vector<std::string_view>& tok, int64_t line,
+                        const std::string& where, const std::string& name,
+                        std::vector<PlyElement>* elements) {
+  if (tok.size() != 3) return invalid_input(name, where, "expected 'element <name> <count>'");
+  PlyElement el;
+  el.name = std::string(tok[1]);
+  el.header_line = line;
+  if (auto e = integer(tok[2], "element count", &el.count); !e.empty()) {
+    return invalid_input(name, where, e);
+  }
+  if (el.count < 0) {
+    return invalid_input(
+        name, where,
+        "negative count " + std::to_string(el.count) + " for element '" + el.name + "'");
+  }
+  elements->push_back(std::move(el));
+  return Ok{};
+}
+
+// Reads a `property <type> <name>` or `property list <count type> <item type> <name>` line
+// (whole text `line`) into the last element.
+Status ply_property_line(const std::vector<std::string_view>& tok, std::string_view line,
+                         const std::string& where, const std::string& name,
+                         std::vector<PlyElement>* elements) {
+  if (elements->empty()) return invalid_input(name, where, "property before any element");
+  PlyProperty p;
+  if (tok.size() >= 2 && tok[1] == "list") {
+    if (tok.size() != 5) {
+      return invalid_input(name, where,
+                           "expected 'property list <count type> <item type> <name>'");
+    }
+    p.is_list = true;
+    if (!ply_type(tok[2], &p.count_type) || !ply_type(tok[3], &p.type)) {
+      return invalid_input(name, where, "unknown property type in " + quoted(line));
+    }
+    if (!ply_integral(p.count_type)) {
+      return invalid_input(name, where, "list count type must be an integer type");
+    }
+    p.name = std::string(tok[4]);
+  } else {
+    if (tok.size() != 3) return invalid_input(name, where, "expected 'property <type> <name>'");
+    if (!ply_type(tok[1], &p.type)) {
+      return invalid_input(name, where, "unknown property type " + quoted(tok[1]));
+    }
+    p.name = std::string(tok[2]);
+  }
+  elements->back().properties.push_back(std::move(p));
+  return Ok{};
+}
+
+// Reads the header, from the 'ply' line to 'end_header'; comments and obj_info are skipped,
+// other unknown lines counted.
+Result<PlyHeader> parse_ply_header(std::string_view bytes, const std::string& name) {
   LineCursor cur(bytes);
   std::string_view line;
   std::vector<std::string_view> tok;
@@ -678,11 +845,9 @@ Result<LoadedMesh> parse_ply(std::string_view bytes, const std::string& name) {
   if (tok.size() != 1 || tok[0] != "ply") {
     return invalid_input(name, line_at(1), "not a PLY file: the first line must be 'ply'");
   }
-  PlyFormat format = PlyFormat::kAscii;
+  PlyHeader h;
   bool have_format = false;
   bool ended = false;
-  std::vector<PlyElement> elements;
-  int64_t unknown_header_lines = 0;
   while (cur.next(&line)) {
     split(line, 0, &tok);
     const std::string where = line_at(cur.line());
@@ -693,227 +858,265 @@ Result<LoadedMesh> parse_ply(std::string_view bytes, const std::string& name) {
     }
     if (tok[0] == "comment" || tok[0] == "obj_info") continue;
     if (tok[0] == "format") {
-      if (tok.size() < 2) return invalid_input(name, where, "format line without a format");
-      if (tok[1] == "ascii") {
-        format = PlyFormat::kAscii;
-      } else if (tok[1] == "binary_little_endian") {
-        format = PlyFormat::kLittle;
-      } else if (tok[1] == "binary_big_endian") {
-        format = PlyFormat::kBig;
-      } else {
-        return invalid_input(name, where, "unknown PLY format " + quoted(tok[1]));
-      }
+      if (auto s = ply_format_line(tok, where, name, &h.format); !s) return s.error();
       have_format = true;
     } else if (tok[0] == "element") {
-      if (tok.size() != 3) return invalid_input(name, where, "expected 'element <name> <count>'");
-      PlyElement el;
-      el.name = std::string(tok[1]);
-      el.header_line = cur.line();
-      if (auto e = integer(tok[2], "element count", &el.count); !e.empty()) {
-        return invalid_input(name, where, e);
+      if (auto s = ply_element_line(tok, cur.line(), where, name, &h.elements); !s) {
+        return s.error();
       }
-      if (el.count < 0) {
-        return invalid_input(
-            name, where,
-            "negative count " + std::to_string(el.count) + " for element '" + el.name + "'");
-      }
-      elements.push_back(std::move(el));
     } else if (tok[0] == "property") {
-      if (elements.empty()) return invalid_input(name, where, "property before any element");
-      PlyProperty p;
-      if (tok.size() >= 2 && tok[1] == "list") {
-        if (tok.size() != 5) {
-          return invalid_input(name, where,
-                               "expected 'property list <count type> <item type> <name>'");
-        }
-        p.is_list = true;
-        if (!ply_type(tok[2], &p.count_type) || !ply_type(tok[3], &p.type)) {
-          return invalid_input(name, where, "unknown property type in " + quoted(line));
-        }
-        if (!ply_integral(p.count_type)) {
-          return invalid_input(name, where, "list count type must be an integer type");
-        }
-        p.name = std::string(tok[4]);
-      } else {
-        if (tok.size() != 3) return invalid_input(name, where, "expected 'property <type> <name>'");
-        if (!ply_type(tok[1], &p.type)) {
-          return invalid_input(name, where, "unknown property type " + quoted(tok[1]));
-        }
-        p.name = std::string(tok[2]);
-      }
-      elements.back().properties.push_back(std::move(p));
+      if (auto s = ply_property_line(tok, line, where, name, &h.elements); !s) return s.error();
     } else {
-      ++unknown_header_lines;
+      ++h.unknown_lines;
     }
   }
   if (!ended) return invalid_input(name, line_at(cur.line()), "header has no 'end_header' line");
   if (!have_format) return invalid_input(name, "", "header has no 'format' line");
-
   // The header's last newline ends it; the body starts right after.
-  const size_t body = bytes.size() - cur.remaining();
-  const int64_t body_line = cur.line() + 1;
-  const size_t body_bytes = bytes.size() - body;
+  h.body = bytes.size() - cur.remaining();
+  h.body_line = cur.line() + 1;
+  return h;
+}
 
-  // Locate vertex coordinates and face indices.
+// Where the mesh is in a PLY file: the indices of the vertex and face elements, and of the
+// x, y, z properties and the vertex index list among their properties (-1 when absent).
+struct PlyLayout {
   int vertex_el = -1;
   int face_el = -1;
   int px = -1, py = -1, pz = -1, pf = -1;
+};
+
+// Finds the first 'vertex' and 'face' elements and their coordinate and index properties.
+PlyLayout find_ply_layout(const std::vector<PlyElement>& elements) {
+  PlyLayout at;
   for (size_t e = 0; e < elements.size(); ++e) {
     const PlyElement& el = elements[e];
-    if (el.name == "vertex" && vertex_el < 0) {
-      vertex_el = static_cast<int>(e);
+    if (el.name == "vertex" && at.vertex_el < 0) {
+      at.vertex_el = static_cast<int>(e);
       for (size_t k = 0; k < el.properties.size(); ++k) {
         const PlyProperty& p = el.properties[k];
         if (p.is_list) continue;
-        if (p.name == "x") px = static_cast<int>(k);
-        if (p.name == "y") py = static_cast<int>(k);
-        if (p.name == "z") pz = static_cast<int>(k);
+        if (p.name == "x") at.px = static_cast<int>(k);
+        if (p.name == "y") at.py = static_cast<int>(k);
+        if (p.name == "z") at.pz = static_cast<int>(k);
       }
-    } else if (el.name == "face" && face_el < 0) {
-      face_el = static_cast<int>(e);
+    } else if (el.name == "face" && at.face_el < 0) {
+      at.face_el = static_cast<int>(e);
       for (size_t k = 0; k < el.properties.size(); ++k) {
         const PlyProperty& p = el.properties[k];
-        if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index") && pf < 0) {
-          pf = static_cast<int>(k);
+        if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index") && at.pf < 0) {
+          at.pf = static_cast<int>(k);
         }
       }
     }
   }
-  if (vertex_el < 0) return invalid_input(name, "", "no 'vertex' element");
-  if (px < 0 || py < 0 || pz < 0) {
-    return invalid_input(name, line_at(elements[size_t(vertex_el)].header_line),
+  return at;
+}
+
+// Refuses a file without vertex coordinates or face index lists, or with non-integer indices.
+Status check_ply_layout(const PlyLayout& at, const std::vector<PlyElement>& elements,
+                        const std::string& name) {
+  if (at.vertex_el < 0) return invalid_input(name, "", "no 'vertex' element");
+  if (at.px < 0 || at.py < 0 || at.pz < 0) {
+    return invalid_input(name, line_at(elements[size_t(at.vertex_el)].header_line),
                          "the vertex element lacks x, y or z");
   }
-  if (face_el < 0) return invalid_input(name, "", "no 'face' element: nothing to segment");
-  if (pf < 0) {
-    return invalid_input(name, line_at(elements[size_t(face_el)].header_line),
+  if (at.face_el < 0) return invalid_input(name, "", "no 'face' element: nothing to segment");
+  const PlyElement& faces = elements[size_t(at.face_el)];
+  if (at.pf < 0) {
+    return invalid_input(name, line_at(faces.header_line),
                          "the face element has no 'vertex_indices' list");
   }
-  if (!ply_integral(elements[size_t(face_el)].properties[size_t(pf)].type)) {
-    return invalid_input(name, line_at(elements[size_t(face_el)].header_line),
+  if (!ply_integral(faces.properties[size_t(at.pf)].type)) {
+    return invalid_input(name, line_at(faces.header_line),
                          "face vertex indices must have an integer type");
   }
-  const int64_t nv = elements[size_t(vertex_el)].count;
-  const int64_t nf = elements[size_t(face_el)].count;
+  return Ok{};
+}
 
-  // Every element's smallest encoding must fit in the body before anything is reserved.
-  {
-    double need = 0;
-    for (const PlyElement& el : elements) {
-      double per = 0;
-      for (const PlyProperty& p : el.properties) {
-        // Ascii: a digit and a separator; binary: the scalar or the list count.
-        per += format == PlyFormat::kAscii
-                   ? 2.0
-                   : static_cast<double>(ply_size(p.is_list ? p.count_type : p.type));
-      }
-      need += per * static_cast<double>(el.count);
+// Refuses a header whose elements, in their smallest encoding, need more than the
+// `body_bytes` after it, before anything is reserved.
+Status check_ply_body_size(const PlyHeader& h, size_t body_bytes, const std::string& name) {
+  double need = 0;
+  for (const PlyElement& el : h.elements) {
+    double per = 0;
+    for (const PlyProperty& p : el.properties) {
+      // Ascii: a digit and a separator; binary: the scalar or the list count.
+      per += h.format == PlyFormat::kAscii
+                 ? 2.0
+                 : static_cast<double>(ply_size(p.is_list ? p.count_type : p.type));
     }
-    const double avail = static_cast<double>(body_bytes) + (format == PlyFormat::kAscii ? 1 : 0);
-    if (need > avail) {
-      std::string counts;
-      for (const PlyElement& el : elements) {
-        counts += (counts.empty() ? "" : ", ") + std::to_string(el.count) + " " + el.name;
+    need += per * static_cast<double>(el.count);
+  }
+  const double avail = static_cast<double>(body_bytes) + (h.format == PlyFormat::kAscii ? 1 : 0);
+  if (need <= avail) return Ok{};
+  std::string counts;
+  for (const PlyElement& el : h.elements) {
+    counts += (counts.empty() ? "" : ", ") + std::to_string(el.count) + " " + el.name;
+  }
+  return invalid_input(name, line_at(h.body_line - 1),
+                       "header claims " + counts + ", but only " + std::to_string(body_bytes) +
+                           " bytes follow the header (file truncated or counts wrong)");
+}
+
+// What the PLY body reader needs and fills in: where the mesh is, the vertex count, the mesh
+// so far, and what is checked or reported once the whole body is read.
+struct PlyMeshBuild {
+  PlyLayout at;
+  int64_t nv = 0;
+  LoadedMesh mesh;
+  int64_t polygons = 0;              // faces of more than 3 vertices
+  int64_t max_index = -1;            // largest vertex index used
+  std::string max_index_where;       // where it was read
+  std::vector<int32_t> poly;
+  std::vector<std::string> skipped;  // other elements, with their counts
+};
+
+// "<element> <i> property '<name>'" (or "list '<name>'"): a value named in errors.
+std::string ply_value_name(const PlyElement& el, int64_t i, const PlyProperty& p) {
+  return el.name + " " + std::to_string(i) + (p.is_list ? " list '" : " property '") + p.name +
+         "'";
+}
+
+// Which coordinate (0, 1, 2 for x, y, z) property k of the vertex element holds; -1 for none.
+int ply_coordinate(const PlyLayout& at, int k) {
+  if (k != at.px && k != at.py && k != at.pz) return -1;
+  return k == at.px ? 0 : k == at.py ? 1 : 2;
+}
+
+// Reads scalar property `p` of item i; keeps it as vertex i's coordinate `coord` (0..2, -1
+// when the value is not a coordinate), which must be finite.
+Status read_ply_scalar(const PlyElement& el, int64_t i, const PlyProperty& p, int coord,
+                       const std::string& name, PlyBody* in, PlyMeshBuild* b) {
+  double c = 0;
+  if (!in->value(p.type, &c)) return in->error(name, ply_value_name(el, i, p));
+  if (coord < 0) return Ok{};
+  if (!std::isfinite(c)) {
+    return invalid_input(name, in->last_where(),
+                         "vertex " + std::to_string(i) + ": non-finite coordinate " + p.name +
+                             " = " + std::to_string(c));
+  }
+  b->mesh.positions[static_cast<size_t>(i)][coord] = c;
+  return Ok{};
+}
+
+// Reads face i's `n` vertex indices (item type t) and adds its fan triangulation; indices
+// are checked against the vertex count once the whole body is read.
+Status read_ply_face(int64_t i, int64_t n, PlyType t, const std::string& name, PlyBody* in,
+                     PlyMeshBuild* b) {
+  if (n < 3) {
+    return invalid_input(name, in->last_where(),
+                         "face " + std::to_string(i) + " has " + std::to_string(n) +
+                             " vertices (at least 3 needed)");
+  }
+  b->poly.clear();
+  for (int64_t j = 0; j < n; ++j) {
+    double idx = 0;
+    if (!in->value(t, &idx)) return in->error(name, "face " + std::to_string(i) + " vertex index");
+    if (idx < 0 || idx >= static_cast<double>(kMaxIndex)) {
+      return invalid_input(name, in->last_where(),
+                           "face " + std::to_string(i) + ": vertex index " +
+                               std::to_string(static_cast<int64_t>(idx)) + " out of range (" +
+                               std::to_string(b->nv) + " vertices)");
+    }
+    if (idx > static_cast<double>(b->max_index)) {
+      b->max_index = static_cast<int64_t>(idx);
+      b->max_index_where = in->last_where();
+    }
+    b->poly.push_back(static_cast<int32_t>(idx));
+  }
+  if (b->poly.size() > 3) ++b->polygons;
+  add_polygon(b->poly, static_cast<int32_t>(i), &b->mesh);
+  return Ok{};
+}
+
+// Reads list property `p` of item i: the face index list (`is_indices`) becomes triangles,
+// any other list is skipped.
+Status read_ply_list(const PlyElement& el, int64_t i, const PlyProperty& p, bool is_indices,
+                     const std::string& name, PlyBody* in, PlyMeshBuild* b) {
+  int64_t n = 0;
+  if (!in->list_count(p, &n)) return in->error(name, ply_value_name(el, i, p));
+  if (is_indices) return read_ply_face(i, n, p.type, name, in, b);
+  if (!in->skip(p.type, n)) return in->error(name, ply_value_name(el, i, p));
+  return Ok{};
+}
+
+// Reads every item of element `el`, property by property, keeping vertex coordinates
+// (`is_vertex`) and face index lists (`is_face`).
+Status read_ply_element(const PlyElement& el, bool is_vertex, bool is_face,
+                        const std::string& name, PlyBody* in, PlyMeshBuild* b) {
+  for (int64_t i = 0; i < el.count; ++i) {
+    for (size_t k = 0; k < el.properties.size(); ++k) {
+      const PlyProperty& p = el.properties[k];
+      const int ki = static_cast<int>(k);
+      if (!p.is_list) {
+        const int coord = is_vertex ? ply_coordinate(b->at, ki) : -1;
+        if (auto s = read_ply_scalar(el, i, p, coord, name, in, b); !s) return s.error();
+      } else {
+        const bool is_indices = is_face && ki == b->at.pf;
+        if (auto s = read_ply_list(el, i, p, is_indices, name, in, b); !s) return s.error();
       }
-      return invalid_input(name, line_at(body_line - 1),
-                           "header claims " + counts + ", but only " + std::to_string(body_bytes) +
-                               " bytes follow the header (file truncated or counts wrong)");
     }
   }
+  return Ok{};
+}
 
-  if (nv > kMaxIndex) return invalid_input(name, "", "more than 2^31-1 vertices");
+// Reads the body, element by element in file order; elements other than the vertices and
+// faces are read past and noted as skipped.
+Status read_ply_body(std::string_view bytes, const PlyHeader& h, const std::string& name,
+                     PlyMeshBuild* b) {
+  PlyBody in(bytes, h.body, h.body_line, h.format);
+  for (size_t e = 0; e < h.elements.size(); ++e) {
+    const PlyElement& el = h.elements[e];
+    const bool is_vertex = static_cast<int>(e) == b->at.vertex_el;
+    const bool is_face = static_cast<int>(e) == b->at.face_el;
+    if (!is_vertex && !is_face && el.count > 0) {
+      b->skipped.push_back("'" + el.name + "' (" + std::to_string(el.count) + ")");
+    }
+    if (el.properties.empty()) continue;
+    if (auto s = read_ply_element(el, is_vertex, is_face, name, &in, b); !s) return s.error();
+  }
+  return Ok{};
+}
+
+}  // namespace
+
+// Header, the mesh's place in it, size checks, body; then the largest index must name a
+// vertex, and skipped elements are reported.
+Result<LoadedMesh> parse_ply(std::string_view bytes, const std::string& name) {
+  auto header = parse_ply_header(bytes, name);
+  if (!header) return header.error();
+  const PlyHeader& h = header.value();
+  PlyMeshBuild b;
+  b.at = find_ply_layout(h.elements);
+  if (auto s = check_ply_layout(b.at, h.elements, name); !s) return s.error();
+  b.nv = h.elements[size_t(b.at.vertex_el)].count;
+  const int64_t nf = h.elements[size_t(b.at.face_el)].count;
+  if (auto s = check_ply_body_size(h, bytes.size() - h.body, name); !s) return s.error();
+  if (b.nv > kMaxIndex) return invalid_input(name, "", "more than 2^31-1 vertices");
   if (nf > kMaxIndex) return invalid_input(name, "", "more than 2^31-1 faces");
 
-  LoadedMesh mesh;
-  if (unknown_header_lines > 0) {
-    mesh.warnings.push_back(std::to_string(unknown_header_lines) +
+  LoadedMesh& mesh = b.mesh;
+  if (h.unknown_lines > 0) {
+    mesh.warnings.push_back(std::to_string(h.unknown_lines) +
                             " header lines not understood, ignored");
   }
-  mesh.positions.resize(static_cast<size_t>(nv), Vec3::Zero());
+  mesh.positions.resize(static_cast<size_t>(b.nv), Vec3::Zero());
   mesh.triangles.reserve(static_cast<size_t>(nf));
   mesh.face_origin.reserve(static_cast<size_t>(nf));
   mesh.input_faces = nf;
-  int64_t polygons = 0;
-  int64_t max_index = -1;
-  std::string max_index_where;
-  std::vector<int32_t> poly;
-  std::vector<std::string> skipped;
-
-  PlyBody in(bytes, body, body_line, format);
-  for (size_t e = 0; e < elements.size(); ++e) {
-    const PlyElement& el = elements[e];
-    const bool is_vertex = static_cast<int>(e) == vertex_el;
-    const bool is_face = static_cast<int>(e) == face_el;
-    if (!is_vertex && !is_face && el.count > 0) {
-      skipped.push_back("'" + el.name + "' (" + std::to_string(el.count) + ")");
-    }
-    if (el.properties.empty()) continue;
-    for (int64_t i = 0; i < el.count; ++i) {
-      for (size_t k = 0; k < el.properties.size(); ++k) {
-        const PlyProperty& p = el.properties[k];
-        const int ki = static_cast<int>(k);
-        auto what = [&]() {
-          return el.name + " " + std::to_string(i) + (p.is_list ? " list '" : " property '") +
-                 p.name + "'";
-        };
-        if (!p.is_list) {
-          double c = 0;
-          if (!in.value(p.type, &c)) return in.error(name, what());
-          if (is_vertex && (ki == px || ki == py || ki == pz)) {
-            if (!std::isfinite(c)) {
-              return invalid_input(name, in.last_where(),
-                                   "vertex " + std::to_string(i) + ": non-finite coordinate " +
-                                       p.name + " = " + std::to_string(c));
-            }
-            mesh.positions[static_cast<size_t>(i)][ki == px ? 0 : ki == py ? 1 : 2] = c;
-          }
-          continue;
-        }
-        int64_t n = 0;
-        if (!in.list_count(p, &n)) return in.error(name, what());
-        if (!(is_face && ki == pf)) {
-          if (!in.skip(p.type, n)) return in.error(name, what());
-          continue;
-        }
-        if (n < 3) {
-          return invalid_input(name, in.last_where(),
-                               "face " + std::to_string(i) + " has " + std::to_string(n) +
-                                   " vertices (at least 3 needed)");
-        }
-        poly.clear();
-        for (int64_t j = 0; j < n; ++j) {
-          double idx = 0;
-          if (!in.value(p.type, &idx)) {
-            return in.error(name, "face " + std::to_string(i) + " vertex index");
-          }
-          if (idx < 0 || idx >= static_cast<double>(kMaxIndex)) {
-            return invalid_input(name, in.last_where(),
-                                 "face " + std::to_string(i) + ": vertex index " +
-                                     std::to_string(static_cast<int64_t>(idx)) + " out of range (" +
-                                     std::to_string(nv) + " vertices)");
-          }
-          if (idx > static_cast<double>(max_index)) {
-            max_index = static_cast<int64_t>(idx);
-            max_index_where = in.last_where();
-          }
-          poly.push_back(static_cast<int32_t>(idx));
-        }
-        if (poly.size() > 3) ++polygons;
-        add_polygon(poly, static_cast<int32_t>(i), &mesh);
-      }
-    }
+  if (auto s = read_ply_body(bytes, h, name, &b); !s) return s.error();
+  if (b.max_index >= b.nv) {
+    return invalid_input(name, b.max_index_where,
+                         "vertex index " + std::to_string(b.max_index) + " out of range (" +
+                             std::to_string(b.nv) + " vertices)");
   }
-  if (max_index >= nv) {
-    return invalid_input(name, max_index_where,
-                         "vertex index " + std::to_string(max_index) + " out of range (" +
-                             std::to_string(nv) + " vertices)");
-  }
-  if (!skipped.empty()) {
+  if (!b.skipped.empty()) {
     std::string s = "elements skipped:";
-    for (const auto& k : skipped) s += " " + k;
+    for (const auto& k : b.skipped) s += " " + k;
     mesh.warnings.push_back(s);
   }
-  return finish(std::move(mesh), polygons, name);
+  return finish(std::move(mesh), b.polygons, name);
 }
 
 // ------------------------------------------------------------------------------------------
