@@ -84,7 +84,8 @@ struct Segmentation {
   Stage stage = Stage::kFull;
   Params params;  // the parameters used (clusters resolved from the options)
   // One label per input face (what `.seg` holds; polygons take the label most of their
-  // triangles have), and one per triangle, both 0..num_parts-1 in order of first appearance.
+  // triangles have), and one per triangle, both in 0..num_parts-1; `parts[l]` describes
+  // label l. Triangles the repair dropped take the label of a nearest kept neighbour.
   std::vector<int32_t> labels;
   std::vector<int32_t> triangle_labels;
   int32_t num_parts = 0;
