@@ -31,6 +31,7 @@
 #endif
 
 #include <deque>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -65,30 +66,47 @@ void parallel_for_each_fed(std::vector<T> items, const Body& body) {
     body(item, feed);
   }
 #else
-  // oneTBB copies the loop body into the tasks other threads run; the copy acquires before
-  // reading its source (TSan cannot see oneTBB's own hand-off) and releases after.
+  // Items travel as plain pointers: a fed item is moved into `fed` (under a mutex, which TSan
+  // sees) before the feeder releases and hands its address on, so oneTBB's own code, which
+  // TSan cannot see into, only ever copies a pointer. oneTBB copies the loop body into the
+  // tasks other threads run; the copy acquires before reading its source and releases after.
+  struct Fed {
+    std::mutex mutex;
+    std::deque<T> items;  // stable addresses as it grows
+  };
   struct Each {
     const Body* body;
-    explicit Each(const Body* b) : body(b) {}
-    Each(const Each& other) : body((parallel_detail::acquire(), other.body)) {
+    Fed* fed;
+    Each(const Body* b, Fed* f) : body(b), fed(f) {}
+    Each(const Each& other)
+        : body((parallel_detail::acquire(), other.body)), fed(other.fed) {
       parallel_detail::release();
     }
     Each& operator=(const Each&) = delete;
-    void operator()(T& item, tbb::feeder<T>& feeder) const {
+    void operator()(T* item, tbb::feeder<T*>& feeder) const {
       parallel_detail::acquire();
-      const auto feed = [&feeder](T&& next) {
+      Fed* store = fed;
+      const auto feed = [&feeder, store](T&& next) {
+        T* address = nullptr;
+        {
+          std::lock_guard<std::mutex> lock(store->mutex);
+          address = &store->items.emplace_back(std::move(next));
+        }
         parallel_detail::release();
-        feeder.add(std::move(next));
+        feeder.add(address);
       };
-      (*body)(item, feed);
+      (*body)(*item, feed);
       parallel_detail::release();
     }
   };
+  Fed fed;
+  std::vector<T*> roots(items.size());
+  for (std::size_t i = 0; i < items.size(); ++i) roots[i] = &items[i];
   // Plain pointers for the range: oneTBB's own code then does all the stepping through it.
   // Everything the tasks read, the body wrapper included, is written before the release.
-  T* const first = items.data();
-  T* const last = first + items.size();
-  const Each each(&body);
+  T** const first = roots.data();
+  T** const last = first + roots.size();
+  const Each each(&body, &fed);
   parallel_detail::release();
   tbb::this_task_arena::isolate([&] { tbb::parallel_for_each(first, last, each); });
   parallel_detail::acquire();
