@@ -8,6 +8,9 @@ packages=(
   libtbb-dev libeigen3-dev libembree-dev libcgal-dev libgmp-dev libmpfr-dev
   libboost-graph-dev libtinygltf-dev libcli11-dev nlohmann-json3-dev libfmt-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # The Python package (for Debian's /usr/bin/python3): bindings, arrays, its tests, and the
+  # meshio example.
+  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-meshio
   # Data: CGAL's example meshes (the demo's default input) and assimp's test models.
   libcgal-demo assimp-testmodels
   # Tests: the Khronos glTF-Validator runs on Node.js; libFuzzer comes with clang.
