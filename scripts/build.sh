@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Configures and builds cefm (Release, warnings as errors) into build/ (or $CEFM_BUILD_DIR):
-# the CLI is build/cefm, the benchmarks build/cefm_bench. Extra arguments go to CMake's
+# the CLI is build/cefm, the benchmarks build/cefm_bench, the Python package build/python/cefm
+# (PYTHONPATH=build/python /usr/bin/python3 imports it). Extra arguments go to CMake's
 # configure step, e.g. scripts/build.sh -DCEFM_SANITIZE=ON.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

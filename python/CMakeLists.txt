@@ -1,0 +1,48 @@
+# The Python package `cefm` for Debian's interpreter, /usr/bin/python3 (the one apt's python3-*
+# packages serve): the extension cefm._cefm over cefm::cefm plus the pure-Python files of
+# cefm/. The build puts the package in BUILD/python/cefm, so PYTHONPATH=BUILD/python imports
+# it; `cmake --install BUILD --prefix P` puts it in P/lib/python3/dist-packages/cefm, Debian's
+# layout, where it finds libcefm in P/lib by a relative RPATH.
+
+# Another python3 may come first in PATH (pyenv, a virtualenv): the default is Debian's.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the package is for")
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+
+set(CEFM_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+    "Folder under the install prefix that receives the cefm package")
+set(CEFM_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python)
+set(CEFM_PYTHON_FILES __init__.py __init__.pyi py.typed)
+
+# NO_EXTRAS: no link-time optimisation or stripping (the library does the work, not this
+# layer); symbols stay hidden all the same.
+pybind11_add_module(cefm_python MODULE NO_EXTRAS src/module.cpp)
+target_link_libraries(cefm_python PRIVATE cefm::cefm cefm_options)
+# From P/lib/python3/dist-packages/cefm to P/lib, wherever the prefix is moved.
+file(RELATIVE_PATH CEFM_PYTHON_TO_LIB
+     ${CMAKE_INSTALL_PREFIX}/${CEFM_PYTHON_INSTALL_DIR}/cefm
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})
+string(REGEX REPLACE "/$" "" CEFM_PYTHON_TO_LIB "${CEFM_PYTHON_TO_LIB}")
+set_target_properties(cefm_python PROPERTIES
+  OUTPUT_NAME _cefm
+  LIBRARY_OUTPUT_DIRECTORY ${CEFM_PYTHON_BUILD_DIR}/cefm
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  INSTALL_RPATH "$ORIGIN/${CEFM_PYTHON_TO_LIB}")
+
+# The pure-Python files beside the extension in the build tree.
+set(copied)
+foreach(f ${CEFM_PYTHON_FILES})
+  add_custom_command(OUTPUT ${CEFM_PYTHON_BUILD_DIR}/cefm/${f}
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different
+                             ${CMAKE_CURRENT_SOURCE_DIR}/cefm/${f} ${CEFM_PYTHON_BUILD_DIR}/cefm/${f}
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cefm/${f}
+                     COMMENT "Copying cefm/${f} into the build tree's package")
+  list(APPEND copied ${CEFM_PYTHON_BUILD_DIR}/cefm/${f})
+endforeach()
+add_custom_target(cefm_python_files ALL DEPENDS ${copied})
+add_dependencies(cefm_python cefm_python_files)
+
+install(TARGETS cefm_python LIBRARY DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm)
+list(TRANSFORM CEFM_PYTHON_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cefm/ OUTPUT_VARIABLE sources)
+install(FILES ${sources} DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm)
