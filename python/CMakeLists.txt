@@ -46,3 +46,13 @@ add_dependencies(cefm_python cefm_python_files)
 install(TARGETS cefm_python LIBRARY DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm)
 list(TRANSFORM CEFM_PYTHON_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cefm/ OUTPUT_VARIABLE sources)
 install(FILES ${sources} DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm)
+
+if(CEFM_BUILD_TESTS)
+  set(env PYTHONPATH=${CEFM_PYTHON_BUILD_DIR} PYTHONDONTWRITEBYTECODE=1
+          CEFM_DATA_DIR=${CEFM_DATA_DIR} CEFM_BINARY_DIR=${PROJECT_BINARY_DIR})
+  # The package's pytest suite (tests/python); any failure fails the CTest test.
+  add_test(NAME python_tests
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python_tests PROPERTIES LABELS python TIMEOUT 1200 ENVIRONMENT "${env}")
+endif()
