@@ -55,4 +55,31 @@ if(CEFM_BUILD_TESTS)
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(python_tests PROPERTIES LABELS python TIMEOUT 1200 ENVIRONMENT "${env}")
+
+  # Every example runs as it is documented, in a scratch folder of the build tree.
+  set(examples_out ${PROJECT_BINARY_DIR}/python_examples)
+  file(MAKE_DIRECTORY ${examples_out})
+  function(cefm_python_example name)
+    add_test(NAME python_example_${name}
+             COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/${name}.py ${ARGN}
+             WORKING_DIRECTORY ${examples_out})
+    set_tests_properties(python_example_${name} PROPERTIES LABELS python TIMEOUT 600
+                         ENVIRONMENT "${env}")
+  endfunction()
+  # On the PSB meshes when the data folder is there (CI has it), else on the examples' own
+  # shapes and the repository's cube.
+  set(psb ${CEFM_DATA_DIR}/psb/off)
+  if(EXISTS ${psb}/1.off)
+    set(mesh ${psb}/1.off)
+    set(folder ${psb})
+  else()
+    set(mesh ${PROJECT_SOURCE_DIR}/tests/bad_inputs/cube_quads.off)
+    set(folder ${examples_out}/meshes)
+    file(COPY ${mesh} ${PROJECT_SOURCE_DIR}/tests/bad_inputs/glb_triangle_ok.glb
+         DESTINATION ${folder})
+  endif()
+  cefm_python_example(segment_arrays)
+  cefm_python_example(coloured_ply ${mesh} coloured.ply)
+  cefm_python_example(batch_folder ${folder} batch_out --format seg,ply,json --threads 2)
+  cefm_python_example(meshio_roundtrip ${mesh} meshio.vtu)
 endif()
