@@ -59,8 +59,13 @@ if(CEFM_TSAN)
   target_link_libraries(tsan_canary PRIVATE cefm_internal TBB::tbb cefm_options)
 endif()
 # The installed package: headers, library, CLI and CMake config in a temporary prefix, and
-# examples/cpp built against it giving the CLI's labels.
+# examples/cpp built against it giving the CLI's labels; the Python package too, when built.
+if(CEFM_PYTHON_PACKAGE)
+  set(python ${Python3_EXECUTABLE})
+else()
+  set(python "")
+endif()
 add_test(NAME install_consumer
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR}
-                 ${PROJECT_SOURCE_DIR} ${CEFM_DATA_DIR} ${CMAKE_CXX_COMPILER})
+                 ${PROJECT_SOURCE_DIR} ${CEFM_DATA_DIR} ${CMAKE_CXX_COMPILER} ${python})
 set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)

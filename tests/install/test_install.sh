@@ -2,10 +2,12 @@
 # The installed package as a consumer sees it: installs BUILD into a temporary prefix, checks
 # that the public headers stand alone and pull in none of libcefm's dependencies, builds
 # examples/cpp against the prefix with find_package(cefm), and requires the example's labels
-# to equal the installed CLI's on real meshes (OFF triangles, OFF polygons, GLB).
-# Usage: test_install.sh BUILD_DIR SOURCE_DIR DATA_DIR CXX
+# to equal the installed CLI's on real meshes (OFF triangles, OFF polygons, GLB). With PYTHON
+# (the interpreter the Python package was built for), also imports the package installed in
+# P/lib/python3/dist-packages, from there alone, and requires its labels to equal the CLI's.
+# Usage: test_install.sh BUILD_DIR SOURCE_DIR DATA_DIR CXX [PYTHON]
 set -euo pipefail
-build=$1 source=$2 data=$3 cxx=$4
+build=$1 source=$2 data=$3 cxx=$4 python=${5:-}
 work=$(mktemp -d /tmp/cefm-install.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 prefix=$work/prefix
@@ -69,4 +71,38 @@ parts=$(echo "$out" | sed -n 's/.* \([0-9]*\) parts,.*/\1/p')
 ri=$(echo "$out" | sed -n 's/.*Rand index \([0-9.e-]*\) .*/\1/p')
 [ -n "$parts" ] && [ "$parts" -ge 3 ] || fail "segment_arrays found ${parts:-no} parts, not 3 or more"
 awk -v ri="$ri" 'BEGIN { exit !(ri < 0.1) }' || fail "segment_arrays: 1 - RI $ri against the three parts"
+
+# The Python package: found through PYTHONPATH=P/lib/python3/dist-packages only (run from the
+# scratch folder, no LD_LIBRARY_PATH: the extension finds P/lib/libcefm by its RPATH).
+if [ -n "$python" ]; then
+  pkg=$prefix/lib/python3/dist-packages
+  for f in cefm/__init__.py cefm/__init__.pyi cefm/py.typed; do
+    [ -e "$pkg/$f" ] || fail "$pkg/$f was not installed"
+  done
+  ls "$pkg"/cefm/_cefm.*.so > /dev/null || fail "the extension cefm._cefm was not installed"
+  for m in "${meshes[@]}"; do
+    (cd "$work" && env -u LD_LIBRARY_PATH PYTHONPATH="$pkg" PYTHONDONTWRITEBYTECODE=1 \
+      "$python" -s - "$m" "$work/python.seg" "$pkg" <<'PY'
+import sys
+
+import numpy as np
+
+import cefm
+
+mesh, out, pkg = sys.argv[1:]
+assert cefm.__file__.startswith(pkg + "/"), f"cefm imported from {cefm.__file__}"
+s = cefm.segment_file(mesh)
+V, F = cefm.read_mesh(mesh)
+assert np.array_equal(cefm.segment(V, F).labels, s.labels), "arrays and file disagree"
+np.savetxt(out, s.face_labels, fmt="%d")
+print(f"cefm {cefm.__version__} from {pkg}: {s.parts} parts")
+PY
+    ) || fail "$m: the installed Python package failed"
+    env -u LD_LIBRARY_PATH "$prefix/bin/cefm" segment "$m" -o "$work/cli.seg" 2> /dev/null
+    cmp "$work/python.seg" "$work/cli.seg" || fail "$m: the Python package's labels differ from the CLI's"
+    echo "test_install: $(basename "$m"): Python labels equal to the CLI's"
+  done
+elif [ -e "$prefix/lib/python3/dist-packages/cefm" ]; then
+  fail "a Python package was installed although none was built"
+fi
 echo "test_install: ok"
