@@ -446,6 +446,7 @@ int32_t FastMarching::pop() {
 }
 
 const std::vector<double>& FastMarching::run(const std::vector<int32_t>& sources) {
+  if (interrupt_) interrupt_();
   if (update_ == Update::kPointSource) {
     march<point_source_update>(sources);
   } else {

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -68,6 +69,10 @@ class FastMarching {
   // std::invalid_argument otherwise or when empty). The reference stays valid until the next
   // run or region change.
   const std::vector<double>& run(const std::vector<int32_t>& sources);
+
+  // Called at the start of every run (none by default): a caller's chance to stop a long
+  // sequence of runs by throwing from it. The solver's state is then that of the last run.
+  void set_interrupt(std::function<void()> interrupt) { interrupt_ = std::move(interrupt); }
 
   // Results of the last run, indexed by mesh vertex (#V).
   const std::vector<double>& distances() const { return dist_; }
@@ -164,6 +169,7 @@ class FastMarching {
   const TriMesh& mesh_;
   const Topology& topo_;
   Update update_;
+  std::function<void()> interrupt_;
   std::vector<uint8_t> face_in_;
   std::vector<int32_t> local_;  // #V: index into region_vertices_, -1 outside the region
   std::vector<int32_t> region_faces_;

@@ -196,9 +196,10 @@ struct PartLoop::State {
 };
 
 PartLoop::PartLoop(const TriMesh& mesh, const Topology& topo, const std::vector<double>& nsdf,
-                   const std::vector<double>& local_depth, const Params& params)
+                   const std::vector<double>& local_depth, const Params& params,
+                   std::function<void()> interrupt)
     : mesh_(mesh), topo_(topo), nsdf_(nsdf), local_depth_(local_depth), params_(params),
-      state_(std::make_unique<State>()) {
+      interrupt_(std::move(interrupt)), state_(std::make_unique<State>()) {
   const size_t nf = static_cast<size_t>(mesh.num_faces());
   if (topo.num_vertices() != mesh.num_vertices() || topo.num_faces() != mesh.num_faces()) {
     throw std::invalid_argument("heuristic_segmentation: topology does not match the mesh");
@@ -237,7 +238,10 @@ std::vector<PartTask> PartLoop::split(const PartTask& task) {
       state_->solvers.pop_back();
     }
   }
-  if (!fm) fm = std::make_unique<FastMarching>(mesh_, topo_);
+  if (!fm) {
+    fm = std::make_unique<FastMarching>(mesh_, topo_);
+    fm->set_interrupt(interrupt_);
+  }
   std::vector<std::vector<int32_t>> pieces =
       split_checked_part(mesh_, topo_, task, local_depth_, nsdf_, params_, *fm);
   {

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -78,9 +79,11 @@ std::vector<int32_t> assemble_parts(int32_t num_faces, std::vector<HeuristicPart
 // own part. The mesh, topology and arrays must outlive the loop.
 class PartLoop {
  public:
-  // Throws std::invalid_argument when array sizes do not match the mesh.
+  // Throws std::invalid_argument when array sizes do not match the mesh. `interrupt`, when
+  // given, is called before every fast-marching run of a split (it may throw to stop).
   PartLoop(const TriMesh& mesh, const Topology& topo, const std::vector<double>& nsdf,
-           const std::vector<double>& local_depth, const Params& params);
+           const std::vector<double>& local_depth, const Params& params,
+           std::function<void()> interrupt = {});
   ~PartLoop();
 
   // The initial parts to judge (initial_part_tasks); they are the open parts.
@@ -108,6 +111,7 @@ class PartLoop {
   const std::vector<double>& nsdf_;
   const std::vector<double>& local_depth_;
   const Params& params_;
+  std::function<void()> interrupt_;
   std::unique_ptr<State> state_;
 };
 

@@ -120,7 +120,8 @@ RegionGraph<MergeBoundary> boundary_graph(const TriMesh& mesh, const Topology& t
 
 // The greedy pass of merge_parts over `graph`; returns the number of merges.
 int greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<int32_t>& labels,
-                 RegionGraph<MergeBoundary>& graph, const Params& params) {
+                 RegionGraph<MergeBoundary>& graph, const Params& params,
+                 const std::function<void()>& interrupt) {
   const MergeParams& mp = params.merge;
   const size_t un = static_cast<size_t>(graph.size());
   // Faces and areas per part, for the convex-union test.
@@ -149,7 +150,8 @@ int greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<in
   const double small_area = mp.small_area_fraction * topo.total_area;
   std::vector<int32_t> both;
   int merges = 0;
-  while (!queue.empty()) {
+  for (size_t popped = 0; !queue.empty(); ++popped) {
+    if (interrupt && popped % 1024 == 0) interrupt();
     const Candidate c = queue.top();
     queue.pop();
     const size_t ua = static_cast<size_t>(c.a), ub = static_cast<size_t>(c.b);
@@ -179,7 +181,7 @@ int greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<in
 void number_merged_parts(const TriMesh& mesh, const Topology& topo,
                          const std::vector<int32_t>& labels,
                          const RegionGraph<MergeBoundary>& graph, const Params& params,
-                         MergeResult& out) {
+                         const std::function<void()>& interrupt, MergeResult& out) {
   const size_t nf = labels.size();
   const size_t un = static_cast<size_t>(graph.size());
   std::vector<int32_t> new_of_group(un, -1);
@@ -216,6 +218,7 @@ void number_merged_parts(const TriMesh& mesh, const Topology& topo,
   }
   parallel_for(merged_ids.size(), 1, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
+      if (interrupt) interrupt();
       out.convexity[static_cast<size_t>(merged_ids[i])] =
           part_convexity(mesh, topo, part_faces[i], params.convexity);
     }
@@ -248,15 +251,15 @@ double boundary_concavity(const MergeBoundary& b, const MergeParams& params) {
 
 MergeResult merge_parts(const TriMesh& mesh, const Topology& topo,
                         const std::vector<int32_t>& labels, const std::vector<double>& local_depth,
-                        const Params& params) {
+                        const Params& params, const std::function<void()>& interrupt) {
   const int32_t n = check_merge_input(mesh, topo, labels, local_depth, params.merge);
   MergeResult out;
   RegionGraph<MergeBoundary> graph(n);
   if (params.merge.enabled && n > 1) {
     graph = boundary_graph(mesh, topo, labels, n, local_depth, params.merge);
-    out.merges = greedy_merge(mesh, topo, labels, graph, params);
+    out.merges = greedy_merge(mesh, topo, labels, graph, params, interrupt);
   }
-  number_merged_parts(mesh, topo, labels, graph, params, out);
+  number_merged_parts(mesh, topo, labels, graph, params, interrupt, out);
   return out;
 }
 

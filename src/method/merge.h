@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "method/convexity.h"
@@ -45,9 +46,12 @@ struct MergeResult {
 // value merges first (ties: smaller labels first); boundaries are summed and the choice is
 // made again, until no pair qualifies. Sequential and deterministic. With enabled == false
 // the labels come back renumbered only. Throws std::invalid_argument when labels or
-// local_depth do not match the mesh, or a label is negative.
+// local_depth do not match the mesh, or a label is negative. `interrupt`, when given, is
+// called now and then (every 1024 candidate pairs, before each union's convexity; possibly
+// from several threads at once) and may throw to stop the pass.
 MergeResult merge_parts(const TriMesh& mesh, const Topology& topo,
                         const std::vector<int32_t>& labels,
-                        const std::vector<double>& local_depth, const Params& params);
+                        const std::vector<double>& local_depth, const Params& params,
+                        const std::function<void()>& interrupt = {});
 
 }  // namespace cefm

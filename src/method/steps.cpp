@@ -137,6 +137,7 @@ void prepare(MeshState& s) {
   s.warnings = *in.warnings;
   RepairLog log;
   s.repaired = repair_input(*in.geometry, s.params.repair, log);
+  check_cancel(s);
   for (const std::string& m : log.messages()) s.warnings.push_back(m);
   if (s.repaired.mesh.num_faces() == 0) {
     throw Error(Error::Kind::kInvalidInput,
@@ -160,6 +161,7 @@ void prepare(MeshState& s) {
                                                            sdf_caster_options(s.params.sdf));
                   });
   s.seconds.topology = seconds_since(t0);
+  check_cancel(s);
   report(s, "prepare", 0.05);
 }
 
@@ -200,7 +202,7 @@ std::vector<PartTask> open_parts(MeshState& s) {
   s.heuristic_start = Clock::now();
   if (!full(s)) return {};
   s.parts = std::make_unique<PartLoop>(s.repaired.mesh, s.topo, s.sdf.normalized, s.local_depth,
-                                       s.params);
+                                       s.params, [&s] { check_cancel(s); });
   return s.parts->open(s.initial.parts);
 }
 
@@ -222,7 +224,9 @@ void merge(MeshState& s) {
   s.labels = s.parts->finish(&log);
   s.parts.reset();
   if (s.params.merge.enabled) {
-    MergeResult merged = merge_parts(s.repaired.mesh, s.topo, s.labels, s.local_depth, s.params);
+    check_cancel(s);
+    MergeResult merged = merge_parts(s.repaired.mesh, s.topo, s.labels, s.local_depth, s.params,
+                                     [&s] { check_cancel(s); });
     log.parts = join_merged_parts(std::move(log.parts), merged);
     s.labels = std::move(merged.labels);
     s.counts.merges = merged.merges;
