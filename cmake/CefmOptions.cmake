@@ -36,7 +36,8 @@ if(CEFM_SERIAL)
   target_compile_definitions(cefm_options INTERFACE CEFM_SERIAL=1)
 endif()
 
-# The data folder beside the project (../shared/data): tests and benchmarks skip when absent.
+# The data folder beside the project (../shared/data): tests skip when it is absent (fail
+# under CI, tests/test_data.h); benchmarks skip.
 set(CEFM_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder holding psb/ and gltf/ test data")
 get_filename_component(CEFM_DATA_DIR "${CEFM_DATA_DIR}" ABSOLUTE)

@@ -17,6 +17,8 @@ packages=(
   # Clusters: the Slurm job-array test runs a private one-node cluster; GNU parallel is the
   # single-machine alternative in scripts/parallel-batch.sh.
   slurm-wlm munge parallel
+  # Scripts: the Slurm test's port picking and report checks.
+  python3
 )
 
 missing=()

@@ -42,17 +42,22 @@ if(TARGET test_batch_crash)
   add_dependencies(test_batch_crash cefm)
 endif()
 cefm_add_test(test_merge SOURCES test_merge.cpp LABELS unit)
-cefm_add_test(test_api SOURCES test_api.cpp LABELS unit)
+cefm_add_test(test_api SOURCES test_api.cpp test_data_rule.cpp LABELS unit)
 cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_app nlohmann_json::nlohmann_json)
 # GCC 12 reports a false maybe-uninitialized inside CGAL's SDF_calculation.h (a
 # boost::optional) at some optimisation levels; it is CGAL's code, not cefm's.
 if(TARGET test_sdf_cgal AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(test_sdf_cgal PRIVATE -Wno-maybe-uninitialized)
 endif()
-# Slurm job array end to end on a private one-node cluster (skips, 77, where Slurm is absent).
+# Slurm job array end to end on a private one-node cluster (skips, 77, where Slurm or the data
+# is absent, outside CI only: tests/require.sh).
 add_test(NAME slurm_array COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/test_slurm.sh
          $<TARGET_FILE:cefm> ${CEFM_DATA_DIR})
 set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900)
+# The skip rule of tests/require.sh (skip outside CI, fail under CI=true) and the Slurm test's
+# use of it, with stand-in Slurm commands.
+add_test(NAME require_rules COMMAND bash ${PROJECT_SOURCE_DIR}/tests/test_require.sh)
+set_tests_properties(require_rules PROPERTIES LABELS unit TIMEOUT 120)
 # The ThreadSanitizer lane's self-check (scripts/tsan.sh): a clean and a racy parallel loop.
 if(CEFM_TSAN)
   add_executable(tsan_canary tsan_canary.cpp)

@@ -4,7 +4,8 @@
 // failed run leaves neither an output nor a temporary file behind.
 //
 // Manifest columns (tab separated; '#' starts a comment line):
-//   file      relative to tests/bad_inputs/, or absolute (the row skips when it is absent)
+//   file      relative to tests/bad_inputs/, or absolute (a file of assimp-testmodels: the row
+//             skips when it is absent, and fails then under CI, tests/test_data.h)
 //   command   info | segment | eval:<mesh> (the file is the --seg, seg_ok.seg the --ref)
 //   exit      expected exit code
 //   fragment  text stderr must contain ('-' for none)
@@ -28,6 +29,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "test_data.h"
 
 namespace {
 
@@ -282,7 +285,7 @@ TEST_P(BadInput, ExitCodeAndMessage) {
   ASSERT_GE(row.exit, 0) << row.file;
   ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
   const fs::path input = fs::path(row.file).is_absolute() ? fs::path(row.file) : kInputs / row.file;
-  if (!fs::exists(input)) GTEST_SKIP() << input << " is absent (assimp-testmodels not installed?)";
+  CEFM_REQUIRE_PATH(input, "assimp-testmodels (Debian package)");
   const std::string failures = check_row(row, input);
   if (!row.pending.empty()) {
     if (!failures.empty()) {
@@ -325,7 +328,7 @@ TEST(BadInputCorpus, ManifestCoversEveryFile) {
 }
 
 TEST(CliErrors, MissingInputIsAnIoError) {
-  if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
   TempDir work, logs;
   const CliRun r = run_cefm("segment no_such_mesh.off -o out.seg", work.path(), logs.path());
   EXPECT_EQ(r.exit, 4) << r.err;
@@ -338,7 +341,7 @@ TEST(CliErrors, MissingInputIsAnIoError) {
 }
 
 TEST(CliErrors, UnknownOutputFormatIsAUsageError) {
-  if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
   TempDir work, logs;
   const CliRun r = run_cefm("segment " + shell_quote((kInputs / "tetra.off").string()) +
                              " -o out.xyz",
@@ -352,9 +355,7 @@ TEST(CliErrors, UnknownOutputFormatIsAUsageError) {
 
 class AtomicOutput : public ::testing::Test {
  protected:
-  void SetUp() override {
-    if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
-  }
+  void SetUp() override { ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built"; }
   CliRun segment(const std::string& input, const std::string& outputs) {
     return run_cefm("segment " + shell_quote((kInputs / input).string()) + " " + outputs,
                     work_.path(), logs_.path());

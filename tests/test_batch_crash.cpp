@@ -4,7 +4,7 @@
 // ones, it finishes every good one, records each bad one with its reason and exits 1.
 //
 // Inputs are analytic meshes written to a temporary folder (so the tests run without data),
-// plus the smallest PSB meshes when CEFM_DATA_DIR/psb/off is present.
+// plus the smallest PSB meshes when CEFM_DATA_DIR/psb/off is present (required under CI).
 #include "io/mesh_io.h"
 #include "testing/shapes.h"
 
@@ -28,6 +28,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "test_data.h"
 
 extern char** environ;
 
@@ -172,7 +174,7 @@ std::vector<json> read_report(const fs::path& p) {
 class BatchCrash : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+    ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
     std::string tmpl = (fs::temp_directory_path() / "cefm-batch-crash-XXXXXX").string();
     ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
     dir_ = tmpl;
@@ -195,7 +197,10 @@ class BatchCrash : public ::testing::Test {
       add("g" + k + "_lsolid", l_solid(5 + c));
       add("g" + k + "_box", box(1, 2 * s, 3, 6 + c));
     }
-    const fs::path psb = fs::path(CEFM_DATA_DIR) / "psb" / "off";
+    const fs::path psb = test::data_path("psb/off");
+    // Optional outside CI (the analytic meshes suffice); CI runs with every input.
+    ASSERT_TRUE(psb_count == 0 || fs::is_directory(psb) || !test::in_ci())
+        << psb << " is missing (required when CI is set)";
     if (psb_count > 0 && fs::is_directory(psb)) {
       std::vector<fs::path> files;
       for (const auto& e : fs::directory_iterator(psb)) {
@@ -251,7 +256,7 @@ class BatchCrash : public ::testing::Test {
 };
 
 TEST_F(BatchCrash, KilledRunResumesToTheCleanRunsOutputs) {
-  make_inputs(4, 8);
+  ASSERT_NO_FATAL_FAILURE(make_inputs(4, 8));
   ASSERT_GE(inputs_.size(), 12u);
 
   // The clean run, on two threads.
@@ -391,7 +396,7 @@ std::pair<int, std::string> manifest_row(const std::string& file) {
 }
 
 TEST_F(BatchCrash, BadFilesAreRecordedAndTheGoodOnesFinish) {
-  make_inputs(1, 0);
+  ASSERT_NO_FATAL_FAILURE(make_inputs(1, 0));
   // Valid though odd (an open surface, a tetrahedron): these succeed.
   for (const char* f : {"tetra.off", "gltf_triangle_ok.gltf"}) {
     inputs_.push_back((kBadInputs / f).string());

@@ -17,6 +17,7 @@
 
 #include "app/batch.h"
 #include "io/mesh_io.h"
+#include "test_data.h"
 #include "testing/shapes.h"
 
 namespace cefm {
@@ -70,7 +71,11 @@ class FlowTest : public ::testing::Test {
     write("c_lsolid.off", l_solid(6));
     write("d_box.off", box(1, 2, 3, 8));
     std::ofstream(dir_ / "in" / "e_broken.off") << "OFF\n3 1 0\n0 0 0\n1 0 0\n";
-    if (fs::is_directory(std::string(CEFM_DATA_DIR) + "/psb/off")) {
+    // The PSB meshes are optional outside CI (the analytic ones suffice), required under it.
+    const bool psb = fs::is_directory(test::data_path("psb/off"));
+    ASSERT_TRUE(psb || !test::in_ci())
+        << test::data_path("psb/off") << " is missing (required when CI is set)";
+    if (psb) {
       for (const char* id : {"1", "61", "201"}) {
         inputs_.push_back(std::string(CEFM_DATA_DIR) + "/psb/off/" + id + ".off");
       }

@@ -26,6 +26,7 @@
 #include "testing/shapes.h"
 #include "api/mesh_data.h"
 #include <cefm/cefm.h>
+#include "test_data.h"
 
 namespace cefm::io {
 namespace {
@@ -536,8 +537,9 @@ std::vector<fs::path> sample_models() {
 }
 
 TEST(GltfData, SampleModelsSegmentAndWriteValidLabelledGlb) {
+  CEFM_REQUIRE_DATA("gltf");
   const std::vector<fs::path> models = sample_models();
-  if (models.empty()) GTEST_SKIP() << "no .glb files in " << CEFM_DATA_DIR << "/gltf";
+  ASSERT_FALSE(models.empty()) << "no .glb files in " << test::data_path("gltf");
   Params params;
   params.sdf.rays = 6;  // speed: the labels only need to exist, not to be good
   std::vector<std::string> written;
@@ -577,10 +579,9 @@ TEST(GltfData, SampleModelsSegmentAndWriteValidLabelledGlb) {
       EXPECT_EQ(a, b);
     }
   }
-  if (!have_validator()) {
-    GTEST_SKIP() << "node or node_modules/gltf-validator missing (run `npm ci` in the source "
-                    "folder): outputs written but not validated";
-  }
+  CEFM_REQUIRE(have_validator(),
+               "node or node_modules/gltf-validator missing (scripts/install-deps.sh, or `npm "
+               "ci` in the source folder, installs them): outputs written but not validated");
   std::string report;
   const int status = validate(written, &report);
   std::cout << report;
@@ -589,7 +590,7 @@ TEST(GltfData, SampleModelsSegmentAndWriteValidLabelledGlb) {
 
 TEST(GltfData, AssimpGltf2ModelsLoadOrFailWithAMessage) {
   const fs::path dir = "/usr/share/assimp/models/glTF2";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " missing (Debian package assimp-testmodels)";
+  CEFM_REQUIRE_PATH(dir, "assimp-testmodels (Debian package)");
   int loaded = 0, refused = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string ext = e.path().extension().string();

@@ -20,6 +20,7 @@
 #include "io/mesh_io.h"
 #include "io/palette.h"
 #include "io/writers.h"
+#include "test_data.h"
 
 namespace cefm::io {
 namespace {
@@ -805,7 +806,7 @@ TEST(Palette, DeterministicAndDistinct) {
 
 TEST(RealData, AllPsbMeshesMatchTheirSegmentations) {
   const std::string dir = std::string(CEFM_DATA_DIR) + "/psb";
-  if (!fs::is_directory(dir + "/off")) GTEST_SKIP() << "no PSB data in " << dir;
+  CEFM_REQUIRE_DATA("psb/off");
   int loaded = 0;
   for (const auto& e : fs::directory_iterator(dir + "/off")) {
     if (e.path().extension() != ".off") continue;
@@ -827,7 +828,7 @@ TEST(RealData, AllPsbMeshesMatchTheirSegmentations) {
 
 TEST(RealData, AssimpTestModelsLoadOrAreRefusedCleanly) {
   const std::string dir = "/usr/share/assimp/models";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "assimp-testmodels not installed";
+  CEFM_REQUIRE_PATH(dir, "assimp-testmodels (Debian package)");
   int loaded = 0;
   int refused = 0;
   bool empty_off_refused = false;

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "test_data.h"
+
 namespace cefm {
 namespace {
 
@@ -44,7 +46,7 @@ fs::path seg_path(const std::string& model, const std::string& name) {
 
 TEST(MetricsPsb, ReproducesSegEvalReference) {
   const fs::path tsv = psb_dir() / "segeval-reference.tsv";
-  if (!fs::exists(tsv)) GTEST_SKIP() << "PSB data not found at " << psb_dir();
+  CEFM_REQUIRE_PATH(tsv, "PSB data (CEFM_DATA_DIR)");
 
   std::ifstream in(tsv);
   std::string line;

@@ -14,6 +14,8 @@
 #include <unistd.h>
 #include <vector>
 
+#include "test_data.h"
+
 namespace cefm {
 namespace {
 
@@ -73,7 +75,7 @@ TEST(Psb, LocatesBothLayouts) {
 }
 
 TEST(Psb, HumanModeOnFirstHumans) {
-  if (!fs::exists(psb_dir() / "off")) GTEST_SKIP() << "PSB data not found at " << psb_dir();
+  CEFM_REQUIRE_DATA("psb/off");
   PsbOptions options;
   options.benchmark_dir = psb_dir().string();
   options.ids = "1-4,5,261";
@@ -128,7 +130,7 @@ TEST(Psb, HumanModeOnFirstHumans) {
 }
 
 TEST(Psb, ReuseModeScoresCopiedHumanSegmentation) {
-  if (!fs::exists(psb_dir() / "off")) GTEST_SKIP() << "PSB data not found at " << psb_dir();
+  CEFM_REQUIRE_DATA("psb/off");
   const fs::path results =
       fs::temp_directory_path() / ("cefm_psb_reuse_" + std::to_string(getpid()));
   fs::remove_all(results);
@@ -174,7 +176,7 @@ TEST(Psb, ReuseModeScoresCopiedHumanSegmentation) {
 }
 
 TEST(Psb, SegmentModeWritesResultsAndRecordsFailures) {
-  if (!fs::exists(psb_dir() / "off")) GTEST_SKIP() << "PSB data not found at " << psb_dir();
+  CEFM_REQUIRE_DATA("psb/off");
   const fs::path results =
       fs::temp_directory_path() / ("cefm_psb_segment_" + std::to_string(getpid()));
   fs::remove_all(results);

@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_data.h"
+
 namespace cefm {
 namespace {
 
@@ -18,7 +20,7 @@ namespace fs = std::filesystem;
 
 TEST(QualityGate, DevSetScoresDoNotRegress) {
   const fs::path psb = fs::path(CEFM_DATA_DIR) / "psb";
-  if (!fs::is_directory(psb / "off")) GTEST_SKIP() << "no PSB data at " << psb;
+  CEFM_REQUIRE_DATA("psb/off");
   std::ifstream in(fs::path(CEFM_SOURCE_DIR) / "tests" / "quality_baseline.json");
   ASSERT_TRUE(in) << "tests/quality_baseline.json is missing";
   const nlohmann::json baseline = nlohmann::json::parse(in);

@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "test_data.h"
+
 namespace cefm {
 namespace {
 
@@ -428,9 +430,8 @@ TEST(RenderSheet, TilesThreeMeshesAndMarksABadOne) {
 
 TEST(RenderSheet, PsbResultsBesideHumanSegmentations) {
   const fs::path psb = fs::path(CEFM_DATA_DIR) / "psb";
-  if (!fs::exists(psb / "off" / "1.off") || !fs::exists(psb / "seg" / "1" / "1_0.seg")) {
-    GTEST_SKIP() << "PSB data not found under " << psb;
-  }
+  CEFM_REQUIRE_DATA("psb/off/1.off");
+  CEFM_REQUIRE_DATA("psb/seg/1/1_0.seg");
   const fs::path dir = scratch_dir("psb");
   // "Results" that are some human segmentations, so nothing needs segmenting here.
   fs::copy_file(psb / "seg" / "1" / "1_1.seg", dir / "1.seg");

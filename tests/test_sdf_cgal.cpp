@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "test_data.h"
+
 namespace cefm {
 namespace {
 
@@ -66,7 +68,7 @@ class SdfCgal : public ::testing::TestWithParam<int> {};
 
 TEST_P(SdfCgal, RawValuesCorrelate) {
   const std::string path = kOffDir + "/" + std::to_string(GetParam()) + ".off";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "PSB data absent: " << path;
+  CEFM_REQUIRE_PATH(path, "PSB data (CEFM_DATA_DIR)");
   auto loaded = io::read_mesh(path);
   ASSERT_TRUE(loaded.ok()) << loaded.error().message();
   const TriMesh mesh(std::move(loaded.value().positions), std::move(loaded.value().triangles));

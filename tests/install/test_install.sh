@@ -10,6 +10,8 @@ work=$(mktemp -d /tmp/cefm-install.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 prefix=$work/prefix
 fail() { echo "test_install: $*" >&2; exit 1; }
+# shellcheck source=../require.sh
+. "$source/tests/require.sh"
 
 cmake --install "$build" --prefix "$prefix" > "$work/install.log"
 for f in include/cefm/cefm.h include/cefm/version.h lib/cmake/cefm/cefmConfig.cmake \
@@ -43,8 +45,8 @@ meshes=("$source/tests/bad_inputs/cube_quads.off")
 for m in "$data/psb/off/1.off" "$data/psb/off/61.off" "$data/gltf/Duck.glb"; do
   if [ -f "$m" ]; then
     meshes+=("$m")
-  elif [ "${CI:-}" = true ]; then
-    fail "$m is missing (CI needs ../shared/data)"
+  elif cefm_in_ci; then
+    fail "$m is missing (CI needs the test data, CEFM_DATA_DIR)"
   else
     echo "test_install: $m absent, not compared"
   fi

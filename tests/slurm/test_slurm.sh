@@ -4,14 +4,16 @@
 # the 76 PSB development meshes in 4 shards with submit.sh --wait, and checks that the labels
 # equal a single-process `cefm batch` run byte for byte and that the merged report holds 76 ok
 # records; then that resubmitting skips what exists, and that a missing mesh fails its shard
-# while the merge still records it and exits non-zero. Stops every daemon it started. Exits 77 (skipped) where Slurm or the data is absent
-# or the cluster cannot start.
+# while the merge still records it and exits non-zero. Stops every daemon it started. Exits 77
+# (skipped) only where Slurm or munge is not installed or the PSB data is absent, and never
+# under CI (tests/require.sh); a cluster that does not start is a failure.
 #
 #   tests/slurm/test_slurm.sh CEFM_BINARY DATA_DIR
 set -uo pipefail
 
-skip() { echo "SKIP: $*"; exit 77; }
 fail() { echo "FAIL: $*"; exit 1; }
+# shellcheck source=../require.sh
+. "$(dirname "${BASH_SOURCE[0]}")/../require.sh"
 
 cefm=${1:?usage: test_slurm.sh CEFM_BINARY DATA_DIR}
 data=${2:?usage: test_slurm.sh CEFM_BINARY DATA_DIR}
@@ -20,12 +22,12 @@ shards=4
 
 for tool in sbatch sinfo squeue scontrol slurmctld slurmd munged; do
   command -v "$tool" >/dev/null 2>&1 ||
-    skip "$tool not found (install Debian's slurm-wlm and munge packages)"
+    cefm_missing "$tool not found (install Debian's slurm-wlm and munge packages)"
 done
-command -v python3 >/dev/null 2>&1 || skip "python3 not found (needed to check the report)"
+command -v python3 >/dev/null 2>&1 || fail "python3 not found (scripts/install-deps.sh installs it)"
 [ -x "$cefm" ] || fail "cefm binary $cefm is not executable"
 meshes=("$data"/psb/off/*.off)
-[ -f "${meshes[0]}" ] || skip "PSB data not found in $data/psb/off"
+[ -f "${meshes[0]}" ] || cefm_missing "PSB data not found in $data/psb/off"
 [ "${#meshes[@]}" -eq 76 ] || fail "expected 76 PSB meshes in $data/psb/off, found ${#meshes[@]}"
 
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/cefm-slurm.XXXXXX")
@@ -129,7 +131,7 @@ munged --force --socket="$socket" --key-file="$tmp/munge/munge.key" \
 if ! munged_pid=$(wait_pid_file "$tmp/munge/munged.pid"); then
   cat "$tmp/log/munged.out"
   show_logs
-  skip "munged did not start"
+  fail "munged did not start"
 fi
 echo "munged pid $munged_pid, socket $socket"
 
@@ -187,13 +189,13 @@ slurmctld -f "$conf" -i > "$tmp/log/slurmctld.out" 2>&1
 if ! ctld_pid=$(wait_pid_file "$tmp/run/slurmctld.pid"); then
   cat "$tmp/log/slurmctld.out"
   show_logs
-  skip "slurmctld did not start"
+  fail "slurmctld did not start"
 fi
 slurmd -f "$conf" -N "$node" > "$tmp/log/slurmd.out" 2>&1
 if ! d_pid=$(wait_pid_file "$tmp/run/slurmd.pid"); then
   cat "$tmp/log/slurmd.out"
   show_logs
-  skip "slurmd did not start"
+  fail "slurmd did not start"
 fi
 echo "slurmctld pid $ctld_pid, slurmd pid $d_pid, node $node, $cpus CPUs," \
   "ports $ctld_port/$d_port"
@@ -207,7 +209,7 @@ done
 if [ "$state" != "idle" ]; then
   sinfo -N -l 2>&1 || true
   show_logs
-  skip "the Slurm node did not become idle in 30 s (state '${state:-none}')"
+  fail "the Slurm node did not become idle in 30 s (state '${state:-none}')"
 fi
 echo "Slurm node $node idle"
 
