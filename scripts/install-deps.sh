@@ -17,7 +17,7 @@ packages=(
   # Clusters: the Slurm job-array test runs a private one-node cluster; GNU parallel is the
   # single-machine alternative in scripts/parallel-batch.sh.
   slurm-wlm munge parallel
-  # Scripts: the Slurm test's port picking and report checks.
+  # Scripts: the Slurm test's report checks and scripts/update-quality-baseline.py.
   python3
 )
 

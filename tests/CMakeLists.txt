@@ -58,6 +58,10 @@ set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIM
 # use of it, with stand-in Slurm commands.
 add_test(NAME require_rules COMMAND bash ${PROJECT_SOURCE_DIR}/tests/test_require.sh)
 set_tests_properties(require_rules PROPERTIES LABELS unit TIMEOUT 120)
+# scripts/update-quality-baseline.py records better scores and refuses worse ones.
+add_test(NAME quality_baseline_script
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/test_update_quality_baseline.py)
+set_tests_properties(quality_baseline_script PROPERTIES LABELS unit TIMEOUT 120)
 # The ThreadSanitizer lane's self-check (scripts/tsan.sh): a clean and a racy parallel loop.
 if(CEFM_TSAN)
   add_executable(tsan_canary tsan_canary.cpp)
