@@ -405,15 +405,17 @@ TEST_F(AtomicOutput, MissingFolderIsAnIoError) {
   EXPECT_TRUE(listing(work_.path()).empty()) << names_of(listing(work_.path()));
 }
 
-TEST_F(AtomicOutput, UnwritableFolderIsAnIoError) {
-  if (::geteuid() == 0) GTEST_SKIP() << "running as root: permissions do not stop writes";
-  const fs::path ro = work_.path() / "ro";
-  fs::create_directory(ro);
-  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
-  const CliRun r = segment("tetra.off", "-o ro/out.seg");
-  fs::permissions(ro, fs::perms::owner_all);
+// A folder that cannot hold the output, whoever runs the test (root included): its path
+// goes through a regular file.
+TEST_F(AtomicOutput, PathThroughAFileIsAnIoError) {
+  { std::ofstream(work_.path() / "plain") << "not a folder\n"; }
+  const CliRun r = segment("tetra.off", "-o plain/out.seg");
   EXPECT_EQ(r.exit, 4) << r.err;
-  EXPECT_TRUE(listing(ro).empty()) << names_of(listing(ro));
+  EXPECT_NE(r.err.find("cefm: error: plain/out.seg: cannot create a temporary file"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(listing(work_.path()), std::set<std::string>{"plain"});
+  EXPECT_EQ(read_text(work_.path() / "plain"), "not a folder\n");
 }
 
 }  // namespace

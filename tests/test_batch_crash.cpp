@@ -53,9 +53,10 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-void write_off(const fs::path& p, const TriMesh& m) {
-  std::string s = "OFF\n" + std::to_string(m.num_vertices()) + " " +
-                  std::to_string(m.num_faces()) + " 0\n";
+// Writes `m` as OFF; false when the file cannot be written whole.
+bool write_off(const fs::path& p, const TriMesh& m) {
+  std::string s =
+      "OFF\n" + std::to_string(m.num_vertices()) + " " + std::to_string(m.num_faces()) + " 0\n";
   char buf[128];
   for (const Vec3& v : m.positions()) {
     std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", v.x(), v.y(), v.z());
@@ -65,7 +66,18 @@ void write_off(const fs::path& p, const TriMesh& m) {
     s += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " +
          std::to_string(t[2]) + "\n";
   }
-  std::ofstream(p, std::ios::binary) << s;
+  std::ofstream out(p, std::ios::binary);
+  out << s;
+  out.close();
+  return out.good();
+}
+
+// Writes `text` to `p`; false when it cannot.
+bool write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  out.close();
+  return out.good();
 }
 
 // A child process running `cefm ARGS...`, stdout and stderr to files.
@@ -80,11 +92,13 @@ class Child {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     const std::string out = log.string() + ".out", err = log.string() + ".err";
-    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    int rc = posix_spawn_file_actions_addopen(&actions, 1, out.c_str(),
+                                              O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (rc == 0) {
+      rc = posix_spawn_file_actions_addopen(&actions, 2, err.c_str(),
+                                            O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    }
+    if (rc == 0) rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     if (rc != 0) pid_ = -1;
   }
@@ -221,7 +235,7 @@ class BatchCrash : public ::testing::Test {
   }
   void add(const std::string& name, const TriMesh& m) {
     const fs::path p = dir_ / "in" / (name + ".off");
-    write_off(p, m);
+    ASSERT_TRUE(write_off(p, m)) << p;
     inputs_.push_back(p.string());
   }
 
@@ -324,8 +338,8 @@ TEST_F(BatchCrash, KilledRunResumesToTheCleanRunsOutputs) {
   // A temporary as a run killed inside write_file_atomic leaves it, and one of an output
   // that is not this batch's (another shard's, say), which must stay.
   const std::string first_stem = fs::path(inputs_.front()).stem().string();
-  std::ofstream(out / ("." + first_stem + ".ply.tmp-999999-7")) << "ply\npartial";
-  std::ofstream(out / ".other_shard.seg.tmp-12-0") << "0\n";
+  ASSERT_TRUE(write_text(out / ("." + first_stem + ".ply.tmp-999999-7"), "ply\npartial"));
+  ASSERT_TRUE(write_text(out / ".other_shard.seg.tmp-12-0", "0\n"));
 
   {
     std::vector<std::string> args = batch_args(out, dir_ / "resumed.ndjson", "1");
@@ -408,10 +422,11 @@ TEST_F(BatchCrash, BadFilesAreRecordedAndTheGoodOnesFinish) {
                                 "seg,json", "--report", (dir_ / "r.ndjson").string(),
                                 "--manifest", (dir_ / "list.txt").string()};
   {
-    std::ofstream list(dir_ / "list.txt");
-    for (const std::string& in : inputs_) list << in << "\n";
-    for (const std::string& f : bad) list << (kBadInputs / f).string() << "\n";
-    list << (dir_ / "in" / "no_such_mesh.off").string() << "\n";
+    std::string list;
+    for (const std::string& in : inputs_) list += in + "\n";
+    for (const std::string& f : bad) list += (kBadInputs / f).string() + "\n";
+    list += (dir_ / "in" / "no_such_mesh.off").string() + "\n";
+    ASSERT_TRUE(write_text(dir_ / "list.txt", list));
   }
   Child run(args, dir_ / "mixed");
   ASSERT_TRUE(run.started());

@@ -70,7 +70,10 @@ class FlowTest : public ::testing::Test {
     write("b_torus.off", torus(2.0, 0.6, 48, 24));
     write("c_lsolid.off", l_solid(6));
     write("d_box.off", box(1, 2, 3, 8));
-    std::ofstream(dir_ / "in" / "e_broken.off") << "OFF\n3 1 0\n0 0 0\n1 0 0\n";
+    std::ofstream broken(dir_ / "in" / "e_broken.off");
+    broken << "OFF\n3 1 0\n0 0 0\n1 0 0\n";
+    broken.close();
+    ASSERT_TRUE(broken.good());
     // The PSB meshes are optional outside CI (the analytic ones suffice), required under it.
     const bool psb = fs::is_directory(test::data_path("psb/off"));
     ASSERT_TRUE(psb || !test::in_ci())
@@ -85,7 +88,10 @@ class FlowTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   void write(const std::string& name, const TriMesh& m) {
     const fs::path p = dir_ / "in" / name;
-    std::ofstream(p) << off_text(m);
+    std::ofstream out(p);
+    out << off_text(m);
+    out.close();
+    ASSERT_TRUE(out.good()) << p;
     inputs_.push_back(p.string());
   }
 
@@ -205,6 +211,32 @@ TEST_F(FlowTest, SegmentBatchAndLibraryGiveTheSameJsonAtOneTwoAndEightThreads) {
   }
 }
 
+// The records of an NDJSON report by input; fails on a line that is not JSON or an input
+// recorded twice.
+std::map<std::string, json> records_by_input(const std::string& path) {
+  std::map<std::string, json> records;
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  std::string line;
+  while (std::getline(in, line)) {
+    const json j = json::parse(line, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << path << ": " << line;
+    if (j.is_discarded()) continue;
+    const std::string input = j.at("input").get<std::string>();
+    EXPECT_EQ(records.count(input), 0u) << input << " is recorded twice in " << path;
+    records[input] = j;
+  }
+  return records;
+}
+
+// A record less what differs between two runs of the same input: the seconds and the
+// output folder.
+json comparable(json record) {
+  record.erase("seconds");
+  for (json& out : record["outputs"]) out = fs::path(out.get<std::string>()).filename().string();
+  return record;
+}
+
 TEST_F(FlowTest, ShardsPartitionTheSortedInputs) {
   BatchOptions all;
   all.inputs = {(dir_ / "in").string()};
@@ -214,22 +246,37 @@ TEST_F(FlowTest, ShardsPartitionTheSortedInputs) {
   const BatchSummary whole = batch(all);
   EXPECT_EQ(whole.failed, 1u);  // the broken input fails, the others succeed
   EXPECT_EQ(whole.done, 4u);
+  EXPECT_EQ(whole.skipped, 0u);
+  // Shard i of 3 takes the sorted inputs at positions i, i + 3, ...
+  const std::vector<std::string> sorted = collect_inputs(all.inputs);
+  ASSERT_EQ(sorted.size(), 5u);
   std::vector<std::string> reports;
-  size_t sharded_failed = 0, sharded_done = 0;
   for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE("shard " + std::to_string(i));
     BatchOptions s = all;
     s.out_dir = (dir_ / "sharded").string();
     s.report = (dir_ / ("shard" + std::to_string(i) + ".ndjson")).string();
     s.shard_index = i;
     s.shard_count = 3;
     const BatchSummary part = batch(s);
-    EXPECT_EQ(part.records.size(), part.inputs);
-    sharded_failed += part.failed;
-    sharded_done += part.done;
+    std::set<std::string> mine;
+    size_t broken = 0;
+    for (size_t k = static_cast<size_t>(i); k < sorted.size(); k += 3) {
+      mine.insert(sorted[k]);
+      broken += sorted[k].find("e_broken") != std::string::npos;
+    }
+    EXPECT_EQ(part.inputs, mine.size());
+    EXPECT_EQ(part.skipped, 0u);
+    EXPECT_EQ(part.failed, broken);
+    EXPECT_EQ(part.done, mine.size() - broken);
+    std::set<std::string> recorded;
+    for (const BatchRecord& r : part.records) recorded.insert(r.input);
+    EXPECT_EQ(recorded, mine);
+    std::set<std::string> reported;
+    for (const auto& [input, record] : records_by_input(s.report)) reported.insert(input);
+    EXPECT_EQ(reported, mine);
     reports.push_back(s.report);
   }
-  EXPECT_EQ(sharded_failed, 1u);
-  EXPECT_EQ(sharded_done, 4u);
   // Every good input's labels, byte for byte, whichever shard made them.
   int compared = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "all")) {
@@ -245,25 +292,23 @@ TEST_F(FlowTest, ShardsPartitionTheSortedInputs) {
   for (const auto& e : fs::directory_iterator(dir_ / "sharded")) {
     EXPECT_EQ(e.path().extension(), ".seg") << e.path();
   }
-  // The merged report: one record per input, sorted, the broken one failed with exit code 3.
+  // The merged report: the whole run's records, one per input, sorted; exit 1 for the
+  // broken input.
   const std::string merged = (dir_ / "merged.ndjson").string();
   EXPECT_EQ(merge_reports(reports, merged), 1);
+  std::vector<std::string> order;
   std::ifstream in(merged);
   std::string line;
-  std::vector<std::string> inputs;
-  while (std::getline(in, line)) {
-    const json j = json::parse(line);
-    inputs.push_back(j.at("input").get<std::string>());
-    if (inputs.back().find("e_broken") != std::string::npos) {
-      EXPECT_EQ(j.at("status"), "failed");
-      EXPECT_EQ(j.at("exit_code"), 3);
-    } else {
-      EXPECT_EQ(j.at("status"), "ok");
-      EXPECT_GE(j.at("parts").get<int>(), 1);
-    }
+  while (std::getline(in, line)) order.push_back(json::parse(line).at("input").get<std::string>());
+  EXPECT_EQ(order, sorted);
+  const auto expected = records_by_input(all.report);
+  const auto got = records_by_input(merged);
+  ASSERT_EQ(got.size(), expected.size());
+  for (const auto& [input, record] : expected) {
+    ASSERT_TRUE(got.count(input)) << input;
+    EXPECT_EQ(comparable(got.at(input)), comparable(record)) << input;
   }
-  EXPECT_EQ(inputs.size(), 5u);
-  EXPECT_TRUE(std::is_sorted(inputs.begin(), inputs.end()));
+  EXPECT_EQ(expected.at(sorted.back()).at("exit_code"), 3);  // e_broken.off sorts last
 }
 
 TEST_F(FlowTest, SkipExistingResumes) {
@@ -276,14 +321,27 @@ TEST_F(FlowTest, SkipExistingResumes) {
   const BatchSummary first_run = batch(o);
   EXPECT_EQ(first_run.done, 4u);
   EXPECT_EQ(first_run.failed, 1u);
+  EXPECT_EQ(first_run.skipped, 0u);
   const auto first = fs::last_write_time(dir_ / "out" / "b_torus.seg");
-  fs::remove(dir_ / "out" / "c_lsolid.seg");
+  const std::string lsolid = io::read_file((dir_ / "out" / "c_lsolid.seg").string()).value();
+  ASSERT_TRUE(fs::remove(dir_ / "out" / "c_lsolid.seg"));
   const BatchSummary second_run = batch(o);
   EXPECT_EQ(second_run.done, 1u);     // c_lsolid again
   EXPECT_EQ(second_run.skipped, 3u);  // the others' outputs exist
   EXPECT_EQ(second_run.failed, 1u);   // the broken one has none, so it runs and fails again
-  EXPECT_TRUE(fs::exists(dir_ / "out" / "c_lsolid.seg"));
+  std::set<std::string> redone;
+  for (const BatchRecord& r : second_run.records) {
+    redone.insert(fs::path(r.input).filename().string());
+  }
+  EXPECT_EQ(redone, (std::set<std::string>{"c_lsolid.off", "e_broken.off"}));
+  ASSERT_TRUE(fs::exists(dir_ / "out" / "c_lsolid.seg"));
+  EXPECT_EQ(io::read_file((dir_ / "out" / "c_lsolid.seg").string()).value(), lsolid);
   EXPECT_EQ(fs::last_write_time(dir_ / "out" / "b_torus.seg"), first);
+  // The report holds both runs: 5 records, then 2.
+  std::ifstream in(o.report);
+  size_t lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 7u);
 }
 
 TEST_F(FlowTest, CancelFlagStopsSegmentAndSkipsFiles) {

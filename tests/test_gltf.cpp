@@ -23,10 +23,10 @@
 #include <vector>
 
 #include "io/gltf.h"
+#include "test_data.h"
 #include "testing/shapes.h"
 #include "api/mesh_data.h"
 #include <cefm/cefm.h>
-#include "test_data.h"
 
 namespace cefm::io {
 namespace {
@@ -371,20 +371,32 @@ TEST(GltfRead, BrokenDocumentsGiveClearErrors) {
 
 TEST(GltfRead, EveryTruncationFailsCleanly) {
   const std::string full = quad(5);
+  ASSERT_TRUE(parse_exact(full).ok());
+  // The header's length field gives the file's size: every strict prefix is refused as
+  // invalid, with a reason.
   for (size_t n = 0; n < full.size(); ++n) {
     auto r = parse_exact(full.substr(0, n));
-    if (!r.ok()) {
-      EXPECT_FALSE(r.error().reason.empty()) << n;
-    }
+    ASSERT_FALSE(r.ok()) << "a GLB cut to " << n << " of " << full.size() << " bytes was read";
+    EXPECT_EQ(r.error().kind, IoError::Kind::kInvalid) << n;
+    EXPECT_FALSE(r.error().reason.empty()) << n;
   }
-  // A corrupted byte anywhere: an error with a message or a mesh, never a crash.
+  // A corrupted byte anywhere: an error with a message, or a mesh whose every index is in
+  // range and every position finite; never a crash.
   for (size_t n = 0; n < full.size(); n += 3) {
     std::string bad = full;
     bad[n] = static_cast<char>(bad[n] ^ 0x5A);
     auto r = parse_exact(bad);
     if (!r.ok()) {
-      EXPECT_FALSE(r.error().message().empty()) << n;
+      EXPECT_FALSE(r.error().reason.empty()) << n;
+      continue;
     }
+    const LoadedMesh& m = r.value().mesh;
+    const auto nv = static_cast<int32_t>(m.positions.size());
+    for (const Vec3& p : m.positions) EXPECT_TRUE(p.allFinite()) << n;
+    for (const Tri& t : m.triangles) {
+      for (int32_t v : t) EXPECT_TRUE(v >= 0 && v < nv) << n;
+    }
+    EXPECT_EQ(r.value().origins.size(), m.triangles.size()) << n;
   }
 }
 
@@ -588,42 +600,60 @@ TEST(GltfData, SampleModelsSegmentAndWriteValidLabelledGlb) {
   EXPECT_EQ(status, 0) << report;
 }
 
+// Every glTF and GLB file of assimp-testmodels is read and written back labelled, except
+// those listed here, which are refused as invalid with the reason given (the counts follow
+// from the files present).
 TEST(GltfData, AssimpGltf2ModelsLoadOrFailWithAMessage) {
   const fs::path dir = "/usr/share/assimp/models/glTF2";
   CEFM_REQUIRE_PATH(dir, "assimp-testmodels (Debian package)");
-  int loaded = 0, refused = 0;
+  const std::map<std::string, std::string> refused_as = {
+      {"draco/2CylinderEngine.gltf", "requires the extension KHR_draco_mesh_compression"},
+      {"SchemaFailures/sceneWrongType.gltf", "BoxTextured0.bin"},
+      {"IndexOutOfRange/IndexOutOfRange.gltf", "index 255 at position 0 out of range"},
+      {"IndexOutOfRange/AllIndicesOutOfRange.gltf", "index 65535 at position 0 out of range"},
+      {"BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb", "vertex 0 is not finite"},
+      {"RecursiveNodes/RecursiveNodes.gltf", "node 0"},
+      {"MissingBin/BoxTextured.gltf", "BoxTextured0.bin"},
+  };
+  int files = 0, loaded = 0;
+  std::set<std::string> refused;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string ext = e.path().extension().string();
     if (ext != ".gltf" && ext != ".glb") continue;
+    ++files;
+    const std::string name = e.path().lexically_relative(dir).string();
+    SCOPED_TRACE(name);
+    const auto expected = refused_as.find(name);
     auto r = read_gltf(e.path().string());
-    if (r.ok()) {
-      ++loaded;
-      // The writer must cope with whatever the reader accepted.
-      std::vector<int32_t> labels(r.value().origins.size());
-      for (size_t t = 0; t < labels.size(); ++t) labels[t] = static_cast<int32_t>(t % 2);
-      auto bytes = format_gltf_labelled(r.value(), labels, {}, true);
-      if (bytes.ok()) {
-        auto back = parse_exact(bytes.value());
-        EXPECT_TRUE(back.ok()) << e.path() << ": " << back.error().message();
-        if (back.ok()) {
-          EXPECT_EQ(back.value().feature_ids, labels) << e.path();
-        }
+    if (!r.ok()) {
+      refused.insert(name);
+      EXPECT_EQ(r.error().kind, IoError::Kind::kInvalid);
+      if (expected == refused_as.end()) {
+        ADD_FAILURE() << "refused: " << r.error().message();
       } else {
-        EXPECT_FALSE(bytes.error().message().empty());
+        EXPECT_NE(r.error().message().find(expected->second), std::string::npos)
+            << r.error().message();
       }
-    } else {
-      ++refused;
-      EXPECT_FALSE(r.error().reason.empty()) << e.path();
-      EXPECT_EQ(r.error().kind, IoError::Kind::kInvalid) << e.path();
-      if (e.path().parent_path().filename() == "draco") {
-        EXPECT_NE(r.error().reason.find("KHR_draco_mesh_compression"), std::string::npos);
-      }
-      std::cout << "refused " << e.path().lexically_relative(dir).string() << ": "
-                << r.error().message() << "\n";
+      continue;
     }
+    EXPECT_EQ(expected, refused_as.end()) << "read, though it should be refused";
+    ++loaded;
+    // The writer copes with whatever the reader accepted, and the labels read back.
+    std::vector<int32_t> labels(r.value().origins.size());
+    for (size_t t = 0; t < labels.size(); ++t) labels[t] = static_cast<int32_t>(t % 2);
+    auto bytes = format_gltf_labelled(r.value(), labels, {}, true);
+    ASSERT_TRUE(bytes.ok()) << bytes.error().message();
+    auto back = parse_exact(bytes.value());
+    ASSERT_TRUE(back.ok()) << back.error().message();
+    EXPECT_EQ(back.value().feature_ids, labels);
   }
-  std::cout << "assimp glTF2: " << loaded << " loaded, " << refused << " refused\n";
-  EXPECT_GT(loaded, 10);
+  std::cout << "assimp glTF2: " << loaded << " loaded, " << refused.size() << " refused\n";
+  std::set<std::string> listed;  // those of the package's files that are here
+  for (const auto& [name, reason] : refused_as) {
+    if (fs::exists(dir / name)) listed.insert(name);
+  }
+  EXPECT_EQ(refused, listed);
+  EXPECT_EQ(loaded, files - static_cast<int>(listed.size()));
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <iostream>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -826,30 +827,56 @@ TEST(RealData, AllPsbMeshesMatchTheirSegmentations) {
   EXPECT_EQ(loaded, 76);
 }
 
+// Every OFF, OBJ and PLY file of assimp-testmodels is read, except those listed here, which
+// are refused as invalid with the reason given (the counts follow from the files present).
 TEST(RealData, AssimpTestModelsLoadOrAreRefusedCleanly) {
-  const std::string dir = "/usr/share/assimp/models";
+  const fs::path dir = "/usr/share/assimp/models";
   CEFM_REQUIRE_PATH(dir, "assimp-testmodels (Debian package)");
-  int loaded = 0;
-  int refused = 0;
-  bool empty_off_refused = false;
+  const std::map<std::string, std::string> refused_as = {
+      {"OBJ/box_UTF16BE.obj", "UTF-16 text is not supported"},
+      {"OBJ/number_formats.obj", "line 11: expected a coordinate, found '3.1+e2'"},
+      {"OBJ/point_cloud.obj", "the file has no faces (3 vertices)"},
+      {"OBJ/testline.obj", "the file has no faces (8 vertices)"},
+      {"OBJ/testpoints.obj", "the file has no faces (8 vertices)"},
+      {"OFF/invalid.off", "line 6: face 0 has 0 vertices"},
+      {"PLY/issue623.ply", "no 'face' element"},
+      {"PLY/points.ply", "no 'face' element"},
+      {"PLY/pond.0.ply", "no 'face' element"},
+      {"invalid/OutOfMemory.off", "header claims 353535235358 vertices"},
+      {"invalid/empty.obj", "the file has no faces (0 vertices)"},
+      {"invalid/empty.off", "empty file (no OFF header)"},
+      {"invalid/empty.ply", "empty file (no PLY header)"},
+      {"invalid/malformed.obj", "line 28: vertex index 0 (OBJ counts from 1)"},
+      {"invalid/malformed2.obj", "line 23: face has 0 vertices"},
+  };
+  int files = 0, loaded = 0;
+  std::set<std::string> refused;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     if (!e.is_regular_file()) continue;
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return std::tolower(c); });
     if (ext != ".off" && ext != ".obj" && ext != ".ply") continue;
-    SCOPED_TRACE(e.path().string());
+    ++files;
+    const std::string name = e.path().lexically_relative(dir).string();
+    SCOPED_TRACE(name);
     auto r = read_mesh(e.path().string());
+    const auto expected = refused_as.find(name);
     if (!r.ok()) {
-      ++refused;
-      EXPECT_TRUE(r.error().kind == IoError::Kind::kInvalid ||
-                  r.error().kind == IoError::Kind::kIo);
-      EXPECT_FALSE(r.error().reason.empty());
-      if (e.path().filename() == "empty.off") empty_off_refused = true;
+      refused.insert(name);
+      EXPECT_EQ(r.error().kind, IoError::Kind::kInvalid);
+      if (expected == refused_as.end()) {
+        ADD_FAILURE() << "refused: " << r.error().message();
+      } else {
+        EXPECT_NE(r.error().message().find(expected->second), std::string::npos)
+            << r.error().message();
+      }
       continue;
     }
+    EXPECT_EQ(expected, refused_as.end()) << "read, though it should be refused";
     ++loaded;
     const LoadedMesh& m = r.value();
+    EXPECT_GT(m.triangles.size(), 0u);
     const auto nv = static_cast<int32_t>(m.positions.size());
     for (const Vec3& p : m.positions) EXPECT_TRUE(p.allFinite());
     for (const Tri& t : m.triangles) {
@@ -858,11 +885,15 @@ TEST(RealData, AssimpTestModelsLoadOrAreRefusedCleanly) {
     ASSERT_EQ(m.face_origin.size(), m.triangles.size());
     for (int32_t o : m.face_origin) EXPECT_TRUE(o >= 0 && o < m.input_faces);
   }
-  std::cout << "assimp models: " << loaded << " loaded, " << refused << " refused\n";
+  std::cout << "assimp models: " << loaded << " loaded, " << refused.size() << " refused\n";
   RecordProperty("loaded", loaded);
-  RecordProperty("refused", refused);
-  EXPECT_GT(loaded, 0);
-  EXPECT_TRUE(empty_off_refused);
+  RecordProperty("refused", static_cast<int>(refused.size()));
+  std::set<std::string> listed;  // those of the package's files that are here
+  for (const auto& [name, reason] : refused_as) {
+    if (fs::exists(dir / name)) listed.insert(name);
+  }
+  EXPECT_EQ(refused, listed);
+  EXPECT_EQ(loaded, files - static_cast<int>(listed.size()));
 }
 
 }  // namespace

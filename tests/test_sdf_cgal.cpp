@@ -64,6 +64,24 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return sab / std::sqrt(saa * sbb);
 }
 
+// The bar for r with cefm's own azimuth origin (SdfParams::ConeFrame::kFaceVertex), fixed
+// from these measurements (rays 25, cone 120 degrees, no smoothing; r with the world-axes
+// origin and between cefm's two origins in brackets): mesh 1 0.9734 (0.9923, 0.9737), 41
+// 0.9802 (0.9956, 0.9846), 61 0.9931, 81 0.9942, 101 0.9940, 141 0.8855 (0.9650, 0.8994), 201
+// 0.9880, 241 0.9965, 321 0.9254 (0.9836, 0.9310), 381 0.9915. Each bar is at least 0.02 below
+// its mesh's value: 0.95 for every mesh but the two with thin slabs, 0.86 for 141 and 0.90
+// for 321.
+double default_frame_bar(int mesh) {
+  switch (mesh) {
+    case 141:
+      return 0.86;
+    case 321:
+      return 0.90;
+    default:
+      return 0.95;
+  }
+}
+
 class SdfCgal : public ::testing::TestWithParam<int> {};
 
 TEST_P(SdfCgal, RawValuesCorrelate) {
@@ -106,13 +124,12 @@ TEST_P(SdfCgal, RawValuesCorrelate) {
   // With the same azimuth origin the rays differ from CGAL's only by half a radial step and
   // by the inverse-angle weights.
   EXPECT_GE(r_world, 0.95);
-  // With cefm's own origin, r can reach 0.95 only where the SDF does not depend on the
-  // pattern's phase. On a thin slab (mesh 141's table top) it does: from a rim face, the
-  // 25 lengths run from the slab's thickness to its width (0.03 to 0.57), and which of them
-  // the 1.5-MAD filter keeps changes with the azimuth, so cefm's two frames agree only as
-  // well as either agrees with CGAL (r_self 0.90, r 0.89). cefm must then be as close to
-  // CGAL as to itself.
-  EXPECT_GE(r, std::min(0.95, r_self - 0.02));
+  // With cefm's own origin, r reaches 0.95 only where the SDF does not depend on the
+  // pattern's phase. On a thin slab it does: from a rim face of mesh 141's table top, the 25
+  // lengths run from the slab's thickness to its width (0.03 to 0.57), and which of them the
+  // 1.5-MAD filter keeps changes with the azimuth; mesh 321 has thin parts too. Those two get
+  // their own fixed bar, every other mesh 0.95.
+  EXPECT_GE(r, default_frame_bar(GetParam()));
 }
 
 // About 30 s in all (CGAL's SDF dominates); mesh 21 passes too (r = 0.990) but takes 17 s.
