@@ -192,17 +192,22 @@ Command batch_command(CLI::App& parent) {
   batch->add_option("--manifest", o.manifest, "File of input paths, one a line ('-': stdin)");
   batch->add_option("--out-dir", o.out_dir, "Output folder: <stem>.<format>")->required();
   batch->add_option("--format", a->formats, "Comma-separated: seg,ply,obj,glb,json (default seg)");
-  batch->add_option("--threads", a->threads,
-                    "Worker threads (default: SLURM_CPUS_PER_TASK, else all cores)");
+  batch
+      ->add_option("--threads", a->threads,
+                   "Worker threads (default: SLURM_CPUS_PER_TASK, else all cores)")
+      ->check(kThreadRange);
   batch->add_option("--shard", a->shard,
                     "I/N: take inputs whose sorted position is I mod N (default: from "
                     "SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX, AWS_BATCH_JOB_ARRAY_INDEX)");
-  batch->add_option("--shard-count", a->shard_count,
-                    "N for JOB_COMPLETION_INDEX / AWS_BATCH_JOB_ARRAY_INDEX sharding");
+  batch
+      ->add_option("--shard-count", a->shard_count,
+                   "N for JOB_COMPLETION_INDEX / AWS_BATCH_JOB_ARRAY_INDEX sharding")
+      ->check(CLI::Range(1, 1000000));
   batch->add_flag("--skip-existing", o.skip_existing, "Skip inputs whose outputs all exist");
   batch->add_option("--report", o.report, "Append one NDJSON record per input to FILE");
   batch->add_flag("--quiet", a->quiet, "No progress on stderr");
-  batch->add_option("--in-flight", o.max_in_flight, "Meshes loaded at once (default 4)");
+  batch->add_option("--in-flight", o.max_in_flight, "Meshes loaded at once (default 4)")
+      ->check(CLI::Range(1, 1024));
   batch->add_option("--stage", a->stage, "initial or full (default)")
       ->check(CLI::IsMember({"initial", "full"}));
   batch->add_option("--clusters", a->clusters, "GMM components: a number, or auto (BIC)");

@@ -39,4 +39,7 @@ Params params_from(const std::vector<std::string>& overrides, const std::string&
 // "initial" or "full" (CLI11 checks the value).
 Stage parse_stage(const std::string& name);
 
+// What --threads takes: 0 (the default: SLURM_CPUS_PER_TASK or every core) to 4096.
+inline const CLI::Range kThreadRange(0, 4096);
+
 }  // namespace cefm

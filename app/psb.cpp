@@ -85,7 +85,8 @@ Command psb_command(CLI::App& parent) {
       ->check(CLI::IsMember({"initial", "full"}));
   psb->add_option("--clusters", a->clusters, "GMM components: a number, or auto (BIC)");
   psb->add_option("--param", a->overrides, "Override a parameter (repeatable)");
-  psb->add_option("--threads", a->threads, "Worker threads (default: all cores)");
+  psb->add_option("--threads", a->threads, "Worker threads (default: all cores)")
+      ->check(kThreadRange);
   return {psb, [a] { return run_psb_command(*a); }};
 }
 

@@ -177,7 +177,8 @@ struct SheetItem {
 std::array<int, 2> parse_image_size(const std::string& text, const std::string& what) {
   const size_t x = text.find_first_of("xX");
   auto bad = [&]() {
-    return Error(Error::Kind::kUsage, what + " takes WxH (e.g. 512x512), not '" + text + "'");
+    return Error(Error::Kind::kUsage,
+                 what + " takes WxH, each from 1 to 16384 (e.g. 512x512), not '" + text + "'");
   };
   if (x == std::string::npos || x == 0 || x + 1 >= text.size()) throw bad();
   const std::string a = text.substr(0, x), b = text.substr(x + 1);
@@ -470,8 +471,10 @@ void add_view_options(CLI::App* app, std::string& view, std::optional<double>& a
                       bool& supersample) {
   app->add_option("--view", view, "front, side, top or iso (default)")
       ->check(CLI::IsMember({"front", "side", "top", "iso"}));
-  app->add_option("--azimuth", azimuth, "Degrees about +Y from +Z (overrides --view)");
-  app->add_option("--elevation", elevation, "Degrees above the XZ plane (overrides --view)");
+  app->add_option("--azimuth", azimuth, "Degrees about +Y from +Z (overrides --view)")
+      ->check(CLI::Range(-360.0, 360.0));
+  app->add_option("--elevation", elevation, "Degrees above the XZ plane (overrides --view)")
+      ->check(CLI::Range(-90.0, 90.0));
   app->add_option("--background", background, "white (default) or transparent")
       ->check(CLI::IsMember({"white", "transparent"}));
   app->add_flag("--supersample", supersample, "2x2 rays per pixel");
@@ -488,7 +491,8 @@ Command render_command(CLI::App& parent) {
   render->add_option("-o,--output", a->output, "PNG file to write")->required();
   add_view_options(render, a->view, a->azimuth, a->elevation, a->background, a->supersample);
   render->add_option("--size", a->size, "WxH pixels (default 512x512)");
-  render->add_option("--threads", *threads, "Worker threads (default: all cores)");
+  render->add_option("--threads", *threads, "Worker threads (default: all cores)")
+      ->check(kThreadRange);
   return {render, [a, threads] {
             const auto control = limit_threads(*threads);
             return run_render(*a);
@@ -508,10 +512,12 @@ Command sheet_command(CLI::App& parent) {
                     "A `cefm psb -o` results folder: each model's cefm result beside a human one");
   sheet->add_option("--benchmark", a->benchmark, "The benchmark folder of --psb results");
   sheet->add_option("-o,--output", a->output, "PNG file to write")->required();
-  sheet->add_option("--columns", a->columns, "Cells per row (default: about square; psb: 4)");
+  sheet->add_option("--columns", a->columns, "Cells per row (default: about square; psb: 4)")
+      ->check(CLI::Range(1, 32768));
   sheet->add_option("--cell", a->cell, "WxH pixels of each cell, caption included (256x256)");
   add_view_options(sheet, a->view, a->azimuth, a->elevation, a->background, a->supersample);
-  sheet->add_option("--threads", *threads, "Worker threads (default: all cores)");
+  sheet->add_option("--threads", *threads, "Worker threads (default: all cores)")
+      ->check(kThreadRange);
   return {sheet, [a, threads] {
             const auto control = limit_threads(*threads);
             return run_sheet(*a);

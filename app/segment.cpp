@@ -60,7 +60,8 @@ Command segment_command(CLI::App& parent) {
   segment->add_option("--param", a->overrides,
                       "Override a parameter, e.g. --param graph_cut.lambda=0.5 (repeatable)");
   segment->add_option("--sdf-out", a->sdf_out, "Write per-face raw and normalised SDF values");
-  segment->add_option("--threads", a->threads, "Worker threads (default: all cores)");
+  segment->add_option("--threads", a->threads, "Worker threads (default: all cores)")
+      ->check(kThreadRange);
   segment->add_flag("--json", a->json, "Print a JSON record: faces, parts, parameters, seconds");
   segment->add_flag("--print-params", a->print_params, "Print the effective parameters as JSON");
   segment->add_flag("--color-parts", a->write.color_parts,

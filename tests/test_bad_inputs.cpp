@@ -351,6 +351,83 @@ TEST(CliErrors, UnknownOutputFormatIsAUsageError) {
 }
 
 // ---------------------------------------------------------------------------------------
+// Strict options: a parameter or numeric option out of its range is a usage error (exit 2)
+// naming it and its range, before anything is read or written.
+
+struct OptionCase {
+  std::string args;      // after the subcommand's input, already quoted
+  std::string fragment;  // stderr must hold it: the option or parameter and its range
+};
+
+void expect_usage_errors(const std::string& command, const std::vector<OptionCase>& cases) {
+  for (const OptionCase& c : cases) {
+    SCOPED_TRACE(command + " " + c.args);
+    TempDir work, logs;
+    const CliRun r = run_cefm(command + " " + c.args, work.path(), logs.path());
+    EXPECT_EQ(r.exit, 2) << r.err;
+    EXPECT_NE(r.err.find(c.fragment), std::string::npos) << "stderr lacks '" << c.fragment << "':\n"
+                                                         << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+    EXPECT_TRUE(listing(work.path()).empty()) << names_of(listing(work.path()));
+  }
+}
+
+TEST(StrictOptions, ParametersOutOfRangeAreUsageErrors) {
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
+  const std::string tetra = shell_quote((kInputs / "tetra.off").string());
+  const std::vector<OptionCase> cases = {
+      {"-o out.seg --param sdf.rays=0",
+       "parameter sdf.rays: 0 is out of range (valid: from 1 to 1024)"},
+      {"-o out.seg --param gmm.clusters=-4",
+       "parameter gmm.clusters: -4 is out of range (valid: from 0 to 16)"},
+      {"-o out.seg --param sdf.cone_angle_deg=180",
+       "parameter sdf.cone_angle_deg: 180 is out of range (valid: greater than 0 and less than "
+       "180)"},
+      {"-o out.seg --param sdf.outliers=3",
+       "parameter sdf.outliers: 3 is out of range (valid: one of 0"},
+      {"-o out.seg --param graph_cut.eps=0", "parameter graph_cut.eps: 0 is out of range"},
+      {"-o out.seg --param gmm.seed=-1", "parameter gmm.seed: -1 is out of range"},
+      {"-o out.seg --param sdf.rays=4294967297", "parameter sdf.rays: 4294967297 is out of range"},
+      {"-o out.seg --param gmm.auto_min_clusters=5",
+       "gmm.auto_min_clusters (5) and gmm.auto_max_clusters (4)"},
+      {"-o out.seg --threads -3", "--threads: Value -3 not in range 0 to 4096"},
+  };
+  expect_usage_errors("segment " + tetra, cases);
+  expect_usage_errors("psb " + shell_quote(kInputs.string()),
+                      {{"-o res --param split.samples=1", "parameter split.samples: 1"},
+                       {"-o res --threads -1", "--threads: Value -1 not in range"}});
+}
+
+TEST(StrictOptions, BatchOptionsOutOfRangeAreUsageErrors) {
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
+  const std::string batch = "batch " + shell_quote((kInputs / "tetra.off").string()) +
+                            " --out-dir out --report report.ndjson";
+  expect_usage_errors(batch, {
+                                 {"--threads -3", "--threads: Value -3 not in range 0 to 4096"},
+                                 {"--in-flight 0", "--in-flight: Value 0 not in range 1 to 1024"},
+                                 {"--shard-count 0", "--shard-count: Value 0 not in range"},
+                                 {"--param iteration.max_depth=65",
+                                  "parameter iteration.max_depth: 65 is out of range"},
+                                 {"--param merge.max_concave_fraction=1.5",
+                                  "parameter merge.max_concave_fraction: 1.5 is out of range"},
+                             });
+}
+
+TEST(StrictOptions, PictureOptionsOutOfRangeAreUsageErrors) {
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
+  const std::string tetra = shell_quote((kInputs / "tetra.off").string());
+  expect_usage_errors("render " + tetra + " -o out.png",
+                      {{"--size 0x5", "--size takes WxH, each from 1 to 16384"},
+                       {"--size 16385x5", "--size takes WxH, each from 1 to 16384"},
+                       {"--elevation 91", "--elevation: Value 91 not in range"},
+                       {"--azimuth -361", "--azimuth: Value -361 not in range"},
+                       {"--threads -2", "--threads: Value -2 not in range"}});
+  expect_usage_errors("sheet " + tetra + " -o out.png",
+                      {{"--columns 0", "--columns: Value 0 not in range 1 to 32768"},
+                       {"--cell 3x0", "--cell takes WxH, each from 1 to 16384"}});
+}
+
+// ---------------------------------------------------------------------------------------
 // Atomic outputs: a failed run leaves no output and no temporary file.
 
 class AtomicOutput : public ::testing::Test {

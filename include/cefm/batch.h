@@ -44,7 +44,7 @@ struct FilesOptions {
 // Reads and segments every input. `sink` is called once per input that `filter` (when
 // given) lets through, as each finishes, possibly from several threads at once (each call
 // with its own input); an exception it throws is ignored. Throws cefm::Error (kUsage) for
-// invalid options.
+// invalid options or parameters (validate(), params.h), before reading any input.
 void segment_files(const std::vector<std::string>& inputs, const FilesOptions& options,
                    const std::function<void(FileResult&)>& sink,
                    const std::function<bool(size_t index, const std::string& input)>& filter = {});
@@ -97,8 +97,8 @@ struct BatchSummary {
 // atomically, so an interrupted run leaves no partial file and skip_existing resumes it) and
 // appends its record to the report as it finishes, one whole line at a time. `on_record` is
 // called once per finished input, one call at a time. Throws cefm::Error (kUsage for a bad
-// format, shard or empty input list; kIo when out_dir or the report cannot be created);
-// failures of single inputs are records, not exceptions.
+// format, shard, parameter or empty input list; kIo when out_dir or the report cannot be
+// created); failures of single inputs are records, not exceptions.
 BatchSummary batch(const BatchOptions& options,
                    const std::function<void(const BatchRecord&)>& on_record = {});
 

@@ -199,12 +199,22 @@ struct Params {
 // `cefm segment --print-params` prints it; `indent` as nlohmann::json's dump (-1: one line).
 std::string params_to_json(const Params& params, int indent = 2);
 
+// Every parameter has a range of valid values, listed beside its name in src/api/params.cpp
+// (e.g. sdf.rays from 1 to 1024, sdf.cone_angle_deg between 0 and 180 exclusive, an enum
+// one of its values); a floating-point value must also be finite.
+
 // Sets one parameter from its name ("sdf.rays") and a JSON value ("12", "0.5", "true").
-// Throws cefm::Error (Kind::kUsage) naming the parameter when the name is unknown or the
-// value does not parse or has the wrong type (an integer parameter takes no fraction).
+// Throws cefm::Error (Kind::kUsage) naming the parameter when the name is unknown, or the
+// value does not parse, has the wrong type (an integer parameter takes no fraction) or is
+// out of the parameter's range (the message gives the range).
 void set_param(Params& params, const std::string& name, const std::string& value);
 // The same from "stage.name=value", the form `--param` takes.
 void set_param(Params& params, const std::string& assignment);
+
+// Checks every parameter against its range, and that gmm.auto_min_clusters does not exceed
+// gmm.auto_max_clusters. Throws cefm::Error (Kind::kUsage) naming the first parameter out of
+// range and giving its range. segment(), sdf(), segment_files() and batch() call it first.
+void validate(const Params& params);
 
 // Every parameter's name ("stage.name"), in the order params_to_json's table lists them.
 std::vector<std::string> param_names();

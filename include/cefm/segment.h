@@ -103,8 +103,9 @@ struct Segmentation {
 // The full method with the default parameters, as `cefm segment MESH` runs it.
 Segmentation segment(const Mesh& mesh);
 // Throws cefm::Error: kInvalidInput when the mesh has no triangles or only degenerate
-// ones; kUsage for an out-of-range option (clusters outside 0..16, threads < 0);
-// kCancelled when the cancel flag was raised; kInternal for anything else that fails.
+// ones; kUsage for a parameter out of its range (validate(), params.h) or an out-of-range
+// option (clusters outside 0..16, threads < 0); kCancelled when the cancel flag was raised;
+// kInternal for anything else that fails.
 Segmentation segment(const Mesh& mesh, const Params& params, const SegmentOptions& options = {});
 
 // The shape diameter function alone (paper Sec. 3.1, docs/METHOD.md step 1), on the mesh

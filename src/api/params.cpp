@@ -1,7 +1,12 @@
-// The parameter struct by name: `--print-params`, `--param stage.name=value`, the JSON record.
+// The parameter struct by name: `--print-params`, `--param stage.name=value`, the JSON record,
+// and the range of values each parameter takes.
 #include <cefm/error.h>
 #include <cefm/params.h>
 
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <type_traits>
@@ -11,80 +16,192 @@ namespace {
 
 using nlohmann::json;
 
-// An enum member travels as its integer value (the comment at each use lists them).
+constexpr int kIntMax = std::numeric_limits<int>::max();
+
+// The values one parameter takes: from lo to hi, each end included unless marked open
+// (floating point only). An enum's are its integer values 0..n-1, `names` saying what each
+// means. Every floating-point value must be finite, whatever its range.
+template <typename T>
+struct Range {
+  T lo, hi;
+  bool lo_open = false, hi_open = false;
+  const char* names = nullptr;
+};
+
+template <typename T>
+Range<T> closed(T lo, T hi) {
+  return {lo, hi};
+}
+// (lo, hi]
+Range<double> above(double lo, double hi) { return {lo, hi, true, false}; }
+// (lo, hi)
+Range<double> between(double lo, double hi) { return {lo, hi, true, true}; }
+const Range<bool> kBool{false, true};
+const Range<uint64_t> kAnyUint64{0, std::numeric_limits<uint64_t>::max()};
+
+// An enum member travels as its integer value, one of `names` ("0 a, 1 b, ...", n entries).
 template <typename Visitor, typename Enum>
-void visit_enum(Visitor& v, const char* stage, const char* name, Enum& member) {
+void visit_enum(Visitor& v, const char* stage, const char* name, Enum& member, int n,
+                const char* names) {
   int value = static_cast<int>(member);
-  v(stage, name, value);
+  v(stage, name, value, Range<int>{0, n - 1, false, false, names});
   member = static_cast<Enum>(value);
 }
 
-// One table drives both directions, so a member cannot be printed but not settable.
+// One table drives every direction (print, set, validate), so a member cannot be printed but
+// not settable, nor settable without its range. Ranges: what the method is defined for
+// (angles, fractions, a positive epsilon inside a logarithm), capped where a larger value
+// only costs time (ray and ring counts) or could overflow the cut's weights.
 template <typename Visitor>
 void visit_params(Params& p, Visitor&& v) {
-  v("sdf", "rays", p.sdf.rays);
-  v("sdf", "cone_angle_deg", p.sdf.cone_angle_deg);
-  // 0 uniform in angle, 1 tangent disk (CGAL-like)
-  visit_enum(v, "sdf", "cone_spacing", p.sdf.cone_spacing);
-  // 0 face's first vertex, 1 world axes (CGAL)
-  visit_enum(v, "sdf", "cone_frame", p.sdf.cone_frame);
-  visit_enum(v, "sdf", "outliers", p.sdf.outliers);  // 0 median abs deviation, 1 std dev, 2 none
-  v("sdf", "outlier_mad", p.sdf.outlier_mad);
-  v("sdf", "outlier_stddev", p.sdf.outlier_stddev);
-  v("sdf", "inverse_angle_weights", p.sdf.inverse_angle_weights);
-  v("sdf", "weight_angle_floor_deg", p.sdf.weight_angle_floor_deg);
-  v("sdf", "normalize_alpha", p.sdf.normalize_alpha);
-  v("sdf", "smoothing_rings", p.sdf.smoothing_rings);
-  v("sdf", "smoothing_range_sigma", p.sdf.smoothing_range_sigma);
-  v("sdf", "smoothing_spatial_sigma", p.sdf.smoothing_spatial_sigma);
-  v("sdf", "morton_order", p.sdf.morton_order);
-  v("sdf", "self_hit_offset", p.sdf.self_hit_offset);
-  v("gmm", "clusters", p.gmm.clusters);
-  v("gmm", "auto_min_clusters", p.gmm.auto_min_clusters);
-  v("gmm", "auto_max_clusters", p.gmm.auto_max_clusters);
-  v("gmm", "max_iterations", p.gmm.max_iterations);
-  v("gmm", "tolerance", p.gmm.tolerance);
-  v("gmm", "variance_floor", p.gmm.variance_floor);
-  v("gmm", "seed", p.gmm.seed);
-  v("gmm", "histogram_bins", p.gmm.histogram_bins);
-  visit_enum(v, "gmm", "init", p.gmm.init);  // 0 k-means++, 1 quantiles
-  v("graph_cut", "lambda", p.graph_cut.lambda);
-  v("graph_cut", "mu", p.graph_cut.mu);
-  v("graph_cut", "eps", p.graph_cut.eps);
-  v("graph_cut", "convex_edge_factor", p.graph_cut.convex_edge_factor);
-  v("graph_cut", "normalize_edge_lengths", p.graph_cut.normalize_edge_lengths);
-  v("graph_cut", "max_cycles", p.graph_cut.max_cycles);
-  v("parts", "min_faces", p.parts.min_faces);
-  v("parts", "min_area_fraction", p.parts.min_area_fraction);
-  v("convexity", "threshold", p.convexity.threshold);
-  v("convexity", "degenerate_hull_ratio", p.convexity.degenerate_hull_ratio);
-  v("local_depth", "rings", p.local_depth.rings);
-  v("split", "samples", p.split.samples);
-  v("split", "top_pairs", p.split.top_pairs);
-  v("split", "clamp_negative_depth", p.split.clamp_negative_depth);
-  v("split", "mu", p.split.mu);
-  v("split", "eps", p.split.eps);
-  v("split", "normalize_edge_lengths", p.split.normalize_edge_lengths);
-  v("split", "max_cycles", p.split.max_cycles);
-  // 0 plane wave, 1 point source
-  visit_enum(v, "split", "geodesic_update", p.split.geodesic_update);
-  v("iteration", "max_depth", p.iteration.max_depth);
-  v("iteration", "min_part_faces", p.iteration.min_part_faces);
-  v("iteration", "min_part_area_fraction", p.iteration.min_part_area_fraction);
-  v("merge", "enabled", p.merge.enabled);
-  // 0 concave fraction, 1 local depth, 2 signed angle
-  visit_enum(v, "merge", "criterion", p.merge.criterion);
-  v("merge", "concave_angle_deg", p.merge.concave_angle_deg);
-  v("merge", "max_concave_fraction", p.merge.max_concave_fraction);
-  // 0 angle, 1 curvature (resolution-independent)
-  visit_enum(v, "merge", "concave_test", p.merge.concave_test);
-  v("merge", "concave_curvature", p.merge.concave_curvature);
-  v("merge", "sharp_concave_deg", p.merge.sharp_concave_deg);
-  v("merge", "max_local_depth", p.merge.max_local_depth);
-  v("merge", "max_signed_angle_deg", p.merge.max_signed_angle_deg);
-  v("merge", "require_convex_union", p.merge.require_convex_union);
-  v("merge", "small_area_fraction", p.merge.small_area_fraction);
-  v("repair", "weld_tolerance", p.repair.weld_tolerance);
+  v("sdf", "rays", p.sdf.rays, closed(1, 1024));
+  v("sdf", "cone_angle_deg", p.sdf.cone_angle_deg, between(0.0, 180.0));
+  visit_enum(v, "sdf", "cone_spacing", p.sdf.cone_spacing, 2,
+             "0 (uniform in angle), 1 (tangent disk, CGAL-like)");
+  visit_enum(v, "sdf", "cone_frame", p.sdf.cone_frame, 2,
+             "0 (the face's first vertex), 1 (world axes, CGAL)");
+  visit_enum(v, "sdf", "outliers", p.sdf.outliers, 3,
+             "0 (median absolute deviation), 1 (standard deviation), 2 (none)");
+  v("sdf", "outlier_mad", p.sdf.outlier_mad, closed(0.0, 1e6));
+  v("sdf", "outlier_stddev", p.sdf.outlier_stddev, closed(0.0, 1e6));
+  v("sdf", "inverse_angle_weights", p.sdf.inverse_angle_weights, kBool);
+  v("sdf", "weight_angle_floor_deg", p.sdf.weight_angle_floor_deg, closed(0.0, 90.0));
+  // Below 1e-6 the normalisation log(1 + alpha x) / log(1 + alpha) loses its precision.
+  v("sdf", "normalize_alpha", p.sdf.normalize_alpha, closed(1e-6, 1e6));
+  v("sdf", "smoothing_rings", p.sdf.smoothing_rings, closed(0, 10));
+  v("sdf", "smoothing_range_sigma", p.sdf.smoothing_range_sigma, above(0.0, 1e6));
+  v("sdf", "smoothing_spatial_sigma", p.sdf.smoothing_spatial_sigma, above(0.0, 1e6));
+  v("sdf", "morton_order", p.sdf.morton_order, kBool);
+  // A start beyond 1% of the diagonal loses real hits on thin parts.
+  v("sdf", "self_hit_offset", p.sdf.self_hit_offset, closed(0.0, 0.01));
+  v("gmm", "clusters", p.gmm.clusters, closed(0, 16));  // 0: by BIC
+  v("gmm", "auto_min_clusters", p.gmm.auto_min_clusters, closed(1, 16));
+  v("gmm", "auto_max_clusters", p.gmm.auto_max_clusters, closed(1, 16));  // >= the min
+  v("gmm", "max_iterations", p.gmm.max_iterations, closed(1, 100000));
+  v("gmm", "tolerance", p.gmm.tolerance, closed(0.0, 1.0));
+  // The normalised SDF lies in [0, 1], so no variance exceeds 1/4.
+  v("gmm", "variance_floor", p.gmm.variance_floor, above(0.0, 1.0));
+  v("gmm", "seed", p.gmm.seed, kAnyUint64);
+  v("gmm", "histogram_bins", p.gmm.histogram_bins, closed(0, 1 << 24));  // 0: every value
+  visit_enum(v, "gmm", "init", p.gmm.init, 2, "0 (k-means++), 1 (quantiles)");
+  v("graph_cut", "lambda", p.graph_cut.lambda, closed(0.0, 1e6));
+  v("graph_cut", "mu", p.graph_cut.mu, closed(0.0, 1e6));
+  // Inside -log(x + eps) of Eqs. 2-4, x in [0, 1]: up to 1 every edge weight stays positive.
+  v("graph_cut", "eps", p.graph_cut.eps, above(0.0, 1.0));
+  v("graph_cut", "convex_edge_factor", p.graph_cut.convex_edge_factor, closed(0.0, 1e6));
+  v("graph_cut", "normalize_edge_lengths", p.graph_cut.normalize_edge_lengths, kBool);
+  v("graph_cut", "max_cycles", p.graph_cut.max_cycles, closed(0, 10000));
+  v("parts", "min_faces", p.parts.min_faces, closed(0, kIntMax));
+  v("parts", "min_area_fraction", p.parts.min_area_fraction, closed(0.0, 1.0));
+  v("convexity", "threshold", p.convexity.threshold, closed(0.0, 1.0));  // C(P) is in [0, 1]
+  v("convexity", "degenerate_hull_ratio", p.convexity.degenerate_hull_ratio, closed(0.0, 1.0));
+  v("local_depth", "rings", p.local_depth.rings, closed(1, 10));
+  v("split", "samples", p.split.samples, closed(2, 1000));
+  v("split", "top_pairs", p.split.top_pairs, closed(1, 1000000));
+  v("split", "clamp_negative_depth", p.split.clamp_negative_depth, kBool);
+  v("split", "mu", p.split.mu, closed(0.0, 1e6));
+  v("split", "eps", p.split.eps, above(0.0, 1.0));
+  v("split", "normalize_edge_lengths", p.split.normalize_edge_lengths, kBool);
+  v("split", "max_cycles", p.split.max_cycles, closed(0, 10000));
+  visit_enum(v, "split", "geodesic_update", p.split.geodesic_update, 2,
+             "0 (plane wave), 1 (point source)");
+  v("iteration", "max_depth", p.iteration.max_depth, closed(0, 64));
+  v("iteration", "min_part_faces", p.iteration.min_part_faces, closed(1, kIntMax));
+  v("iteration", "min_part_area_fraction", p.iteration.min_part_area_fraction, closed(0.0, 1.0));
+  v("merge", "enabled", p.merge.enabled, kBool);
+  visit_enum(v, "merge", "criterion", p.merge.criterion, 3,
+             "0 (concave fraction), 1 (local depth), 2 (signed angle)");
+  v("merge", "concave_angle_deg", p.merge.concave_angle_deg, closed(0.0, 180.0));
+  v("merge", "max_concave_fraction", p.merge.max_concave_fraction, closed(0.0, 1.0));
+  visit_enum(v, "merge", "concave_test", p.merge.concave_test, 2,
+             "0 (angle), 1 (curvature, resolution-independent)");
+  v("merge", "concave_curvature", p.merge.concave_curvature, closed(0.0, 1e6));
+  v("merge", "sharp_concave_deg", p.merge.sharp_concave_deg, closed(0.0, 180.0));
+  v("merge", "max_local_depth", p.merge.max_local_depth, closed(-1e6, 1e6));
+  v("merge", "max_signed_angle_deg", p.merge.max_signed_angle_deg, closed(-180.0, 180.0));
+  v("merge", "require_convex_union", p.merge.require_convex_union, kBool);
+  v("merge", "small_area_fraction", p.merge.small_area_fraction, closed(0.0, 1.0));
+  // A weld beyond 1% of the diagonal joins features, not seams.
+  v("repair", "weld_tolerance", p.repair.weld_tolerance, closed(0.0, 0.01));
+}
+
+// Shortest text that reads back as the same number.
+template <typename T>
+std::string number_text(T x) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return x ? "true" : "false";
+  } else {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, x);
+    return std::string(buf, r.ptr);
+  }
+}
+
+// "from 1 to 1024", "greater than 0 and at most 1", "one of 0 (...), 1 (...)".
+template <typename T>
+std::string range_text(const Range<T>& r) {
+  if (r.names != nullptr) return std::string("one of ") + r.names;
+  if constexpr (std::is_same_v<T, bool>) {
+    return "true or false";
+  } else {
+    const std::string lo = number_text(r.lo), hi = number_text(r.hi);
+    if (!r.lo_open && !r.hi_open) return "from " + lo + " to " + hi;
+    return (r.lo_open ? "greater than " : "at least ") + lo + " and " +
+           (r.hi_open ? "less than " : "at most ") + hi;
+  }
+}
+
+template <typename T>
+bool in_range(const Range<T>& r, T x) {
+  if constexpr (std::is_floating_point_v<T>) {
+    if (!std::isfinite(x)) return false;
+    return (r.lo_open ? x > r.lo : x >= r.lo) && (r.hi_open ? x < r.hi : x <= r.hi);
+  } else {
+    return x >= r.lo && x <= r.hi;
+  }
+}
+
+Error out_of_range(const std::string& name, const std::string& value, const std::string& range) {
+  return Error(Error::Kind::kUsage,
+               "parameter " + name + ": " + value + " is out of range (valid: " + range + ")");
+}
+
+// The value of `parsed` as a T when it is one and within `r`; throws Error (kUsage) naming
+// the parameter otherwise.
+template <typename T>
+T checked_value(const json& parsed, const Range<T>& r, const std::string& name,
+                const std::string& text) {
+  auto usage = [&](const std::string& what) {
+    return Error(Error::Kind::kUsage, "parameter " + name + ": '" + text + "' " + what);
+  };
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!parsed.is_boolean()) throw usage("has the wrong type (true or false)");
+    return parsed.get<bool>();
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!parsed.is_number()) throw usage("has the wrong type (a number)");
+    const T x = parsed.get<T>();
+    if (!in_range(r, x)) throw out_of_range(name, text, range_text(r));
+    return x;
+  } else {
+    if (!parsed.is_number_integer()) throw usage("has the wrong type (an integer)");
+    // Compared before narrowing, as the widest integer of the value's sign.
+    bool inside = false;
+    if constexpr (std::is_unsigned_v<T>) {
+      if (parsed.is_number_unsigned()) {
+        const uint64_t u = parsed.get<uint64_t>();
+        inside = u >= r.lo && u <= r.hi;
+      }
+    } else if (parsed.is_number_unsigned()) {
+      const uint64_t u = parsed.get<uint64_t>();
+      inside = r.hi >= 0 && u <= static_cast<uint64_t>(r.hi) &&
+               (r.lo <= 0 || u >= static_cast<uint64_t>(r.lo));
+    } else {
+      const int64_t i = parsed.get<int64_t>();
+      inside = i >= r.lo && i <= r.hi;
+    }
+    if (!inside) throw out_of_range(name, text, range_text(r));
+    return parsed.get<T>();
+  }
 }
 
 }  // namespace
@@ -92,8 +209,9 @@ void visit_params(Params& p, Visitor&& v) {
 std::string params_to_json(const Params& params, int indent) {
   Params copy = params;
   json j = json::object();
-  visit_params(copy,
-               [&](const char* stage, const char* name, auto& value) { j[stage][name] = value; });
+  visit_params(copy, [&](const char* stage, const char* name, auto& value, const auto&) {
+    j[stage][name] = value;
+  });
   return j.dump(indent);
 }
 
@@ -101,25 +219,35 @@ void set_param(Params& params, const std::string& name, const std::string& value
   const auto dot = name.find('.');
   const std::string stage = dot == std::string::npos ? std::string() : name.substr(0, dot);
   const std::string member = dot == std::string::npos ? name : name.substr(dot + 1);
-  auto usage = [](const std::string& message) { return Error(Error::Kind::kUsage, message); };
   bool found = false;
-  visit_params(params, [&](const char* s, const char* n, auto& target) {
+  visit_params(params, [&](const char* s, const char* n, auto& target, const auto& range) {
     if (found || stage != s || member != n) return;
     found = true;
     json parsed;
     try {
       parsed = json::parse(value);
     } catch (const json::exception&) {
-      throw usage("parameter " + name + ": cannot parse '" + value + "'");
+      throw Error(Error::Kind::kUsage, "parameter " + name + ": cannot parse '" + value + "'");
     }
-    using T = std::decay_t<decltype(target)>;
-    const bool ok = std::is_same_v<T, bool>       ? parsed.is_boolean()
-                    : std::is_floating_point_v<T> ? parsed.is_number()
-                                                  : parsed.is_number_integer();
-    if (!ok) throw usage("parameter " + name + ": '" + value + "' has the wrong type");
-    target = parsed.get<T>();
+    target = checked_value(parsed, range, name, value);
   });
-  if (!found) throw usage("unknown parameter '" + name + "'");
+  if (!found) throw Error(Error::Kind::kUsage, "unknown parameter '" + name + "'");
+}
+
+void validate(const Params& params) {
+  Params copy = params;
+  visit_params(copy, [&](const char* stage, const char* name, auto& value, const auto& range) {
+    if (!in_range(range, value)) {
+      throw out_of_range(std::string(stage) + "." + name, number_text(value), range_text(range));
+    }
+  });
+  if (params.gmm.auto_min_clusters > params.gmm.auto_max_clusters) {
+    throw Error(Error::Kind::kUsage, "parameters gmm.auto_min_clusters (" +
+                                         std::to_string(params.gmm.auto_min_clusters) +
+                                         ") and gmm.auto_max_clusters (" +
+                                         std::to_string(params.gmm.auto_max_clusters) +
+                                         "): the minimum exceeds the maximum");
+  }
 }
 
 void set_param(Params& params, const std::string& assignment) {
@@ -135,7 +263,7 @@ void set_param(Params& params, const std::string& assignment) {
 std::vector<std::string> param_names() {
   Params p;
   std::vector<std::string> names;
-  visit_params(p, [&](const char* stage, const char* name, auto&) {
+  visit_params(p, [&](const char* stage, const char* name, auto&, const auto&) {
     names.push_back(std::string(stage) + "." + name);
   });
   return names;

@@ -28,6 +28,7 @@ const char* version() { return CEFM_VERSION_STRING; }
 Segmentation segment(const Mesh& mesh) { return segment(mesh, Params{}, SegmentOptions{}); }
 
 Segmentation segment(const Mesh& mesh, const Params& params, const SegmentOptions& options) {
+  validate(params);
   return steps::guarded(mesh.name(), [&] {
     steps::MeshState state(detail::step_input(mesh), params, options);
     return with_threads(options.threads, [&] { return steps::run(state); });
@@ -35,6 +36,7 @@ Segmentation segment(const Mesh& mesh, const Params& params, const SegmentOption
 }
 
 SdfValues sdf(const Mesh& mesh, const Params& params, const SegmentOptions& options) {
+  validate(params);
   return steps::guarded(mesh.name(), [&] {
     steps::MeshState state(detail::step_input(mesh), params, options);
     return with_threads(options.threads, [&] {

@@ -218,6 +218,7 @@ void run_graph(const std::vector<std::string>& inputs, const FilesOptions& optio
 void segment_files(const std::vector<std::string>& inputs, const FilesOptions& options,
                    const std::function<void(FileResult&)>& sink,
                    const std::function<bool(size_t, const std::string&)>& filter) {
+  validate(options.params);
   if (options.max_in_flight < 1) {
     throw Error(Error::Kind::kUsage, "max_in_flight must be at least 1");
   }
