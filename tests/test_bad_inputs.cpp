@@ -17,14 +17,18 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -141,13 +145,32 @@ struct CliRun {
 };
 
 // Runs cefm with `args` (already quoted) in `dir`; stdout and stderr go to files outside it.
-CliRun run_cefm(const std::string& args, const fs::path& dir, const fs::path& logs) {
+// With `file_size_limit` > 0, cefm runs under that RLIMIT_FSIZE (bytes), SIGXFSZ left at its
+// default action, as `ulimit -f` leaves it.
+CliRun run_cefm(const std::string& args, const fs::path& dir, const fs::path& logs,
+                rlim_t file_size_limit = 0) {
   const fs::path out = logs / "stdout.txt", err = logs / "stderr.txt";
   const std::string cmd = "cd " + shell_quote(dir.string()) + " && timeout " +
                           std::to_string(kTimeoutSeconds) + " " + shell_quote(kCefm.string()) +
                           " " + args + " >" + shell_quote(out.string()) + " 2>" +
                           shell_quote(err.string());
-  const int status = std::system(cmd.c_str());
+  int status = -1;
+  if (file_size_limit == 0) {
+    status = std::system(cmd.c_str());
+  } else {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const struct rlimit limit = {file_size_limit, file_size_limit};
+      const struct rlimit no_core = {0, 0};
+      ::signal(SIGXFSZ, SIG_DFL);
+      if (::setrlimit(RLIMIT_FSIZE, &limit) != 0 || ::setrlimit(RLIMIT_CORE, &no_core) != 0) {
+        ::_exit(126);
+      }
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    if (pid < 0 || ::waitpid(pid, &status, 0) != pid) status = -1;
+  }
   CliRun r;
   r.exit = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.out = read_text(out);
@@ -493,6 +516,149 @@ TEST_F(AtomicOutput, PathThroughAFileIsAnIoError) {
       << r.err;
   EXPECT_EQ(listing(work_.path()), std::set<std::string>{"plain"});
   EXPECT_EQ(read_text(work_.path() / "plain"), "not a folder\n");
+}
+
+// A full device: /dev/full refuses every write with ENOSPC, as a full disk does, for any
+// user. The output is a link to it: written in place (there is no file to replace), the
+// write fails, exit 4 names the output, and the link is neither replaced nor joined by a
+// temporary file.
+TEST_F(AtomicOutput, FullDeviceIsAnIoErrorNamingTheFile) {
+  ASSERT_TRUE(fs::exists("/dev/full"));
+  fs::create_symlink("/dev/full", work_.path() / "full.seg");
+  fs::create_symlink("/dev/full", work_.path() / "full.txt");
+  CliRun r = segment("tetra.off", "-o full.seg");
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: full.seg: cannot write: No space left on device"),
+            std::string::npos)
+      << r.err;
+  r = segment("tetra.off", "-o out.seg --sdf-out full.txt");
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: full.txt: cannot write: No space left on device"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(listing(work_.path()), (std::set<std::string>{"full.seg", "full.txt", "out.seg"}))
+      << names_of(listing(work_.path()));
+  for (const char* link : {"full.seg", "full.txt"}) {
+    EXPECT_TRUE(fs::is_symlink(work_.path() / link)) << link << " was replaced";
+  }
+  struct stat st;
+  ASSERT_EQ(::stat("/dev/full", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "/dev/full is no longer a device";
+}
+
+// The same in place write succeeds into a device that takes the bytes.
+TEST_F(AtomicOutput, OutputLinkedToADeviceIsWrittenInPlace) {
+  fs::create_symlink("/dev/null", work_.path() / "null.seg");
+  const CliRun r = segment("tetra.off", "-o null.seg -o out.seg");
+  ASSERT_EQ(r.exit, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(work_.path() / "null.seg")) << "the link was replaced by a file";
+  EXPECT_EQ(fs::read_symlink(work_.path() / "null.seg"), "/dev/null");
+  EXPECT_EQ(listing(work_.path()), (std::set<std::string>{"null.seg", "out.seg"}))
+      << names_of(listing(work_.path()));
+}
+
+// An OFF sphere of 2 * n * (n - 1) triangles (n >= 3), for outputs of a known size.
+std::string sphere_off(int n) {
+  std::string s;
+  int vertices = 2 + n * (n - 1);
+  s += "OFF\n" + std::to_string(vertices) + " " + std::to_string(2 * n * (n - 1)) + " 0\n";
+  s += "0 0 1\n0 0 -1\n";
+  for (int i = 1; i < n; ++i) {
+    const double theta = M_PI * i / n;
+    for (int j = 0; j < n; ++j) {
+      const double phi = 2 * M_PI * j / n;
+      s += std::to_string(std::sin(theta) * std::cos(phi)) + " " +
+           std::to_string(std::sin(theta) * std::sin(phi)) + " " + std::to_string(std::cos(theta)) +
+           "\n";
+    }
+  }
+  auto v = [n](int ring, int j) { return 2 + (ring - 1) * n + (j % n); };
+  for (int j = 0; j < n; ++j) {
+    s += "3 0 " + std::to_string(v(1, j)) + " " + std::to_string(v(1, j + 1)) + "\n";
+    s += "3 1 " + std::to_string(v(n - 1, j + 1)) + " " + std::to_string(v(n - 1, j)) + "\n";
+  }
+  for (int i = 1; i + 1 < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      s += "3 " + std::to_string(v(i, j)) + " " + std::to_string(v(i + 1, j)) + " " +
+           std::to_string(v(i + 1, j + 1)) + "\n";
+      s += "3 " + std::to_string(v(i, j)) + " " + std::to_string(v(i + 1, j + 1)) + " " +
+           std::to_string(v(i, j + 1)) + "\n";
+    }
+  }
+  return s;
+}
+
+// A file-size limit (RLIMIT_FSIZE, as `ulimit -f` sets it, SIGXFSZ at its default action):
+// the .seg fits under it, the binary PLY does not. Exit 4 naming the PLY, which is neither
+// there nor half there as a temporary file; the .seg is whole.
+TEST_F(AtomicOutput, FileSizeLimitIsAnIoErrorAndLeavesNoPartialFile) {
+  constexpr int n = 30;  // 1740 triangles, 872 vertices
+  const int faces = 2 * n * (n - 1);
+  { std::ofstream(logs_.path() / "sphere.off") << sphere_off(n); }
+  const rlim_t limit = 16384;
+  // The PLY: its header, 24 bytes a vertex, 1 + 12 + 3 + 4 a face; well above the limit.
+  ASSERT_GT(872 * 24 + faces * 20, static_cast<int>(limit));
+  const CliRun r = run_cefm("segment " + shell_quote((logs_.path() / "sphere.off").string()) +
+                                " --stage initial -o out.seg -o out.ply",
+                            work_.path(), logs_.path(), limit);
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: out.ply: cannot write: File too large"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(listing(work_.path()), std::set<std::string>{"out.seg"})
+      << names_of(listing(work_.path()));
+  const std::string seg = read_text(work_.path() / "out.seg");
+  EXPECT_EQ(std::count(seg.begin(), seg.end(), '\n'), faces);
+}
+
+// `cefm batch` meets a write failure for one input: that input is recorded as failed (exit
+// code 4 and the reason naming its output), the others are written whole, and no temporary
+// file is left. One output is a link to /dev/full, the other inputs' outputs are files.
+TEST_F(AtomicOutput, BatchRecordsAFailedWriteAndGoesOn) {
+  for (const char* name : {"a.off", "b.off", "c.off"})
+    fs::copy_file(kInputs / "tetra.off", logs_.path() / name);
+  fs::create_directory(work_.path() / "out");
+  fs::create_symlink("/dev/full", work_.path() / "out" / "b.seg");
+  const std::string in = logs_.path().string();
+  const CliRun r =
+      run_cefm("batch --quiet --report report.ndjson --out-dir out " + shell_quote(in + "/a.off") +
+                   " " + shell_quote(in + "/b.off") + " " + shell_quote(in + "/c.off"),
+               work_.path(), logs_.path());
+  EXPECT_EQ(r.exit, 1) << r.err;
+  EXPECT_EQ(listing(work_.path() / "out"), (std::set<std::string>{"a.seg", "b.seg", "c.seg"}))
+      << names_of(listing(work_.path() / "out"));
+  EXPECT_TRUE(fs::is_symlink(work_.path() / "out" / "b.seg"));
+  EXPECT_EQ(read_text(work_.path() / "out" / "a.seg"), read_text(work_.path() / "out" / "c.seg"));
+  std::ifstream report(work_.path() / "report.ndjson");
+  std::string line;
+  std::map<std::string, nlohmann::json> records;
+  while (std::getline(report, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << line;
+    records[fs::path(j.value("input", "")).filename().string()] = j;
+  }
+  ASSERT_EQ(records.size(), 3u);
+  EXPECT_EQ(records["a.off"].value("status", ""), "ok");
+  EXPECT_EQ(records["c.off"].value("status", ""), "ok");
+  EXPECT_EQ(records["b.off"].value("status", ""), "failed");
+  EXPECT_EQ(records["b.off"].value("exit_code", 0), 4);
+  EXPECT_NE(records["b.off"].value("error", "").find("out/b.seg: cannot write: No space left"),
+            std::string::npos)
+      << records["b.off"].dump();
+}
+
+// A report that cannot be written is an error of the whole run (exit 4 naming it), after
+// every input was done.
+TEST_F(AtomicOutput, BatchReportOnAFullDeviceIsAnIoError) {
+  fs::create_symlink("/dev/full", work_.path() / "report.ndjson");
+  const CliRun r = run_cefm("batch --quiet --report report.ndjson --out-dir out " +
+                                shell_quote((kInputs / "tetra.off").string()),
+                            work_.path(), logs_.path());
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: report.ndjson: cannot append to the report: No space left "
+                       "on device (1 of 1 records lost)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(listing(work_.path() / "out"), std::set<std::string>{"tetra.seg"});
 }
 
 }  // namespace

@@ -13,7 +13,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -30,8 +30,6 @@
 #include <vector>
 
 #include "test_data.h"
-
-extern char** environ;
 
 namespace cefm {
 namespace {
@@ -80,27 +78,42 @@ bool write_text(const fs::path& p, const std::string& text) {
   return out.good();
 }
 
+// How a child runs: under a file-size limit (RLIMIT_FSIZE, bytes; SIGXFSZ at its default
+// action, as `ulimit -f` leaves it), and/or behind a wrapper command (argv before cefm's).
+struct ChildOptions {
+  rlim_t file_size_limit = 0;  // 0: none
+  std::vector<std::string> wrapper;
+};
+
 // A child process running `cefm ARGS...`, stdout and stderr to files.
 class Child {
  public:
-  Child(const std::vector<std::string>& args, const fs::path& log) : log_(log) {
-    std::vector<std::string> argv_s{kCefm.string()};
+  Child(const std::vector<std::string>& args, const fs::path& log, const ChildOptions& o = {})
+      : log_(log) {
+    std::vector<std::string> argv_s = o.wrapper;
+    argv_s.push_back(kCefm.string());
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (std::string& a : argv_s) argv.push_back(a.data());
     argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
     const std::string out = log.string() + ".out", err = log.string() + ".err";
-    int rc = posix_spawn_file_actions_addopen(&actions, 1, out.c_str(),
-                                              O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (rc == 0) {
-      rc = posix_spawn_file_actions_addopen(&actions, 2, err.c_str(),
-                                            O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    // Everything the child needs is made before the fork: it only calls async-signal-safe
+    // functions before exec.
+    const struct rlimit limit = {o.file_size_limit, o.file_size_limit};
+    const struct rlimit no_core = {0, 0};
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fo < 0 || fe < 0 || ::dup2(fo, 1) < 0 || ::dup2(fe, 2) < 0) ::_exit(126);
+      ::signal(SIGXFSZ, SIG_DFL);
+      if (o.file_size_limit > 0 &&
+          (::setrlimit(RLIMIT_FSIZE, &limit) != 0 || ::setrlimit(RLIMIT_CORE, &no_core) != 0)) {
+        ::_exit(126);
+      }
+      ::execvp(argv[0], argv.data());
+      ::_exit(127);
     }
-    if (rc == 0) rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) pid_ = -1;
   }
   ~Child() {
     if (pid_ > 0 && !done_) {
@@ -261,6 +274,29 @@ class BatchCrash : public ::testing::Test {
       }
     }
     return done;
+  }
+
+  // The clean run, on two threads, into dir_/clean: every output, no temporary.
+  fs::path clean_run() {
+    const fs::path clean = dir_ / "clean";
+    Child run(batch_args(clean, dir_ / "clean.ndjson", "2"), dir_ / "clean");
+    EXPECT_TRUE(run.started());
+    EXPECT_EQ(run.wait(), 0) << run.err();
+    size_t temporaries = 0;
+    EXPECT_EQ(completed(clean, &temporaries), outputs_);
+    EXPECT_EQ(temporaries, 0u);
+    return clean;
+  }
+
+  // `name` in `out` equals the clean run's (the JSON record less its timings).
+  static void expect_as_clean(const fs::path& out, const fs::path& clean, const std::string& name) {
+    if (fs::path(name).extension() == ".json") {
+      const json a = without_seconds(read_text(out / name));
+      EXPECT_FALSE(a.is_discarded()) << name << " is not JSON";
+      EXPECT_EQ(a, without_seconds(read_text(clean / name))) << name << " differs";
+    } else {
+      EXPECT_EQ(read_text(out / name), read_text(clean / name)) << name << " differs";
+    }
   }
 
   fs::path dir_;
@@ -466,6 +502,102 @@ TEST_F(BatchCrash, BadFilesAreRecordedAndTheGoodOnesFinish) {
   EXPECT_EQ(by_input[missing].value("exit_code", 0), 4);
   EXPECT_NE(by_input[missing].value("error", "").find("cannot open"), std::string::npos)
       << by_input[missing].dump();
+}
+
+// The outputs under a file-size limit (RLIMIT_FSIZE, SIGXFSZ at its default action): an
+// input any of whose outputs the limit cuts is recorded as failed with exit code 4 and the
+// output's name, and the batch goes on; what is written is whole, no temporary is left.
+TEST_F(BatchCrash, FileSizeLimitFailsTheInputsItCuts) {
+  ASSERT_NO_FATAL_FAILURE(make_inputs(1, 0));
+  const fs::path clean = clean_run();
+  ASSERT_FALSE(HasFatalFailure());
+  const rlim_t limit = 40000;
+  // Which inputs must fail: those with an output the clean run made larger than the limit.
+  std::set<std::string> too_large;
+  for (const std::string& in : inputs_) {
+    const std::string stem = fs::path(in).stem().string();
+    for (const std::string& f : kFormats) {
+      if (fs::file_size(clean / (stem + "." + f)) > limit) too_large.insert(in);
+    }
+  }
+  ASSERT_FALSE(too_large.empty());
+  ASSERT_LT(too_large.size(), inputs_.size());
+  const fs::path out = dir_ / "out";
+  ChildOptions limited;
+  limited.file_size_limit = limit;
+  Child run(batch_args(out, dir_ / "r.ndjson", "2"), dir_ / "limited", limited);
+  ASSERT_TRUE(run.started());
+  EXPECT_EQ(run.wait(), 1) << run.err();
+  size_t temporaries = 0;
+  const std::set<std::string> written = completed(out, &temporaries);
+  EXPECT_EQ(temporaries, 0u);
+  for (const std::string& name : written) expect_as_clean(out, clean, name);
+  const std::vector<json> records = read_report(dir_ / "r.ndjson");
+  EXPECT_EQ(records.size(), inputs_.size());
+  for (const json& r : records) {
+    const std::string in = r.value("input", "");
+    const std::string stem = fs::path(in).stem().string();
+    if (too_large.count(in)) {
+      EXPECT_EQ(r.value("status", ""), "failed") << r.dump();
+      EXPECT_EQ(r.value("exit_code", 0), 4) << r.dump();
+      const std::string error = r.value("error", "");
+      EXPECT_NE(error.find((out / stem).string() + "."), std::string::npos) << error;
+      EXPECT_NE(error.find("cannot write: File too large"), std::string::npos) << error;
+    } else {
+      EXPECT_EQ(r.value("status", ""), "ok") << r.dump();
+      for (const std::string& f : kFormats) EXPECT_TRUE(written.count(stem + "." + f)) << stem;
+    }
+  }
+}
+
+// A full disk for real, where a small tmpfs can be mounted (a private mount namespace, as
+// root; elsewhere the test skips: the file-size limit and /dev/full tests cover the same
+// failures on every machine). The output folder holds 96 KiB, less than the outputs need.
+TEST_F(BatchCrash, FullTmpfsFailsInputsCleanly) {
+  ASSERT_NO_FATAL_FAILURE(make_inputs(1, 0));
+  const fs::path clean = clean_run();
+  ASSERT_FALSE(HasFatalFailure());
+  uintmax_t total = 0;
+  for (const std::string& name : outputs_) total += fs::file_size(clean / name);
+  ASSERT_GT(total, 96u * 1024) << "the outputs would fit";
+  const fs::path out = dir_ / "small", copy = dir_ / "copy";
+  fs::create_directories(out);
+  fs::create_directories(copy);
+  ChildOptions tmpfs;
+  tmpfs.wrapper = {"unshare",
+                   "-m",
+                   "sh",
+                   "-c",
+                   "mount -t tmpfs -o size=96k cefm-test '" + out.string() + "' || exit 99; " +
+                       "\"$@\"; rc=$?; cp -a '" + out.string() + "'/. '" + copy.string() +
+                       "'/ || exit 98; exit $rc",
+                   "sh"};
+  Child run(batch_args(out, dir_ / "r.ndjson", "2"), dir_ / "tmpfs", tmpfs);
+  ASSERT_TRUE(run.started());
+  const int code = run.wait();
+  if (code == 99 || code == 127) GTEST_SKIP() << "no tmpfs can be mounted here: " << run.err();
+  EXPECT_EQ(code, 1) << run.err();
+  size_t temporaries = 0;
+  const std::set<std::string> written = completed(copy, &temporaries);
+  EXPECT_EQ(temporaries, 0u);
+  for (const std::string& name : written) expect_as_clean(copy, clean, name);
+  size_t ok = 0, failed = 0;
+  for (const json& r : read_report(dir_ / "r.ndjson")) {
+    const std::string stem = fs::path(r.value("input", "")).stem().string();
+    if (r.value("status", "") == "ok") {
+      ++ok;
+      for (const std::string& f : kFormats) EXPECT_TRUE(written.count(stem + "." + f)) << stem;
+    } else {
+      ++failed;
+      EXPECT_EQ(r.value("exit_code", 0), 4) << r.dump();
+      const std::string error = r.value("error", "");
+      EXPECT_NE(error.find((out / stem).string() + "."), std::string::npos) << error;
+      EXPECT_NE(error.find("No space left on device"), std::string::npos) << error;
+    }
+  }
+  EXPECT_EQ(ok + failed, inputs_.size());
+  EXPECT_GE(failed, 1u);
+  std::printf("96 KiB tmpfs: %zu inputs written, %zu failed\n", ok, failed);
 }
 
 }  // namespace

@@ -1,10 +1,13 @@
 // cefm::batch: a shard of many input files through segment_files, each one's outputs written
 // atomically and its record appended to the report as it finishes.
 #include <cefm/batch.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -100,6 +103,21 @@ void check_batch_options(const BatchOptions& o) {
   }
 }
 
+// Appends `line`, in one write(2) unless the first is cut short (a full disk); false, with
+// errno set, when it is not written whole.
+bool append_line(int fd, const std::string& line) {
+  size_t done = 0;
+  while (done < line.size()) {
+    const ssize_t n = ::write(fd, line.data() + done, line.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    done += static_cast<size_t>(n);
+  }
+  return true;
+}
+
 // The record of one finished input, its outputs written.
 BatchRecord record_of(const BatchOptions& o, FileResult& r) {
   BatchRecord rec;
@@ -184,22 +202,26 @@ BatchSummary batch(const BatchOptions& o,
   summary.inputs = inputs.size();
   summary.removed_temporaries = remove_stale_temporaries(o, inputs);
 
-  std::FILE* report = nullptr;
+  // The report is appended to with one write(2) per record on an O_APPEND descriptor: a
+  // killed run leaves whole records only, and the records of runs appending to the same
+  // report at once do not interleave.
+  int report = -1;
   if (!o.report.empty()) {
-    report = std::fopen(o.report.c_str(), "a");
-    if (report == nullptr) {
-      throw Error(Error::Kind::kIo, o.report + ": cannot open report for appending");
+    report = ::open(o.report.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0666);
+    if (report < 0) {
+      throw Error(Error::Kind::kIo,
+                  o.report + ": cannot open report for appending: " + std::strerror(errno));
     }
   }
+  std::string report_error;  // the first failed append
+  size_t records_lost = 0;
   std::mutex mutex;
-  // Each record is one write of one line, so a killed run leaves whole records only.
   auto finished = [&](FileResult& r) {
     BatchRecord rec = record_of(o, r);
     std::lock_guard<std::mutex> lock(mutex);
-    if (report != nullptr) {
-      const std::string line = to_json(rec) + "\n";
-      std::fwrite(line.data(), 1, line.size(), report);
-      std::fflush(report);
+    if (report >= 0 && !append_line(report, to_json(rec) + "\n")) {
+      if (report_error.empty()) report_error = std::strerror(errno);
+      ++records_lost;
     }
     (rec.status == "ok" ? summary.done : summary.failed) += 1;
     if (on_record) on_record(rec);
@@ -226,10 +248,17 @@ BatchSummary batch(const BatchOptions& o,
   try {
     segment_files(inputs, files, finished, filter);
   } catch (...) {
-    if (report != nullptr) std::fclose(report);
+    if (report >= 0) ::close(report);
     throw;
   }
-  if (report != nullptr) std::fclose(report);
+  if (report >= 0 && ::close(report) != 0 && report_error.empty()) {
+    report_error = std::strerror(errno);
+  }
+  if (!report_error.empty()) {
+    throw Error(Error::Kind::kIo, o.report + ": cannot append to the report: " + report_error +
+                                      " (" + std::to_string(records_lost) + " of " +
+                                      std::to_string(summary.records.size()) + " records lost)");
+  }
   return summary;
 }
 

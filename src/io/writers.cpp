@@ -71,6 +71,26 @@ void put_int(std::string* out, int64_t x) {
   out->append(buf, static_cast<size_t>(r.ptr - buf));
 }
 
+// A target that is a device or a pipe: there is no file to replace, so the bytes go straight
+// into it (renaming over it would put a regular file in the device's place).
+Status write_in_place(const std::string& path, std::string_view bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) return io_failure(path, errno_text("cannot open for writing", errno));
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      return io_failure(path, errno_text("cannot write", err));
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0) return io_failure(path, errno_text("cannot close", errno));
+  return Ok{};
+}
+
 std::string base_name(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   return slash == std::string::npos ? path : path.substr(slash + 1);
@@ -94,6 +114,11 @@ Status write_file_atomic(const std::string& path, std::string_view bytes) {
   const std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
   const std::string name = base_name(path);
   if (name.empty()) return io_failure(path, "cannot write: the path names a folder");
+  struct stat target;
+  if (::stat(path.c_str(), &target) == 0 &&
+      (S_ISCHR(target.st_mode) || S_ISBLK(target.st_mode) || S_ISFIFO(target.st_mode))) {
+    return write_in_place(path, bytes);
+  }
   const std::string tmp = dir + "." + name + ".tmp-" + std::to_string(::getpid()) + "-" +
                           std::to_string(counter.fetch_add(1));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);

@@ -17,7 +17,11 @@
 namespace cefm::io {
 
 // Writes `bytes` to `path` through `.<name>.tmp-<pid>-<counter>` in the same folder + rename.
-// On any failure the temporary file is removed and a kIo error names the step that failed.
+// On any failure (a full disk, a file-size limit, an I/O error) the temporary file is
+// removed and a kIo error names the file and the step that failed. A target that exists and
+// is a device or a pipe (/dev/null, /dev/stdout) is written in place: there is no file to
+// replace. A process killed by SIGXFSZ cannot remove its temporary file: the `cefm` command
+// ignores that signal, so a size limit is an error like any other.
 Status write_file_atomic(const std::string& path, std::string_view bytes);
 
 // One label a line, newline-terminated (the PSB `.seg` format read by parse_seg).
