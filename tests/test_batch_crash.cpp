@@ -13,6 +13,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
@@ -502,6 +504,94 @@ TEST_F(BatchCrash, BadFilesAreRecordedAndTheGoodOnesFinish) {
   EXPECT_EQ(by_input[missing].value("exit_code", 0), 4);
   EXPECT_NE(by_input[missing].value("error", "").find("cannot open"), std::string::npos)
       << by_input[missing].dump();
+}
+
+// A temporary file whose writer is alive (it holds the file's lock, as write_file_atomic
+// does from creation to rename) is not a killed run's: a batch starting meanwhile over the
+// same folder and inputs leaves it alone, and still removes one nobody holds.
+TEST_F(BatchCrash, RunningWritersTemporariesAreKept) {
+  ASSERT_NO_FATAL_FAILURE(make_inputs(1, 0));
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out);
+  const std::string first = fs::path(inputs_.front()).stem().string();
+  const std::string last = fs::path(inputs_.back()).stem().string();
+  const fs::path live = out / ("." + first + ".seg.tmp-" + std::to_string(::getpid()) + "-0");
+  const fs::path stale = out / ("." + last + ".ply.tmp-999999-3");
+  ASSERT_TRUE(write_text(live, "0\n1\n"));
+  ASSERT_TRUE(write_text(stale, "ply\npartial"));
+  const int fd = ::open(live.c_str(), O_RDWR | O_CLOEXEC);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  Child run(batch_args(out, dir_ / "r.ndjson", "2"), dir_ / "run");
+  ASSERT_TRUE(run.started());
+  const int code = run.wait();
+  ::close(fd);
+  EXPECT_EQ(code, 0) << run.err();
+  EXPECT_TRUE(fs::exists(live)) << "the running writer's temporary file was removed";
+  EXPECT_EQ(read_text(live), "0\n1\n");
+  EXPECT_FALSE(fs::exists(stale)) << "the killed run's temporary file was kept";
+  EXPECT_NE(run.err().find("removed 1 temporary file(s)"), std::string::npos) << run.err();
+  size_t temporaries = 0;
+  EXPECT_EQ(completed(out, &temporaries), outputs_);
+  EXPECT_EQ(temporaries, 1u);  // the live one
+}
+
+// Several `cefm batch` processes over one output folder and the same inputs at once: one
+// run does every input; two more do halves of them (--shard 0/2 and 1/2, one with
+// --skip-existing); meanwhile yet others start over the whole list (with and without
+// --skip-existing and shards), each looking for temporaries left by killed runs as it
+// starts, and are killed a moment later (as a cluster's pre-empted jobs are). The three
+// complete runs succeed; a last run with --skip-existing finishes what the killed ones left,
+// and the folder equals a clean run's, every output whole, no temporary file left.
+TEST_F(BatchCrash, ConcurrentRunsOverOneFolderEqualACleanRun) {
+  ASSERT_NO_FATAL_FAILURE(make_inputs(4, 8));
+  const fs::path clean = clean_run();
+  ASSERT_FALSE(HasFatalFailure());
+  const fs::path out = dir_ / "out";
+  std::vector<std::unique_ptr<Child>> complete;
+  const std::vector<std::vector<std::string>> halves = {{"--shard", "0/2"},
+                                                        {"--shard", "1/2", "--skip-existing"}};
+  complete.push_back(
+      std::make_unique<Child>(batch_args(out, dir_ / "whole.ndjson", "1"), dir_ / "whole"));
+  for (size_t h = 0; h < halves.size(); ++h) {
+    std::vector<std::string> args =
+        batch_args(out, dir_ / ("half" + std::to_string(h) + ".ndjson"), "1");
+    args.insert(args.end(), halves[h].begin(), halves[h].end());
+    complete.push_back(std::make_unique<Child>(args, dir_ / ("half" + std::to_string(h))));
+  }
+  for (const auto& c : complete) ASSERT_TRUE(c->started());
+  const std::vector<std::vector<std::string>> variants = {
+      {"--skip-existing"}, {}, {"--shard", "2/3"}, {"--shard", "0/3", "--skip-existing"}};
+  int killed = 0;
+  for (int k = 0; !complete.front()->poll() && k < 400; ++k) {
+    std::vector<std::string> args =
+        batch_args(out, dir_ / ("killed" + std::to_string(k) + ".ndjson"), "1");
+    const auto& v = variants[static_cast<size_t>(k) % variants.size()];
+    args.insert(args.end(), v.begin(), v.end());
+    Child other(args, dir_ / ("killed" + std::to_string(k)));
+    ASSERT_TRUE(other.started());
+    std::this_thread::sleep_for(std::chrono::milliseconds(10 + (k * 37) % 90));
+    other.kill_now();
+    ++killed;
+  }
+  for (size_t c = 0; c < complete.size(); ++c) {
+    EXPECT_EQ(complete[c]->wait(), 0) << "complete run " << c << ":\n" << complete[c]->err();
+  }
+  std::printf("%d runs started and killed while the whole run went on\n", killed);
+  EXPECT_GE(killed, 10) << "the whole run ended before the others could overlap it";
+  const std::vector<json> records = read_report(dir_ / "whole.ndjson");
+  EXPECT_EQ(records.size(), inputs_.size());
+  for (const json& r : records) EXPECT_EQ(r.value("status", ""), "ok") << r.dump();
+  std::vector<std::string> args = batch_args(out, dir_ / "last.ndjson", "2");
+  args.push_back("--skip-existing");
+  Child last(args, dir_ / "last");
+  ASSERT_TRUE(last.started());
+  EXPECT_EQ(last.wait(), 0) << last.err();
+  size_t temporaries = 0;
+  EXPECT_EQ(completed(out, &temporaries), outputs_);
+  EXPECT_EQ(temporaries, 0u);
+  for (const std::string& name : outputs_) expect_as_clean(out, clean, name);
+  RecordProperty("killed_runs", killed);
 }
 
 // The outputs under a file-size limit (RLIMIT_FSIZE, SIGXFSZ at its default action): an

@@ -15,6 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "io/writers.h"
+
 namespace cefm {
 namespace {
 
@@ -32,15 +34,11 @@ std::string output_path(const BatchOptions& o, const std::string& input, const s
   return (fs::path(o.out_dir) / (fs::path(input).stem().string() + "." + fmt)).string();
 }
 
-bool is_digits(const std::string& s) {
-  return !s.empty() &&
-         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
-}
-
 // Atomic writes go through `<dir>/.<name>.tmp-<pid>-<n>` and a rename; a run killed between
 // the two leaves the temporary behind. Removes those whose <name> is one of this shard's
-// outputs: each output name belongs to one shard, so no other run is writing them. Returns
-// how many were removed.
+// outputs and whose writer is gone: another process writing the same outputs (the same
+// shard run twice, or two shardings of one list over one folder) keeps its temporaries,
+// which it holds locked (io::remove_stale_temporary). Returns how many were removed.
 size_t remove_stale_temporaries(const BatchOptions& o, const std::vector<std::string>& inputs) {
   std::set<std::string> names;
   for (const std::string& input : inputs) {
@@ -54,18 +52,10 @@ size_t remove_stale_temporaries(const BatchOptions& o, const std::vector<std::st
   std::error_code ec;
   for (auto it = fs::directory_iterator(o.out_dir, ec); !ec && it != fs::end(it);
        it.increment(ec)) {
-    const std::string file = it->path().filename().string();
-    const size_t tmp = file.rfind(".tmp-");
-    if (file.size() < 2 || file[0] != '.' || tmp == std::string::npos || tmp < 2) continue;
-    const std::string rest = file.substr(tmp + 5);
-    const size_t dash = rest.find('-');
-    if (dash == std::string::npos || !is_digits(rest.substr(0, dash)) ||
-        !is_digits(rest.substr(dash + 1))) {
-      continue;
-    }
-    if (names.count(file.substr(1, tmp - 1)) == 0) continue;
-    std::error_code rm;
-    if (fs::remove(it->path(), rm)) ++removed;
+    std::string output;
+    if (!io::is_temporary_name(it->path().filename().string(), &output)) continue;
+    if (names.count(output) == 0) continue;
+    if (io::remove_stale_temporary(it->path().string())) ++removed;
   }
   return removed;
 }

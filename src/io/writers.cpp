@@ -2,10 +2,13 @@
 #include "io/writers.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -71,6 +74,11 @@ void put_int(std::string* out, int64_t x) {
   out->append(buf, static_cast<size_t>(r.ptr - buf));
 }
 
+bool is_digits(const std::string& s) {
+  return !s.empty() &&
+         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+}
+
 // A target that is a device or a pipe: there is no file to replace, so the bytes go straight
 // into it (renaming over it would put a regular file in the device's place).
 Status write_in_place(const std::string& path, std::string_view bytes) {
@@ -119,13 +127,27 @@ Status write_file_atomic(const std::string& path, std::string_view bytes) {
       (S_ISCHR(target.st_mode) || S_ISBLK(target.st_mode) || S_ISFIFO(target.st_mode))) {
     return write_in_place(path, bytes);
   }
-  const std::string tmp = dir + "." + name + ".tmp-" + std::to_string(::getpid()) + "-" +
-                          std::to_string(counter.fetch_add(1));
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) return io_failure(path, errno_text("cannot create a temporary file", errno));
+  // Created, then locked; a cleaner (remove_stale_temporary) that removed it in between
+  // leaves it unlinked, and another name is tried.
+  int fd = -1;
+  std::string tmp;
+  for (int attempt = 0; fd < 0; ++attempt) {
+    tmp = dir + "." + name + ".tmp-" + std::to_string(::getpid()) + "-" +
+          std::to_string(counter.fetch_add(1));
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) return io_failure(path, errno_text("cannot create a temporary file", errno));
+    while (::flock(fd, LOCK_EX) != 0 && errno == EINTR) {
+    }
+    struct stat st;
+    if (::fstat(fd, &st) == 0 && st.st_nlink == 0) {
+      ::close(fd);
+      fd = -1;
+      if (attempt == 100) return io_failure(path, "the temporary file was removed 100 times");
+    }
+  }
   auto fail = [&](const char* step, int err) -> Status {
-    ::close(fd);
     ::unlink(tmp.c_str());
+    ::close(fd);
     return io_failure(path, errno_text(step, err));
   };
   size_t done = 0;
@@ -138,16 +160,11 @@ Status write_file_atomic(const std::string& path, std::string_view bytes) {
     done += static_cast<size_t>(n);
   }
   if (::fsync(fd) != 0) return fail("cannot flush to disk", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    return io_failure(path, errno_text("cannot close", err));
-  }
+  // Renamed while still open, so the lock is held until the temporary name is gone.
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    return io_failure(path, errno_text("cannot rename the temporary file into place", err));
+    return fail("cannot rename the temporary file into place", errno);
   }
+  if (::close(fd) != 0) return io_failure(path, errno_text("cannot close", errno));
   // Make the rename itself durable; a folder that cannot be opened is not an error.
   const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {
@@ -155,6 +172,33 @@ Status write_file_atomic(const std::string& path, std::string_view bytes) {
     ::close(dfd);
   }
   return Ok{};
+}
+
+bool is_temporary_name(const std::string& file, std::string* output) {
+  const size_t tmp = file.rfind(".tmp-");
+  if (file.size() < 2 || file[0] != '.' || tmp == std::string::npos || tmp < 2) return false;
+  const std::string rest = file.substr(tmp + 5);
+  const size_t dash = rest.find('-');
+  if (dash == std::string::npos || !is_digits(rest.substr(0, dash)) ||
+      !is_digits(rest.substr(dash + 1))) {
+    return false;
+  }
+  if (output != nullptr) *output = file.substr(1, tmp - 1);
+  return true;
+}
+
+bool remove_stale_temporary(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return false;
+  bool removed = false;
+  struct stat open_file, named;
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0 && ::fstat(fd, &open_file) == 0 &&
+      ::lstat(path.c_str(), &named) == 0 && open_file.st_dev == named.st_dev &&
+      open_file.st_ino == named.st_ino) {
+    removed = ::unlink(path.c_str()) == 0;
+  }
+  ::close(fd);
+  return removed;
 }
 
 std::string format_seg(const std::vector<int32_t>& labels) {

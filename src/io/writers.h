@@ -18,11 +18,22 @@ namespace cefm::io {
 
 // Writes `bytes` to `path` through `.<name>.tmp-<pid>-<counter>` in the same folder + rename.
 // On any failure (a full disk, a file-size limit, an I/O error) the temporary file is
-// removed and a kIo error names the file and the step that failed. A target that exists and
-// is a device or a pipe (/dev/null, /dev/stdout) is written in place: there is no file to
-// replace. A process killed by SIGXFSZ cannot remove its temporary file: the `cefm` command
-// ignores that signal, so a size limit is an error like any other.
+// removed and a kIo error names the file and the step that failed. The writer holds an
+// exclusive flock(2) on its temporary file from its creation until it is renamed, which is
+// how remove_stale_temporary tells a running writer's file from one a killed run left. A
+// target that exists and is a device or a pipe (/dev/null, /dev/stdout) is written in place:
+// there is no file to replace. A process killed by SIGXFSZ cannot remove its temporary file:
+// the `cefm` command ignores that signal, so a size limit is an error like any other.
 Status write_file_atomic(const std::string& path, std::string_view bytes);
+
+// True when `file` (a name, no folder) is one of write_file_atomic's temporary names; then
+// `output`, when given, is set to the name of the file it was writing.
+bool is_temporary_name(const std::string& file, std::string* output = nullptr);
+
+// Removes `path`, a temporary file of write_file_atomic, unless its writer is still running
+// (it holds the file's lock) or the file cannot be opened to take the lock (another user's).
+// True when it was removed.
+bool remove_stale_temporary(const std::string& path);
 
 // One label a line, newline-terminated (the PSB `.seg` format read by parse_seg).
 std::string format_seg(const std::vector<int32_t>& labels);
