@@ -18,9 +18,10 @@ if(CEFM_SANITIZE)
   target_link_options(cefm_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
 
-# ThreadSanitizer (-DCEFM_TSAN=ON; not together with CEFM_SANITIZE): scripts/tsan.sh runs
-# the flow-graph and batch tests with it. Debian's oneTBB and Embree are not instrumented;
-# tests/tsan.supp says what that hides.
+# ThreadSanitizer (-DCEFM_TSAN=ON; not together with CEFM_SANITIZE): scripts/tsan.sh runs the
+# suites of the loops of src/core/parallel.h with it (the kernels, the merge, segment() and
+# sdf(), the PSB runner), not the flow graph of segment_files and batch: Debian's oneTBB and
+# Embree are not instrumented; scripts/tsan.sh and tests/tsan.supp say what that hides.
 option(CEFM_TSAN "Build with ThreadSanitizer" OFF)
 if(CEFM_TSAN)
   if(CEFM_SANITIZE)

@@ -1,23 +1,33 @@
 #!/usr/bin/env bash
-# ThreadSanitizer on cefm's parallel kernels: builds the kernel test suites (SDF, GMM and graph
-# cut, fast marching and the heuristic splits, convexity and local depth, mesh repair, the
-# renderer) into build-tsan/ (or $CEFM_TSAN_BUILD_DIR) with -DCEFM_TSAN=ON and runs them with
-# oneTBB held to two threads. Any report fails the run (halt_on_error).
+# ThreadSanitizer on cefm's parallel code: builds the suites below into build-tsan/ (or
+# $CEFM_TSAN_BUILD_DIR) with -DCEFM_TSAN=ON and runs them with oneTBB held to two threads.
+# Any report fails the run (halt_on_error).
 #
-# What is covered: every loop of cefm::parallel_for (src/core/parallel.h), which tells TSan
-# about its fork and join, so a chunk that reads or writes another chunk's range is reported.
-# What is not: the flow graph of app/flow.cpp. Debian's libtbb is not built with
-# -fsanitize=thread, so TSan cannot see oneTBB pass a message from one node's thread to the
-# next; every message looks like a race (several hundred reports per run of test_flow, none
-# traced to cefm). Its determinism is checked instead by test_flow (labels identical for 1, 2
-# and 8 threads) and by the ASan+UBSan suite at one and two threads. tests/tsan.supp lists
-# what is suppressed: only reports whose innermost frame is oneTBB's own header code, and
-# calls made from inside libtbb and libembree. Extra arguments go to CMake's configure step.
+# What is covered: every loop of src/core/parallel.h (parallel_for, parallel_invoke,
+# parallel_for_each_fed), which tells TSan about its fork and join, so a chunk that reads or
+# writes another chunk's range is reported. They run in the kernel suites (SDF, GMM and
+# graph cut, fast marching and the heuristic splits, convexity and local depth, mesh repair,
+# the renderer), in the final merge (test_merge), in the whole method as segment() and sdf()
+# run it, one mesh at a time with its parts in parallel (test_api, and test_flow's tests of
+# segment() alone), and in the PSB runner, which segments and scores models in parallel
+# (test_psb).
+# What is not: the flow graph of src/batch/flow.cpp (segment_files, batch, `cefm batch`).
+# Debian's libtbb is not built with -fsanitize=thread, so TSan cannot see oneTBB pass a
+# message from one node's thread to the next; every message looks like a race (several
+# hundred reports per run of test_flow, none traced to cefm). So test_flow runs only its
+# tests that need no flow graph (FLOW_FREE below), and test_batch_crash not at all. The flow
+# graph's determinism is checked instead by test_flow (labels identical for 1, 2 and 8
+# threads) and by the ASan+UBSan suite at one and two threads. tests/tsan.supp lists what is
+# suppressed: only reports whose innermost frame is oneTBB's own header code, and calls made
+# from inside libtbb and libembree. Extra arguments go to CMake's configure step.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${CEFM_TSAN_BUILD_DIR:-$root/build-tsan}
 jobs=${CEFM_JOBS:-$(nproc)}
-tests=(test_sdf test_stage1 test_fast_marching test_stage2_geom test_mesh test_render)
+tests=(test_sdf test_stage1 test_fast_marching test_stage2_geom test_mesh test_render test_merge
+       test_api test_psb test_flow)
+# test_flow's tests that call segment() alone, not segment_files or batch.
+declare -A filter=([test_flow]="Shard.*:FlowTest.CancelFlagStopsSegment")
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCEFM_WERROR=ON \
   -DCEFM_BUILD_BENCH=OFF -DCEFM_TSAN=ON "$@"
 cmake --build "$build" -j "$jobs" --target tsan_canary "${tests[@]}"
@@ -40,7 +50,7 @@ else
 fi
 for t in "${tests[@]}"; do
   echo "== TSan: $t (CEFM_TEST_THREADS=$CEFM_TEST_THREADS)"
-  if ! "$build/tests/$t"; then
+  if ! "$build/tests/$t" --gtest_filter="${filter[$t]:-*}"; then
     echo "== TSan: $t FAILED"
     status=1
   fi

@@ -344,7 +344,7 @@ TEST_F(FlowTest, SkipExistingResumes) {
   EXPECT_EQ(lines, 7u);
 }
 
-TEST_F(FlowTest, CancelFlagStopsSegmentAndSkipsFiles) {
+TEST_F(FlowTest, CancelFlagStopsSegment) {
   std::atomic<bool> cancel{true};
   SegmentOptions options;
   options.cancel = &cancel;
@@ -354,6 +354,10 @@ TEST_F(FlowTest, CancelFlagStopsSegmentAndSkipsFiles) {
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), Error::Kind::kCancelled);
   }
+}
+
+TEST_F(FlowTest, CancelFlagSkipsFiles) {
+  std::atomic<bool> cancel{true};
   FilesOptions files;
   files.cancel = &cancel;
   int seen = 0;
