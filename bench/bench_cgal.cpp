@@ -160,8 +160,7 @@ BENCHMARK(BM_Cgal)
 // threads), cgal_ms (wall), cgal_over_cefm = cgal time / cefm time (the speed-up), and the
 // same from process CPU time (*_cpu_ms, cgal_over_cefm_cpu; with 2 threads cefm's CPU time
 // is the work summed over both).
-void BM_CefmVsCgal(benchmark::State& state) {
-  const BenchMesh& m = mesh_for_arg(state.range(0));
+void run_cefm_vs_cgal(benchmark::State& state, const BenchMesh& m) {
   auto control = thread_limit(state.range(1));
   const CgalInput* in = prepare(state, m);
   if (!in) return;
@@ -199,9 +198,21 @@ void BM_CefmVsCgal(benchmark::State& state) {
   state.counters["faces"] = m.mesh.num_faces();
   state.SetLabel(mesh_label(m));
 }
+void BM_CefmVsCgal(benchmark::State& state) { run_cefm_vs_cgal(state, mesh_for_arg(state.range(0))); }
 BENCHMARK(BM_CefmVsCgal)
     ->ArgNames({"mesh", "threads"})
     ->ArgsProduct({{10000, 20000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same on the PSB mesh nearest 10,000 faces after `levels` midpoint 1-to-4 subdivisions
+// (levels 1: PSB 224, 40,472 faces): the same shape, four times the faces.
+void BM_CefmVsCgalSubdivided(benchmark::State& state) {
+  run_cefm_vs_cgal(state, psb_subdivided(10000, static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_CefmVsCgalSubdivided)
+    ->ArgNames({"levels", "threads"})
+    ->ArgsProduct({{1}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -3,6 +3,7 @@
 // size (a closed surface of revolution with two bulges and a neck), and midpoint 1-to-4
 // subdivision. Every input is built once, outside any timed loop, and cached for the process.
 // When the PSB folder is absent, `BenchMesh::error` says so and benchmarks SkipWithError.
+// The folder is CEFM_DATA_DIR's psb/off unless the environment sets CEFM_BENCH_PSB_DIR.
 #pragma once
 
 #include "io/mesh_io.h"
@@ -37,7 +38,10 @@ struct BenchMesh {
   std::string error;  // non-empty: the mesh could not be prepared (benchmarks skip)
 };
 
-inline std::string psb_off_dir() { return std::string(CEFM_DATA_DIR) + "/psb/off"; }
+inline std::string psb_off_dir() {
+  const char* dir = std::getenv("CEFM_BENCH_PSB_DIR");
+  return dir != nullptr && *dir != '\0' ? std::string(dir) : std::string(CEFM_DATA_DIR) + "/psb/off";
+}
 
 // Face count from an OFF header without reading the body; -1 when the header is unreadable.
 inline int64_t off_header_faces(const std::string& path) {
