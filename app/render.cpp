@@ -210,11 +210,17 @@ LabelledMesh load_labelled_mesh(const std::string& mesh_path, const std::string&
 
 namespace {
 
+// Colour indices: parts touching on the welded mesh, and (with a picture) parts near each
+// other in it, are neighbours (render/render.h assign_part_colors).
 std::vector<int32_t> palette_indices(const TriMesh& mesh, const std::vector<int32_t>& parts,
-                                     int32_t num_parts,
-                                     const std::vector<int32_t>& preferred = {}) {
-  return color_parts(part_adjacency(mesh, parts, num_parts), part_face_counts(parts, num_parts),
-                     preferred);
+                                     int32_t num_parts, const std::vector<int32_t>& preferred,
+                                     const RenderResult* traced) {
+  std::vector<std::vector<int32_t>> adjacency = welded_part_adjacency(mesh, parts, num_parts);
+  if (traced != nullptr) {
+    adjacency = join_adjacency(
+        adjacency, screen_part_adjacency(*traced, parts, num_parts, screen_radius(*traced)));
+  }
+  return assign_part_colors(adjacency, part_face_counts(parts, num_parts), preferred);
 }
 
 std::vector<std::array<uint8_t, 3>> to_rgb(const std::vector<int32_t>& indices) {
@@ -226,23 +232,30 @@ std::vector<std::array<uint8_t, 3>> to_rgb(const std::vector<int32_t>& indices) 
 
 }  // namespace
 
+int screen_radius(const RenderResult& traced) {
+  const int side = std::min(traced.width, traced.height);
+  return traced.samples_per_side * std::max(2, static_cast<int>(std::lround(side / 128.0)));
+}
+
 std::vector<std::array<uint8_t, 3>> part_palette(const TriMesh& mesh,
-                                                 const std::vector<int32_t>& labels) {
+                                                 const std::vector<int32_t>& labels,
+                                                 const RenderResult* traced) {
   int32_t num_parts = 0;
   const std::vector<int32_t> parts = compact_labels(labels, &num_parts);
-  return to_rgb(palette_indices(mesh, parts, num_parts));
+  return to_rgb(palette_indices(mesh, parts, num_parts, {}, traced));
 }
 
 std::vector<std::array<uint8_t, 3>> part_palette_like(const TriMesh& mesh,
                                                       const std::vector<int32_t>& labels,
-                                                      const std::vector<int32_t>& reference) {
+                                                      const std::vector<int32_t>& reference,
+                                                      const RenderResult* traced) {
   if (reference.size() != labels.size()) {
     throw std::invalid_argument("part_palette_like: the labellings differ in length");
   }
   int32_t n = 0, nr = 0;
   const std::vector<int32_t> parts = compact_labels(labels, &n);
   const std::vector<int32_t> ref = compact_labels(reference, &nr);
-  const std::vector<int32_t> ref_color = palette_indices(mesh, ref, nr);
+  const std::vector<int32_t> ref_color = palette_indices(mesh, ref, nr, {}, traced);
   // Best overlapping reference part of each part: sorted (part, ref) pairs, counted in runs.
   std::vector<std::pair<int32_t, int32_t>> pairs;
   pairs.reserve(parts.size());
@@ -265,12 +278,22 @@ std::vector<std::array<uint8_t, 3>> part_palette_like(const TriMesh& mesh,
   for (size_t p = 0; p < preferred.size(); ++p) {
     if (best[p] >= 0) preferred[p] = ref_color[static_cast<size_t>(best[p])];
   }
-  return to_rgb(palette_indices(mesh, parts, n, preferred));
+  return to_rgb(palette_indices(mesh, parts, n, preferred, traced));
 }
 
 RenderResult render_labelled(const TriMesh& mesh, const std::vector<int32_t>& labels,
                              const RenderOptions& options) {
-  return render_mesh(mesh, labels, part_palette(mesh, labels), options);
+  RenderResult r = trace_mesh(mesh, labels, options);
+  shade_traced(mesh, part_palette(mesh, labels, &r), options, r);
+  return r;
+}
+
+RenderResult render_labelled_like(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                                  const std::vector<int32_t>& reference,
+                                  const RenderOptions& options) {
+  RenderResult r = trace_mesh(mesh, labels, options);
+  shade_traced(mesh, part_palette_like(mesh, labels, reference, &r), options, r);
+  return r;
 }
 
 void draw_text(std::vector<uint8_t>& rgba, int width, int height, int x, int y,
@@ -385,8 +408,7 @@ Cell sheet_cell(const SheetItem& item, int cell_w, int cell_h, const RenderOptio
         r = render_labelled(lm.mesh(), lm.labels, options);
       } else {
         const std::vector<int32_t> like = labels_for_triangles(lm.source, item.like);
-        r = render_mesh(lm.mesh(), lm.labels, part_palette_like(lm.mesh(), lm.labels, like),
-                        options);
+        r = render_labelled_like(lm.mesh(), lm.labels, like, options);
       }
       const int parts = r.num_parts;
       return make_cell(

@@ -3,8 +3,9 @@
 // folder, cefm's segmentation beside a human one for every model).
 //
 // Labels come from a .seg file (one label per input face, or per triangle), or from running
-// cefm on the mesh. Colours: adjacent parts (sharing a mesh edge) get different entries of
-// io/palette.h by greedy colouring. Failures are cefm::Error.
+// cefm on the mesh. Colours (part_palette): entries of io/palette.h, each part its own while
+// the palette's fixed colours last; parts that meet on the mesh welded by position, or sit
+// near each other in the picture, always differ. Failures are cefm::Error.
 #pragma once
 
 #include <cefm/mesh.h>
@@ -64,20 +65,35 @@ std::array<int, 2> parse_image_size(const std::string& text, const std::string& 
 // cannot be read.
 LabelledMesh load_labelled_mesh(const std::string& mesh_path, const std::string& seg_path);
 
-// One colour per compact part (render/render.h numbering) so that adjacent parts differ.
+// One colour per compact part (render/render.h numbering), by assign_part_colors: parts
+// that share an edge of the mesh welded by position are neighbours, and so, with `traced`
+// (trace_mesh of these labels or of any labelling of the same mesh and options), are parts
+// that lie within screen_radius samples of each other in that picture. Every part has its
+// own colour up to io::kFixedPartColors parts; neighbours always differ.
 std::vector<std::array<uint8_t, 3>> part_palette(const TriMesh& mesh,
-                                                 const std::vector<int32_t>& labels);
+                                                 const std::vector<int32_t>& labels,
+                                                 const RenderResult* traced = nullptr);
 
 // Colours for `labels` that follow `reference` (another labelling of the same faces): each
 // part prefers the colour part_palette gives the reference part it overlaps most (by faces),
-// so agreeing parts look alike; adjacent parts still differ.
+// so agreeing parts look alike; neighbours still differ.
 std::vector<std::array<uint8_t, 3>> part_palette_like(const TriMesh& mesh,
                                                       const std::vector<int32_t>& labels,
-                                                      const std::vector<int32_t>& reference);
+                                                      const std::vector<int32_t>& reference,
+                                                      const RenderResult* traced = nullptr);
 
-// render_mesh with part_palette's colours.
+// How near, in samples, two parts of a picture must come to count as neighbours: 2 output
+// pixels, or one per 128 of the shorter side when more.
+int screen_radius(const RenderResult& traced);
+
+// The picture of `labels` in part_palette's colours (chosen from the picture itself).
 RenderResult render_labelled(const TriMesh& mesh, const std::vector<int32_t>& labels,
                              const RenderOptions& options);
+
+// The same in part_palette_like's colours.
+RenderResult render_labelled_like(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                                  const std::vector<int32_t>& reference,
+                                  const RenderOptions& options);
 
 // Draws `text` (ASCII, stb_easy_font glyphs scaled by `scale`) into an RGBA8 image with its
 // top-left corner at (x, y), clipped to the image.

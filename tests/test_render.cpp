@@ -2,6 +2,7 @@
 // Embree's own hits, part colours and lines), PNG round trips, determinism across runs and
 // thread counts, and contact sheets of meshes and of PSB results.
 #include "io/mesh_io.h"
+#include "io/palette.h"
 #include "io/png.h"
 #include "render/render.h"
 #include "testing/shapes.h"
@@ -12,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <unistd.h>
@@ -296,6 +298,126 @@ TEST(Render, ColouringSeparatesNeighboursAndTheirNeighbours) {
   const std::vector<int32_t> compact = compact_labels({7, 7, -1, 3, 9, 3}, &parts);
   EXPECT_EQ(parts, 3);
   EXPECT_EQ(compact, (std::vector<int32_t>{0, 0, -1, 1, 2, 1}));
+}
+
+// Every face on its own three vertices, as flat-shaded glTF and UV seams leave a mesh.
+TriMesh unwelded(const TriMesh& mesh) {
+  std::vector<Vec3> positions;
+  std::vector<Tri> triangles;
+  for (const Tri& t : mesh.triangles()) {
+    const int32_t base = static_cast<int32_t>(positions.size());
+    for (int k = 0; k < 3; ++k) positions.push_back(mesh.position(t[k]));
+    triangles.push_back({base, base + 1, base + 2});
+  }
+  return TriMesh(std::move(positions), std::move(triangles));
+}
+
+// Distinct colours among the parts a picture shows.
+size_t colours_shown(const RenderResult& r, const std::vector<std::array<uint8_t, 3>>& palette) {
+  std::vector<std::array<uint8_t, 3>> seen;
+  for (int32_t p : r.part_ids) {
+    if (p < 0) continue;
+    const auto& c = palette[static_cast<size_t>(p)];
+    if (std::find(seen.begin(), seen.end(), c) == seen.end()) seen.push_back(c);
+  }
+  return seen.size();
+}
+
+TEST(RenderColours, PartsOfAnUnweldedMeshMeetAndDiffer) {
+  // Quarters of a box whose faces share no vertex: only welding shows where they meet.
+  const TriMesh b = unwelded(box(2.0, 2.0, 1.0, 8));
+  std::vector<int32_t> labels;
+  for (const Tri& t : b.triangles()) {
+    const Vec3 c = (b.position(t[0]) + b.position(t[1]) + b.position(t[2])) / 3.0;
+    labels.push_back((c.x() < 1.0 ? 0 : 1) + (c.y() < 1.0 ? 0 : 2));
+  }
+  int32_t n = 0;
+  const std::vector<int32_t> parts = compact_labels(labels, &n);
+  ASSERT_EQ(n, 4);
+  // Unwelded, no part touches another; welded, each quarter meets the two beside it (the
+  // one across touches it at a point only).
+  for (const auto& list : part_adjacency(b, parts, n)) EXPECT_TRUE(list.empty());
+  const auto welded = welded_part_adjacency(b, parts, n);
+  for (int32_t p = 0; p < n; ++p) EXPECT_EQ(welded[static_cast<size_t>(p)].size(), 2u) << p;
+  const auto palette = part_palette(b, labels);
+  ASSERT_EQ(palette.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    for (size_t j = i + 1; j < 4; ++j) EXPECT_NE(palette[i], palette[j]) << i << " " << j;
+  }
+  RenderOptions o;
+  o.width = 96;
+  o.height = 96;
+  o.angles = view_angles(View::kFront);
+  const RenderResult r = render_labelled(b, labels, o);
+  EXPECT_EQ(colours_shown(r, part_palette(b, labels, &r)), 4u);
+  // The boundary between the quarters is drawn: a dark pixel on the middle column.
+  int darkest = 255;
+  for (int x = 44; x <= 51; ++x) darkest = std::min(darkest, luminance(pixel(r, x, 20)));
+  EXPECT_LT(darkest, 40);
+}
+
+TEST(RenderColours, SeparatePiecesGetTheirOwnColours) {
+  // Ten spheres in a row that touch nothing: each its own colour (fewer than the palette's
+  // fixed colours).
+  std::vector<TriMesh> pieces;
+  for (int i = 0; i < 10; ++i) {
+    pieces.push_back(transformed(icosphere(1, 0.4), Eigen::Matrix3d::Identity(), 1.0,
+                                 Vec3(static_cast<double>(i), 0.0, 0.0)));
+  }
+  const TriMesh row = concatenate(pieces);
+  std::vector<int32_t> labels;
+  for (int i = 0; i < 10; ++i) labels.insert(labels.end(), pieces[0].num_faces(), i);
+  const auto palette = part_palette(row, labels);
+  ASSERT_EQ(palette.size(), 10u);
+  for (size_t i = 0; i < palette.size(); ++i) {
+    for (size_t j = i + 1; j < palette.size(); ++j) EXPECT_NE(palette[i], palette[j]);
+    // The palette's colours, so the labelled GLB and the pictures agree on what they use.
+    bool in_palette = false;
+    for (int32_t k = 0; k < io::kFixedPartColors; ++k) {
+      in_palette = in_palette || palette[i] == io::part_color(k);
+    }
+    EXPECT_TRUE(in_palette) << i;
+  }
+}
+
+TEST(RenderColours, ManyPiecesDifferFromTheirNeighboursOnScreen) {
+  // 60 small spheres on a 10 x 6 grid, none touching: more parts than fixed colours, so
+  // colours repeat, but never between two spheres next to each other in the picture.
+  std::vector<TriMesh> pieces;
+  for (int j = 0; j < 6; ++j) {
+    for (int i = 0; i < 10; ++i) {
+      pieces.push_back(transformed(icosphere(1, 0.45), Eigen::Matrix3d::Identity(), 1.0,
+                                   Vec3(static_cast<double>(i), static_cast<double>(j), 0.0)));
+    }
+  }
+  const TriMesh grid_of = concatenate(pieces);
+  std::vector<int32_t> labels;
+  for (int i = 0; i < 60; ++i) labels.insert(labels.end(), pieces[0].num_faces(), i);
+  RenderOptions o;
+  o.width = 200;
+  o.height = 120;
+  o.angles = view_angles(View::kFront);
+  const RenderResult r = render_labelled(grid_of, labels, o);
+  const auto palette = part_palette(grid_of, labels, &r);
+  ASSERT_EQ(palette.size(), 60u);
+  EXPECT_GE(colours_shown(r, palette), static_cast<size_t>(io::kFixedPartColors));
+  // Grid neighbours (right and above) differ.
+  for (int j = 0; j < 6; ++j) {
+    for (int i = 0; i < 10; ++i) {
+      const size_t p = static_cast<size_t>(j * 10 + i);
+      if (i + 1 < 10) {
+        EXPECT_NE(palette[p], palette[p + 1]) << p;
+      }
+      if (j + 1 < 6) {
+        EXPECT_NE(palette[p], palette[p + 10]) << p;
+      }
+    }
+  }
+  // Without the picture the parts have nothing to go by: still, the first 20 differ.
+  const auto blind = part_palette(grid_of, labels);
+  for (size_t i = 0; i < 20; ++i) {
+    for (size_t k = i + 1; k < 20; ++k) EXPECT_NE(blind[i], blind[k]);
+  }
 }
 
 TEST(RenderPng, DecodesToTheRequestedSizeAndIsDeterministic) {

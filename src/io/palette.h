@@ -14,6 +14,9 @@
 
 namespace cefm::io {
 
+// How many labels take the hand-picked colours below (0..19).
+inline constexpr int32_t kFixedPartColors = 20;
+
 inline std::array<uint8_t, 3> part_color(int32_t label) {
   static constexpr std::array<std::array<uint8_t, 3>, 20> kFixed = {{
       {230, 25, 75},    // red
@@ -37,6 +40,7 @@ inline std::array<uint8_t, 3> part_color(int32_t label) {
       {0, 0, 128},      // navy
       {100, 100, 100},  // dark grey
   }};
+  static_assert(kFixed.size() == static_cast<size_t>(kFixedPartColors));
   if (label < 0) return {128, 128, 128};
   if (label < static_cast<int32_t>(kFixed.size())) return kFixed[static_cast<size_t>(label)];
   // Golden-ratio hue walk, HSV -> RGB.

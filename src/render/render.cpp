@@ -2,9 +2,11 @@
 
 #include "core/parallel.h"
 #include "geometry/ray_caster.h"
+#include "io/palette.h"
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -194,13 +196,166 @@ std::vector<int32_t> color_parts(const std::vector<std::vector<int32_t>>& adjace
   return color;
 }
 
+std::vector<std::vector<int32_t>> welded_part_adjacency(const TriMesh& mesh,
+                                                        const std::vector<int32_t>& parts,
+                                                        int32_t num_parts) {
+  if (parts.size() != static_cast<size_t>(mesh.num_faces())) {
+    throw std::invalid_argument("welded_part_adjacency: one part id per face is required");
+  }
+  return part_adjacency(weld_vertices(mesh).mesh, parts, num_parts);
+}
+
+namespace {
+
+// Sorted, unique neighbour lists from unordered pairs (a, b), a != b, both in range.
+std::vector<std::vector<int32_t>> lists_from_pairs(std::vector<std::pair<int32_t, int32_t>> pairs,
+                                                   int32_t num_parts) {
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::vector<std::vector<int32_t>> adj(static_cast<size_t>(std::max(num_parts, 0)));
+  for (const auto& [a, b] : pairs) {
+    adj[static_cast<size_t>(a)].push_back(b);
+    adj[static_cast<size_t>(b)].push_back(a);
+  }
+  for (auto& list : adj) std::sort(list.begin(), list.end());
+  return adj;
+}
+
+}  // namespace
+
+std::vector<std::vector<int32_t>> screen_part_adjacency(const RenderResult& traced,
+                                                        const std::vector<int32_t>& parts,
+                                                        int32_t num_parts, int radius) {
+  const int sw = traced.camera.width;
+  const int sh = traced.camera.height;
+  if (traced.face_ids.size() != static_cast<size_t>(sw) * static_cast<size_t>(sh)) {
+    throw std::invalid_argument("screen_part_adjacency: not a traced picture");
+  }
+  auto part_at = [&](int x, int y) -> int32_t {
+    const int32_t f = traced.face_ids[static_cast<size_t>(y) * static_cast<size_t>(sw) +
+                                      static_cast<size_t>(x)];
+    if (f < 0 || static_cast<size_t>(f) >= parts.size()) return -1;
+    const int32_t p = parts[static_cast<size_t>(f)];
+    return p >= 0 && p < num_parts ? p : -1;
+  };
+  std::vector<std::pair<int32_t, int32_t>> pairs;
+  // Walks one line of samples: each hit pairs with the previous hit when that lies within
+  // `radius` and shows another part.
+  auto walk = [&](int length, auto&& at) {
+    int32_t last = -1;
+    int last_i = 0;
+    for (int i = 0; i < length; ++i) {
+      const int32_t p = at(i);
+      if (p < 0) continue;
+      if (last >= 0 && last != p && i - last_i <= radius) {
+        pairs.emplace_back(std::min(last, p), std::max(last, p));
+      }
+      last = p;
+      last_i = i;
+    }
+  };
+  for (int y = 0; y < sh; ++y) walk(sw, [&](int x) { return part_at(x, y); });
+  for (int x = 0; x < sw; ++x) walk(sh, [&](int y) { return part_at(x, y); });
+  return lists_from_pairs(std::move(pairs), num_parts);
+}
+
+std::vector<std::vector<int32_t>> join_adjacency(const std::vector<std::vector<int32_t>>& a,
+                                                 const std::vector<std::vector<int32_t>>& b) {
+  if (a.size() != b.size()) throw std::invalid_argument("join_adjacency: part counts differ");
+  std::vector<std::vector<int32_t>> out(a.size());
+  for (size_t p = 0; p < a.size(); ++p) {
+    std::set_union(a[p].begin(), a[p].end(), b[p].begin(), b[p].end(),
+                   std::back_inserter(out[p]));
+    out[p].erase(std::unique(out[p].begin(), out[p].end()), out[p].end());
+  }
+  return out;
+}
+
+std::vector<int32_t> assign_part_colors(const std::vector<std::vector<int32_t>>& adjacency,
+                                        const std::vector<int32_t>& part_faces,
+                                        const std::vector<int32_t>& preferred) {
+  std::vector<int32_t> color = color_parts(adjacency, part_faces, preferred);  // checks inputs
+  const size_t n = adjacency.size();
+  std::vector<int32_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+    return part_faces[static_cast<size_t>(a)] > part_faces[static_cast<size_t>(b)];
+  });
+  const int32_t highest = color.empty() ? 0 : *std::max_element(color.begin(), color.end());
+  // uses[c]: parts that have colour c now.
+  std::vector<int32_t> uses(static_cast<size_t>(highest) + n + 1 +
+                                static_cast<size_t>(io::kFixedPartColors),
+                            0);
+  if (n <= static_cast<size_t>(io::kFixedPartColors)) {
+    for (int32_t c : color) ++uses[static_cast<size_t>(c)];
+    std::vector<char> kept(uses.size(), 0);
+    for (int32_t p : order) {
+      int32_t& c = color[static_cast<size_t>(p)];
+      if (!kept[static_cast<size_t>(c)]) {
+        kept[static_cast<size_t>(c)] = 1;
+        continue;
+      }
+      --uses[static_cast<size_t>(c)];
+      int32_t fresh = 0;
+      while (uses[static_cast<size_t>(fresh)] > 0) ++fresh;
+      c = fresh;
+      ++uses[static_cast<size_t>(c)];
+      kept[static_cast<size_t>(c)] = 1;
+    }
+    return color;
+  }
+  // More parts than fixed colours: spread them evenly, neighbourhoods still apart.
+  std::fill(color.begin(), color.end(), -1);
+  std::vector<char> blocked(uses.size(), 0);
+  int32_t limit = io::kFixedPartColors;  // candidates: [0, limit)
+  for (int32_t p : order) {
+    const auto& near = adjacency[static_cast<size_t>(p)];
+    int32_t chosen = -1;
+    if (!preferred.empty() && preferred[static_cast<size_t>(p)] >= 0) {
+      const int32_t want = preferred[static_cast<size_t>(p)];
+      bool taken = false;
+      for (int32_t q : near) taken = taken || color[static_cast<size_t>(q)] == want;
+      if (!taken) chosen = want;
+    }
+    if (chosen < 0) {
+      std::vector<int32_t> marked;
+      auto block = [&](int32_t q) {
+        const int32_t c = color[static_cast<size_t>(q)];
+        if (c >= 0 && static_cast<size_t>(c) < blocked.size() && !blocked[static_cast<size_t>(c)]) {
+          blocked[static_cast<size_t>(c)] = 1;
+          marked.push_back(c);
+        }
+      };
+      for (int32_t q : near) {
+        block(q);
+        for (int32_t r : adjacency[static_cast<size_t>(q)]) block(r);
+      }
+      for (int32_t c = 0; c < limit; ++c) {
+        if (blocked[static_cast<size_t>(c)]) continue;
+        if (chosen < 0 || uses[static_cast<size_t>(c)] < uses[static_cast<size_t>(chosen)]) {
+          chosen = c;
+        }
+      }
+      if (chosen < 0) chosen = limit;  // every candidate is taken nearby: one more colour
+      for (int32_t c : marked) blocked[static_cast<size_t>(c)] = 0;
+    }
+    if (static_cast<size_t>(chosen) >= uses.size()) {
+      uses.resize(static_cast<size_t>(chosen) + 1, 0);
+      blocked.resize(uses.size(), 0);
+    }
+    color[static_cast<size_t>(p)] = chosen;
+    ++uses[static_cast<size_t>(chosen)];
+    limit = std::max(limit, chosen + 1);
+  }
+  return color;
+}
+
 namespace {
 
 // The output's size, sample grid and camera, and one compact part id per face in `parts`;
-// throws on labels, sizes or colours that do not fit the mesh.
+// throws on labels or sizes that do not fit the mesh.
 RenderResult frame_render(const TriMesh& mesh, const std::vector<int32_t>& labels,
-                          size_t num_colors, const RenderOptions& options,
-                          std::vector<int32_t>& parts) {
+                          const RenderOptions& options, std::vector<int32_t>& parts) {
   if (labels.size() != static_cast<size_t>(mesh.num_faces())) {
     throw std::invalid_argument("render_mesh: " + std::to_string(labels.size()) +
                                 " labels for " + std::to_string(mesh.num_faces()) + " faces");
@@ -216,10 +371,6 @@ RenderResult frame_render(const TriMesh& mesh, const std::vector<int32_t>& label
   out.camera = frame_camera(mesh.check().bbox, options.angles, options.width * s,
                             options.height * s, options.margin);
   parts = compact_labels(labels, &out.num_parts);
-  if (num_colors < static_cast<size_t>(out.num_parts)) {
-    throw std::invalid_argument("render_mesh: " + std::to_string(num_colors) + " colours for " +
-                                std::to_string(out.num_parts) + " parts");
-  }
   return out;
 }
 
@@ -402,16 +553,31 @@ void downsample(const std::vector<uint8_t>& color, const std::vector<uint8_t>& l
 
 }  // namespace
 
-// Frame, cast, shade, draw the lines, then average the samples into pixels.
+// Frame and cast; then shade, draw the lines, and average the samples into pixels.
+RenderResult trace_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                        const RenderOptions& options) {
+  std::vector<int32_t> parts;
+  RenderResult out = frame_render(mesh, labels, options, parts);
+  cast_primary_rays(mesh, parts, out);
+  return out;
+}
+
+void shade_traced(const TriMesh& mesh, const std::vector<std::array<uint8_t, 3>>& part_colors,
+                  const RenderOptions& options, RenderResult& traced) {
+  if (part_colors.size() < static_cast<size_t>(traced.num_parts)) {
+    throw std::invalid_argument("render_mesh: " + std::to_string(part_colors.size()) +
+                                " colours for " + std::to_string(traced.num_parts) + " parts");
+  }
+  const std::vector<uint8_t> color = shade_samples(mesh, traced, part_colors, options);
+  const std::vector<uint8_t> line = mark_lines(mesh, traced, options);
+  downsample(color, line, options, traced);
+}
+
 RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels,
                          const std::vector<std::array<uint8_t, 3>>& part_colors,
                          const RenderOptions& options) {
-  std::vector<int32_t> parts;
-  RenderResult out = frame_render(mesh, labels, part_colors.size(), options, parts);
-  cast_primary_rays(mesh, parts, out);
-  const std::vector<uint8_t> color = shade_samples(mesh, out, part_colors, options);
-  const std::vector<uint8_t> line = mark_lines(mesh, out, options);
-  downsample(color, line, options, out);
+  RenderResult out = trace_mesh(mesh, labels, options);
+  shade_traced(mesh, part_colors, options, out);
   return out;
 }
 

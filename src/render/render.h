@@ -101,13 +101,54 @@ std::vector<int32_t> color_parts(const std::vector<std::vector<int32_t>>& adjace
 // Faces per compact part.
 std::vector<int32_t> part_face_counts(const std::vector<int32_t>& parts, int32_t num_parts);
 
+// part_adjacency of the mesh welded by position (core/tri_mesh.h weld_vertices, as
+// segmentation welds it): parts whose faces carry their own copies of shared vertices (flat
+// shading, UV seams) still count as neighbours where their faces meet.
+std::vector<std::vector<int32_t>> welded_part_adjacency(const TriMesh& mesh,
+                                                        const std::vector<int32_t>& parts,
+                                                        int32_t num_parts);
+
+// Parts that sit near each other in a traced picture (trace_mesh): two parts are neighbours
+// when samples of theirs lie at most `radius` samples apart along a row or a column (the
+// samples between them, if any, missing the mesh or showing a third part). `parts` gives
+// the compact part of every face of the traced mesh, so one trace serves several labellings.
+// adj[p] lists, ascending, the neighbours of part p.
+std::vector<std::vector<int32_t>> screen_part_adjacency(const RenderResult& traced,
+                                                        const std::vector<int32_t>& parts,
+                                                        int32_t num_parts, int radius);
+
+// Both lists of neighbours of every part, ascending, without repeats.
+std::vector<std::vector<int32_t>> join_adjacency(const std::vector<std::vector<int32_t>>& a,
+                                                 const std::vector<std::vector<int32_t>>& b);
+
+// The colour indices (io/palette.h) of every picture cefm draws. First color_parts; then,
+// while there are no more parts than the palette's fixed colours (io::kFixedPartColors), every
+// part keeps its own colour: a part whose colour an earlier part (by color_parts' order)
+// already has takes the lowest index no part has. With more parts, colours repeat, but
+// evenly: parts in color_parts' order take, among the indices no part within two steps has,
+// the one fewest parts have so far (ties: the lowest), from the fixed colours and as many
+// more as the neighbourhoods need. `preferred` as in color_parts.
+std::vector<int32_t> assign_part_colors(const std::vector<std::vector<int32_t>>& adjacency,
+                                        const std::vector<int32_t>& part_faces,
+                                        const std::vector<int32_t>& preferred = {});
+
 // Renders `mesh` with one label per face and `part_colors[k]` for compact part k (parts as
 // compact_labels of core/labels.h numbers them: by first appearance, negative labels none).
 // Throws std::invalid_argument when labels.size() differs from the face count, part_colors
 // has fewer entries than parts, or the size is not positive, and std::runtime_error when
-// Embree fails.
+// Embree fails. The same as trace_mesh followed by shade_traced.
 RenderResult render_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels,
                          const std::vector<std::array<uint8_t, 3>>& part_colors,
                          const RenderOptions& options);
+
+// The first half of render_mesh: the frame and, per sample, the face, depth and part behind
+// it (rgba stays empty), so colours can be chosen from what the picture shows.
+RenderResult trace_mesh(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                        const RenderOptions& options);
+
+// The second half: shading, lines and pixels of a trace_mesh result of the same mesh and
+// options. Throws std::invalid_argument when part_colors has fewer entries than parts.
+void shade_traced(const TriMesh& mesh, const std::vector<std::array<uint8_t, 3>>& part_colors,
+                  const RenderOptions& options, RenderResult& traced);
 
 }  // namespace cefm
