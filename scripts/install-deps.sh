@@ -13,8 +13,9 @@ packages=(
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-meshio
   # Data: CGAL's example meshes (the demo's default input) and assimp's test models.
   libcgal-demo assimp-testmodels
-  # Tests: the Khronos glTF-Validator runs on Node.js; libFuzzer comes with clang.
-  nodejs npm clang libclang-rt-14-dev
+  # Tests: the Khronos glTF-Validator runs on Node.js; libFuzzer comes with clang. The
+  # pages of `cefm view` embed three.js (npm) and are tested in headless Chromium.
+  nodejs npm clang libclang-rt-14-dev chromium
   # Benchmarks: peak memory by /usr/bin/time, summaries by jq.
   time jq
   # Clusters: the Slurm job-array test runs a private one-node cluster; GNU parallel is the
@@ -33,10 +34,15 @@ for p in "${packages[@]}"; do
 done
 root=$(cd "$(dirname "$0")/.." && pwd)
 node_modules() {
-  # The glTF validator, pinned by package-lock.json.
-  if [ -f "$root/package-lock.json" ] && [ ! -d "$root/node_modules/gltf-validator" ]; then
-    (cd "$root" && npm ci --no-audit --no-fund --loglevel=error)
-  fi
+  # The glTF validator, three.js (built into `cefm view`) and puppeteer-core (the browser
+  # test), pinned by package-lock.json.
+  local m
+  for m in gltf-validator three puppeteer-core; do
+    if [ -f "$root/package-lock.json" ] && [ ! -f "$root/node_modules/$m/package.json" ]; then
+      (cd "$root" && npm ci --no-audit --no-fund --loglevel=error)
+      return
+    fi
+  done
 }
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
