@@ -49,8 +49,9 @@ int run_cli(int argc, char** argv) {
   app.set_version_flag("--version", std::string("cefm ") + version());
   app.require_subcommand(1);
   const std::vector<Command> commands = {
-      info_command(app), segment_command(app), batch_command(app),  report_command(app),
-      eval_command(app), psb_command(app),     render_command(app), sheet_command(app),
+      info_command(app),   segment_command(app), batch_command(app), report_command(app),
+      eval_command(app),   psb_command(app),     render_command(app), sheet_command(app),
+      view_command(app),
   };
   try {
     app.parse(argc, argv);

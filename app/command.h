@@ -27,6 +27,7 @@ Command eval_command(CLI::App& parent);
 Command psb_command(CLI::App& parent);
 Command render_command(CLI::App& parent);
 Command sheet_command(CLI::App& parent);
+Command view_command(CLI::App& parent);
 
 // Threads: `threads` when positive, else SLURM_CPUS_PER_TASK when set, else every core (no
 // limit). The limit holds while the returned object lives.

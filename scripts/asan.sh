@@ -12,10 +12,12 @@ CEFM_BUILD_DIR=$build "$root/scripts/build.sh" -DCMAKE_BUILD_TYPE=RelWithDebInfo
   -DCEFM_SANITIZE=ON -DCEFM_BUILD_BENCH=OFF "$@"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# The browser test (label browser) is left out: it exercises the pages' script in Chromium, and
+# the C++ that writes them runs here in test_view.
 for threads in 1 2; do
   echo "== ASan+UBSan suite, CEFM_TEST_THREADS=$threads"
   start=$(date +%s)
   CEFM_TEST_THREADS=$threads ctest --test-dir "$build" --output-on-failure -j "$jobs" \
-    --timeout 1200 -LE 'slow|slurm|install'
+    --timeout 1200 -LE 'slow|slurm|install|browser'
   echo "== CEFM_TEST_THREADS=$threads: $(( $(date +%s) - start )) s"
 done

@@ -33,6 +33,7 @@ if(TARGET test_bad_inputs)
   add_dependencies(test_bad_inputs cefm)
 endif()
 cefm_add_test(test_render SOURCES test_render.cpp LABELS unit LIBS cefm_app embree)
+cefm_add_test(test_view SOURCES test_view.cpp LABELS unit LIBS cefm_app nlohmann_json::nlohmann_json)
 cefm_add_test(test_flow SOURCES test_flow.cpp LABELS pipeline LIBS cefm_app)
 if(TARGET test_flow)
   add_dependencies(test_flow cefm)
@@ -78,3 +79,16 @@ add_test(NAME install_consumer
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} ${CEFM_DATA_DIR} ${CMAKE_CXX_COMPILER} ${python})
 set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)
+# The pages of `cefm view` in headless Chromium, offline (tests/browser/test_view.js):
+# drawing, part colours, hover, click, toggles, --compare, a batch index and a 1M-face mesh.
+# Screenshots go to build/browser. Skips (77) without chromium or puppeteer-core outside CI.
+find_program(CEFM_NODE node)
+if(CEFM_NODE)
+  add_test(NAME browser_view
+           COMMAND ${CEFM_NODE} ${PROJECT_SOURCE_DIR}/tests/browser/test_view.js
+                   $<TARGET_FILE:cefm> ${CEFM_DATA_DIR} ${CMAKE_BINARY_DIR}/browser)
+else()
+  add_test(NAME browser_view
+           COMMAND bash -c "source '${PROJECT_SOURCE_DIR}/tests/require.sh'; cefm_missing 'node (Debian package nodejs)'")
+endif()
+set_tests_properties(browser_view PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 1800)

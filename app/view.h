@@ -1,0 +1,56 @@
+// `cefm view`: a mesh and its parts as one self-contained HTML page (three.js and the mesh
+// inside it, nothing fetched), or, for a `cefm batch` output folder, an index page of
+// thumbnails linking to one such page per mesh.
+//
+// The page draws the welded mesh; above a face budget it draws a coarser copy made by
+// clustering vertices inside each part on a grid, every vertex on a part boundary kept, so
+// the boundaries stay exactly where they are. Colours are part_palette's (app/render.h), the
+// ones `cefm render` and `cefm sheet` use. Failures are cefm::Error.
+#pragma once
+
+#include "core/tri_mesh.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace cefm {
+
+// What the page draws: the welded mesh or its coarser copy, and the source face behind each
+// triangle.
+struct DisplayMesh {
+  std::vector<Vec3> positions;
+  std::vector<Tri> triangles;
+  std::vector<int32_t> source_face;  // per triangle: the face of the input mesh it stands for
+};
+
+// `mesh` welded by position, then, with more than `max_faces` triangles, clustered as above
+// until at most max_faces remain (or no coarser grid helps). `labellings` holds one or more
+// labellings of mesh's faces (compact parts, render/render.h); a vertex where faces of two
+// parts meet in any of them is never moved. Throws std::invalid_argument when a labelling's
+// length differs from the face count.
+DisplayMesh display_mesh(const TriMesh& mesh, const std::vector<std::vector<int32_t>>& labellings,
+                         int64_t max_faces);
+
+// Edges of `d` between triangles of different parts (`parts`: per triangle of d), ascending:
+// {a, b, p, q}, vertices a < b, p the lowest part at the edge and q another one.
+std::vector<std::array<int32_t, 4>> part_boundary_edges(const DisplayMesh& d,
+                                                        const std::vector<int32_t>& parts);
+
+// Standard base64 with padding.
+std::string to_base64(std::string_view bytes);
+
+struct ViewArgs {
+  std::string input;     // a mesh, or a `cefm batch` output folder
+  std::string labels;    // .seg; empty: segment the mesh
+  std::string compare;   // a second .seg shown beside the first; empty: none
+  std::string output;    // .html
+  int64_t max_faces = 400000;  // triangles drawn at most (the rest by clustering)
+};
+
+// Writes the page (or, for a folder, the index and one page per mesh beside it) atomically.
+int run_view(const ViewArgs& a);
+
+}  // namespace cefm
