@@ -10,6 +10,7 @@
 
 #include "app/cli.h"
 #include "app/command.h"
+#include "app/psb_report.h"
 #include "io/writers.h"
 
 namespace cefm {
@@ -26,6 +27,8 @@ struct PsbArgs {
   bool human = false;
   bool json = false;
   int threads = 0;
+  std::string html;       // REPORT.html; empty: none
+  std::string reference;  // NAME=SUMMARY.json: another method's levels in the report
 };
 
 PsbRun run_benchmark(const PsbArgs& a, const Params& params) {
@@ -53,6 +56,19 @@ int run_psb_command(const PsbArgs& a) {
   if (!a.human && a.results.empty()) {
     throw Error(Error::Kind::kUsage, "psb: -o RESULTS_DIR is required");
   }
+  if (!a.html.empty() && (a.human || a.results.empty())) {
+    throw Error(Error::Kind::kUsage, "psb: --html needs -o RESULTS_DIR and no --human");
+  }
+  PsbReportInput report;
+  if (!a.reference.empty()) {
+    const size_t eq = a.reference.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == a.reference.size()) {
+      throw Error(Error::Kind::kUsage,
+                  "--html-reference takes NAME=SUMMARY.json, not '" + a.reference + "'");
+    }
+    report.reference_name = a.reference.substr(0, eq);
+    report.reference_summary = a.reference.substr(eq + 1);
+  }
   const auto control = limit_threads(a.threads);
   const PsbRun run = run_benchmark(a, params);
   const std::string summary = psb_summary_json(run);
@@ -63,6 +79,18 @@ int run_psb_command(const PsbArgs& a) {
   std::cout << (a.json ? summary + "\n" : format_psb_table(run));
   for (const PsbModelResult& m : run.models) {
     if (!m.ok()) std::cerr << "cefm: psb: model " << m.id << ": " << m.error << "\n";
+  }
+  if (!a.html.empty()) {
+    // The human level: the same models' human segmentations scored against each other.
+    PsbArgs h = a;
+    h.human = true;
+    h.reuse = false;
+    h.results.clear();
+    const PsbRun human = run_benchmark(h, params);
+    report.run = &run;
+    report.human = &human;
+    report.results_dir = a.results;
+    write_psb_report(a.html, report);
   }
   return run.failed > 0 ? kExitSomeFailed : kExitOk;
 }
@@ -85,6 +113,10 @@ Command psb_command(CLI::App& parent) {
       ->check(CLI::IsMember({"initial", "full"}));
   psb->add_option("--clusters", a->clusters, "GMM components: a number, or auto (BIC)");
   psb->add_option("--param", a->overrides, "Override a parameter (repeatable)");
+  psb->add_option("--html", a->html,
+                  "Also write the report as one HTML page (and a viewer page per model)");
+  psb->add_option("--html-reference", a->reference,
+                  "NAME=SUMMARY.json: another method's scores as levels in the report's charts");
   psb->add_option("--threads", a->threads, "Worker threads (default: all cores)")
       ->check(kThreadRange);
   return {psb, [a] { return run_psb_command(*a); }};

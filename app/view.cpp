@@ -340,6 +340,8 @@ std::string script_safe(std::string text) {
   return text;
 }
 
+}  // namespace
+
 std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -353,6 +355,8 @@ std::string html_escape(const std::string& s) {
   }
   return out;
 }
+
+namespace {
 
 std::string page(const std::string& title, const json& data) {
   if (embedded::three_js().empty()) {
@@ -381,13 +385,8 @@ void write_or_throw(const std::string& path, const std::string& bytes) {
   if (!s) throw Error(Error::Kind::kIo, s.error().message());
 }
 
-struct MeshPage {
-  std::string html;
-  int64_t triangles = 0, shown = 0;
-  int32_t parts = 0;
-};
+}  // namespace
 
-// The page of one mesh with its labels (and the labels to compare with, when given).
 MeshPage mesh_page(const std::string& mesh_path, const std::string& seg_path,
                    const std::string& compare_path, int64_t max_faces) {
   LabelledMesh lm;
@@ -454,6 +453,8 @@ MeshPage mesh_page(const std::string& mesh_path, const std::string& seg_path,
   out.parts = panels[0].num_parts;
   return out;
 }
+
+namespace {
 
 // The index of a `cefm batch` output folder: each <stem>.seg whose <stem>.json names the
 // mesh gets a viewer page <stem>.html beside the index and a thumbnail in it.

@@ -42,6 +42,20 @@ std::vector<std::array<int32_t, 4>> part_boundary_edges(const DisplayMesh& d,
 // Standard base64 with padding.
 std::string to_base64(std::string_view bytes);
 
+// The page of one mesh: its labels from `seg_path` (empty: segment it), and, when
+// compare_path is not empty, a second labelling beside them. cefm::Error as
+// load_labelled_mesh.
+struct MeshPage {
+  std::string html;
+  int64_t triangles = 0, shown = 0;  // the mesh's, and those drawn
+  int32_t parts = 0;                 // of the first labelling
+};
+MeshPage mesh_page(const std::string& mesh_path, const std::string& seg_path,
+                   const std::string& compare_path, int64_t max_faces);
+
+// HTML text with & < > " escaped.
+std::string html_escape(const std::string& s);
+
 struct ViewArgs {
   std::string input;     // a mesh, or a `cefm batch` output folder
   std::string labels;    // .seg; empty: segment the mesh

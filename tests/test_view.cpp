@@ -8,6 +8,7 @@
 #include "io/mesh_io.h"
 #include "render/render.h"
 #include "testing/shapes.h"
+#include "test_data.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -200,6 +201,56 @@ TEST(ViewPage, LabelsOfTheWrongLengthExit3AndWriteNothing) {
   for (std::string& s : args) argv.push_back(s.data());
   EXPECT_EQ(run_cli(static_cast<int>(argv.size()), argv.data()), kExitInvalidInput);
   EXPECT_FALSE(fs::exists(dir / "i.html"));
+}
+
+int cli(std::vector<std::string> args) {
+  args.insert(args.begin(), "cefm");
+  std::vector<char*> argv;
+  for (std::string& s : args) argv.push_back(s.data());
+  return run_cli(static_cast<int>(argv.size()), argv.data());
+}
+
+TEST(PsbReport, TablesChartsThumbnailsAndAPagePerModel) {
+  CEFM_REQUIRE_DATA("psb/off/21.off");
+  const fs::path dir = scratch_dir("psb");
+  const std::string bench = test::data_path("psb").string();
+  const std::string report = (dir / "report.html").string();
+  ASSERT_EQ(cli({"psb", bench, "-o", (dir / "results").string(), "--ids", "21,22", "--html",
+                 report}),
+            kExitOk);
+  const std::string html = read_text(report);
+  auto count = [&](const std::string& what) {
+    size_t n = 0;
+    for (size_t at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<svg "), 5u);                       // CD, HD, 1-RI, GCE, LCE
+  EXPECT_EQ(count("<rect class=\"cefm\""), 5u);      // one category
+  EXPECT_EQ(count("<line class=\"human\""), 5u);     // its human level in each
+  EXPECT_EQ(count("data:image/png;base64,"), 4u);      // cefm and human, two models
+  EXPECT_EQ(count("<a href=\"report_models/"), 2u);
+  EXPECT_TRUE(fs::exists(dir / "report_models" / "21.html"));
+  EXPECT_TRUE(fs::exists(dir / "report_models" / "22.html"));
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);
+
+  // Another method's levels from its summary.json: red marks.
+  const std::string with = (dir / "with.html").string();
+  ASSERT_EQ(cli({"psb", bench, "-o", (dir / "results").string(), "--ids", "21,22", "--reuse",
+                 "--html", with, "--html-reference",
+                 "other=" + (dir / "results" / "summary.json").string()}),
+            kExitOk);
+  EXPECT_NE(read_text(with).find("<line class=\"reference\""), std::string::npos);
+  // Bad uses: exit 2 (usage) or 3 (a reference that is not a summary), no report.
+  std::ofstream(dir / "junk.json") << "{\"x\": 1}";
+  const std::string bad = (dir / "bad.html").string();
+  EXPECT_EQ(cli({"psb", bench, "--human", "--ids", "21", "--html", bad}), kExitUsage);
+  EXPECT_EQ(cli({"psb", bench, "-o", (dir / "results").string(), "--ids", "21", "--reuse",
+                 "--html", bad, "--html-reference", "nameonly"}),
+            kExitUsage);
+  EXPECT_EQ(cli({"psb", bench, "-o", (dir / "results").string(), "--ids", "21", "--reuse",
+                 "--html", bad, "--html-reference", "x=" + (dir / "junk.json").string()}),
+            kExitInvalidInput);
+  EXPECT_FALSE(fs::exists(bad));
 }
 
 }  // namespace

@@ -462,6 +462,7 @@
         orbit.phi = Math.min(Math.PI - 1e-3, Math.max(1e-3, orbit.phi - (dy / h) * Math.PI));
       }
       tip.style.display = 'none';
+      for (const p of all) p.uniforms.highlight.value = -1;
       requestRender();
       return;
     }

@@ -4,7 +4,8 @@
 // without a console error or a network request; WebGL draws as many distinct part colours as
 // there are parts in sight (up to the palette's 20 fixed colours); hovering a pixel of a part
 // names that part; clicking isolates it; the boundary and wireframe toggles change the
-// picture; --compare shows two panels; a batch folder's index links to its pages; a
+// picture; --compare shows two panels; a batch folder's index links to its pages; the
+// `cefm psb --html` report's charts, thumbnails and links are there and its table sorts; a
 // 1M-face mesh is drawn within the face budget and stays quick to redraw.
 //
 // Usage: node tests/browser/test_view.js CEFM DATA_DIR OUT_DIR [CASE...]
@@ -344,6 +345,49 @@ async function main() {
       }
       await page.screenshot({ path: path.resolve(outDir, 'index.png'), fullPage: true });
       await page.close();
+    }
+    if (want('report')) {
+      console.log('report:');
+      const dir = path.resolve(outDir, 'psb');
+      fs.rmSync(dir, { recursive: true, force: true });
+      fs.mkdirSync(dir, { recursive: true });
+      const report = path.join(dir, 'report.html');
+      run(['psb', path.join(dataDir, 'psb'), '-o', path.join(dir, 'results'), '--ids', '1,2,21,22',
+           '--html', report]);
+      const { page } = await openPage(browser, report, 'report', false);
+      const facts = await page.evaluate(() => ({
+        charts: document.querySelectorAll('svg.bars').length,
+        bars: Array.from(document.querySelectorAll('svg.bars')).map((s) => s.querySelectorAll('rect.cefm').length),
+        human: document.querySelectorAll('svg.bars line.human').length,
+        categories: document.querySelectorAll('#categories tbody tr').length,
+        rows: document.querySelectorAll('#models tbody tr').length,
+        images: Array.from(document.querySelectorAll('#models img')).map((i) => i.naturalWidth),
+        links: Array.from(document.querySelectorAll('#models a')).map((a) => a.getAttribute('href')),
+      }));
+      check(facts.categories === 2 && facts.rows === 4, 'report: 2 categories, 4 models (' + facts.categories + ', ' + facts.rows + ')');
+      check(facts.charts >= 4 && facts.bars.every((b) => b === 2) && facts.human >= 2 * facts.charts - 2,
+            'report: a bar chart per error with a bar per category and human levels (' + JSON.stringify(facts.bars) + ', ' + facts.human + ' marks)');
+      check(facts.images.length === 8 && facts.images.every((w) => w > 0), 'report: cefm and human thumbnails decode (' + facts.images.length + ')');
+      check(facts.links.length === 4 && facts.links.every((l) => fs.existsSync(path.join(dir, l))), 'report: every model links to its page');
+      // Sorting: by 1-RI, up, then down.
+      const column = await page.evaluate(() => Array.from(document.querySelectorAll('#models thead th')).findIndex((t) => t.textContent === '1-RI'));
+      const values = () => page.evaluate((c) => Array.from(document.querySelectorAll('#models tbody tr')).map((r) => parseFloat(r.cells[c].dataset.value)), column);
+      const first = await values();
+      await page.click('#models thead th:nth-child(' + (column + 1) + ')');
+      const up = await values();
+      await page.click('#models thead th:nth-child(' + (column + 1) + ')');
+      const down = await values();
+      const sorted = (a, sign) => a.every((v, i) => i === 0 || sign * (v - a[i - 1]) >= 0);
+      check(column >= 0 && sorted(up, 1) && sorted(down, -1) &&
+            JSON.stringify(up.slice().reverse()) === JSON.stringify(down),
+            'report: the models table sorts by 1-RI both ways (' + up.join(',') + ')');
+      await page.screenshot({ path: path.resolve(outDir, 'report.png'), fullPage: true });
+      await page.close();
+      const sub = await openPage(browser, path.join(dir, facts.links[0]), 'report/' + facts.links[0]);
+      const c = await drawsAndHovers(sub.page, 'report/' + facts.links[0], 2);
+      check(c.length === 2, 'report: a model page shows cefm beside a human segmentation');
+      await sub.page.screenshot({ path: path.resolve(outDir, 'report_model.png') });
+      await sub.page.close();
     }
     if (want('million')) {
       // A 1M-triangle torus in 8 labelled sectors: the page draws at most the face budget,
