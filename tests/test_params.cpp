@@ -97,6 +97,9 @@ const std::vector<Bound>& bounds() {
       real("merge.max_signed_angle_deg", -180, 180),
       boolean("merge.require_convex_union"),
       real("merge.small_area_fraction", 0, 1),
+      integer("merge.parts", 0, kIntMax),
+      integer("merge.min_parts", 0, kIntMax),
+      integer("merge.max_parts", 0, kIntMax),
       real("repair.weld_tolerance", 0, 0.01),
   };
   return b;

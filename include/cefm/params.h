@@ -180,6 +180,16 @@ struct MergeParams {
   // (0.171 with small_area_fraction 0.15) instead of 0.143.
   bool require_convex_union = false;
   double small_area_fraction = 0.0;
+  // Granularity: another cut of the merge hierarchy (src/method/merge.h) than the one the
+  // threshold gives; 0 = unset. `parts`: exactly that many parts (fewer parts before the
+  // merge than asked: all of them, with a warning); it cannot be combined with the other two.
+  // `min_parts` / `max_parts`: the threshold's count, raised to at least / lowered to at most
+  // this (undoing its last merges, or merging on: across any boundary, then between separate
+  // pieces by proximity). No effect when the merge does not run (enabled false, or the
+  // initial stage).
+  int parts = 0;
+  int min_parts = 0;
+  int max_parts = 0;
 };
 
 struct Params {
@@ -211,8 +221,9 @@ void set_param(Params& params, const std::string& name, const std::string& value
 // The same from "stage.name=value", the form `--param` takes.
 void set_param(Params& params, const std::string& assignment);
 
-// Checks every parameter against its range, and that gmm.auto_min_clusters does not exceed
-// gmm.auto_max_clusters. Throws cefm::Error (Kind::kUsage) naming the first parameter out of
+// Checks every parameter against its range, that gmm.auto_min_clusters does not exceed
+// gmm.auto_max_clusters, that merge.min_parts does not exceed merge.max_parts (both set), and
+// that merge.parts is not set with either. Throws cefm::Error (Kind::kUsage) naming the first parameter out of
 // range and giving its range. segment(), sdf(), segment_files() and batch() call it first.
 void validate(const Params& params);
 

@@ -121,6 +121,10 @@ void visit_params(Params& p, Visitor&& v) {
   v("merge", "max_signed_angle_deg", p.merge.max_signed_angle_deg, closed(-180.0, 180.0));
   v("merge", "require_convex_union", p.merge.require_convex_union, kBool);
   v("merge", "small_area_fraction", p.merge.small_area_fraction, closed(0.0, 1.0));
+  // 0: unset (the threshold's cut).
+  v("merge", "parts", p.merge.parts, closed(0, kIntMax));
+  v("merge", "min_parts", p.merge.min_parts, closed(0, kIntMax));
+  v("merge", "max_parts", p.merge.max_parts, closed(0, kIntMax));
   // A weld beyond 1% of the diagonal joins features, not seams.
   v("repair", "weld_tolerance", p.repair.weld_tolerance, closed(0.0, 0.01));
 }
@@ -247,6 +251,18 @@ void validate(const Params& params) {
                                          ") and gmm.auto_max_clusters (" +
                                          std::to_string(params.gmm.auto_max_clusters) +
                                          "): the minimum exceeds the maximum");
+  }
+  const MergeParams& m = params.merge;
+  if (m.min_parts > 0 && m.max_parts > 0 && m.min_parts > m.max_parts) {
+    throw Error(Error::Kind::kUsage, "parameters merge.min_parts (" + std::to_string(m.min_parts) +
+                                         ") and merge.max_parts (" +
+                                         std::to_string(m.max_parts) +
+                                         "): the minimum exceeds the maximum");
+  }
+  if (m.parts > 0 && (m.min_parts > 0 || m.max_parts > 0)) {
+    throw Error(Error::Kind::kUsage,
+                "parameter merge.parts (" + std::to_string(m.parts) +
+                    ") cannot be combined with merge.min_parts or merge.max_parts");
   }
 }
 

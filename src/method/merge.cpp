@@ -2,6 +2,11 @@
 #include "method/merge.h"
 
 #include <algorithm>
+#include <array>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <string>
 #include <cmath>
 #include <queue>
 #include <stdexcept>
@@ -118,29 +123,35 @@ RegionGraph<MergeBoundary> boundary_graph(const TriMesh& mesh, const Topology& t
   return graph;
 }
 
-// The greedy pass of merge_parts over `graph`; returns the number of merges.
-int greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<int32_t>& labels,
-                 RegionGraph<MergeBoundary>& graph, const Params& params,
-                 const std::function<void()>& interrupt) {
+// The greedy pass of merge_parts over `graph`: every step down to one part over shared
+// boundaries (the first `default_merges` of them the ones the threshold allows), appended to
+// `steps`; `graph` ends contracted over all of them.
+void greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<int32_t>& labels,
+                  RegionGraph<MergeBoundary>& graph, const Params& params, int32_t parts,
+                  const std::function<void()>& interrupt, std::vector<MergeStep>& steps,
+                  int& default_merges) {
   const MergeParams& mp = params.merge;
   const size_t un = static_cast<size_t>(graph.size());
   // Faces and areas per part, for the convex-union test.
   std::vector<std::vector<int32_t>> faces(un);
   std::vector<double> area(un, 0.0);
-  for (size_t f = 0; f < labels.size(); ++f) {
-    const size_t l = static_cast<size_t>(labels[f]);
-    faces[l].push_back(static_cast<int32_t>(f));
-    area[l] += topo.face_areas[f];
+  if (mp.require_convex_union) {
+    for (size_t f = 0; f < labels.size(); ++f) {
+      const size_t l = static_cast<size_t>(labels[f]);
+      faces[l].push_back(static_cast<int32_t>(f));
+      area[l] += topo.face_areas[f];
+    }
   }
   std::vector<uint32_t> version(un, 0);
   const double threshold = threshold_of(mp);
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
-  // Every pair of `a` whose boundary qualifies (from the smaller label only when `once`).
+  // Every pair of `a` (from the smaller label only when `once`); a value that is not a number
+  // counts as +infinity, so it never qualifies and still orders.
   auto push_pairs = [&](int32_t a, bool once) {
     for (const auto& [other, boundary] : graph.neighbors(a)) {
       if (once && other < a) continue;
-      const double v = boundary_concavity(boundary, mp);
-      if (!(v <= threshold)) continue;
+      double v = boundary_concavity(boundary, mp);
+      if (std::isnan(v)) v = std::numeric_limits<double>::infinity();
       const int32_t lo = std::min(a, other), hi = std::max(a, other);
       queue.push(
           Candidate{v, lo, hi, version[static_cast<size_t>(lo)], version[static_cast<size_t>(hi)]});
@@ -149,53 +160,285 @@ int greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<in
   for (int32_t a = 0; a < graph.size(); ++a) push_pairs(a, true);
   const double small_area = mp.small_area_fraction * topo.total_area;
   std::vector<int32_t> both;
-  int merges = 0;
+  std::vector<Candidate> rejected;  // by the convex-union test, while the threshold holds
+  bool forcing = false;             // past the threshold's cut
+  auto fresh = [&](const Candidate& c) {
+    return version[static_cast<size_t>(c.a)] == c.version_a &&
+           version[static_cast<size_t>(c.b)] == c.version_b;
+  };
+  for (size_t popped = 0;; ++popped) {
+    if (interrupt && popped % 1024 == 0) interrupt();
+    if (!forcing && (queue.empty() || !(queue.top().value <= threshold))) {
+      // The threshold's answer is complete; what follows only deepens the hierarchy, and the
+      // pairs the convex-union test kept apart are candidates again.
+      forcing = true;
+      default_merges = static_cast<int>(steps.size());
+      for (const Candidate& c : rejected)
+        if (fresh(c)) queue.push(c);
+      std::vector<Candidate>().swap(rejected);
+    }
+    if (queue.empty()) break;
+    const Candidate c = queue.top();
+    queue.pop();
+    const size_t ua = static_cast<size_t>(c.a), ub = static_cast<size_t>(c.b);
+    if (!fresh(c)) continue;
+    if (!forcing && mp.require_convex_union && std::min(area[ua], area[ub]) >= small_area) {
+      both = faces[ua];
+      both.insert(both.end(), faces[ub].begin(), faces[ub].end());
+      const PartConvexity pc = part_convexity(mesh, topo, both, params.convexity);
+      if (needs_split(pc, params.convexity)) {  // stays apart until a side changes
+        rejected.push_back(c);
+        continue;
+      }
+    }
+    // b joins a (a < b): faces, area, boundaries; neighbours of b now border a.
+    if (mp.require_convex_union) {
+      faces[ua].insert(faces[ua].end(), faces[ub].begin(), faces[ub].end());
+      std::vector<int32_t>().swap(faces[ub]);
+      area[ua] += area[ub];
+    }
+    graph.contract(c.a, c.b);
+    ++version[ua];
+    ++version[ub];
+    --parts;
+    steps.push_back(MergeStep{c.a, c.b, c.value, MergeStep::Kind::kBoundary, parts});
+    // The merged part's boundaries are new.
+    push_pairs(c.a, false);
+  }
+}
+
+// The smallest distance found between two pieces (RegionGraph's sum is the minimum here).
+struct Gap {
+  double d = std::numeric_limits<double>::infinity();
+  Gap& operator+=(const Gap& o) {
+    d = std::min(d, o.d);
+    return *this;
+  }
+};
+
+// Candidate gaps between the pieces (`piece` per input label: the name of its part after the
+// boundary merges, -1 without faces), from vertex positions on uniform grids: first every
+// (vertex, piece) point against every point in its and the neighbouring cells, a cell being
+// diagonal / sqrt(#points), so that a gap below the cell size is exact; then cells twice as
+// large each round, until the pieces form one connected graph (at the latest when one cell
+// spans the mesh), comparing one point per cell and piece (its first) between pieces not yet
+// connected, and then, for each pair of pieces, the two closest such groups point by point
+// (up to 2^22 distances). A gap found on a coarse grid is an upper bound of the true one,
+// exact when the closest points lie in the groups compared. Pieces sharing a vertex have gap
+// 0. About linear in the points per round, rounds logarithmic in the points.
+RegionGraph<Gap> proximity_graph(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                                 const std::vector<int32_t>& piece, int32_t num_pieces,
+                                 const std::function<void()>& interrupt) {
+  const int32_t n = static_cast<int32_t>(piece.size());
+  RegionGraph<Gap> graph(n);
+  // Distinct (vertex, piece) points, in vertex order.
+  std::vector<std::pair<int32_t, int32_t>> points;
+  points.reserve(labels.size() * 3);
+  for (size_t f = 0; f < labels.size(); ++f) {
+    const int32_t p = piece[static_cast<size_t>(labels[f])];
+    for (int32_t v : mesh.triangles()[f]) points.emplace_back(v, p);
+  }
+  std::sort(points.begin(), points.end());
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  std::vector<int32_t> component(static_cast<size_t>(n));
+  std::iota(component.begin(), component.end(), 0);
+  std::function<int32_t(int32_t)> root = [&](int32_t x) {
+    while (component[static_cast<size_t>(x)] != x) {
+      component[static_cast<size_t>(x)] =
+          component[static_cast<size_t>(component[static_cast<size_t>(x)])];
+      x = component[static_cast<size_t>(x)];
+    }
+    return x;
+  };
+  int32_t components = num_pieces;
+  auto link = [&](int32_t a, int32_t b, double d) {
+    graph.add(a, b, Gap{d});
+    const int32_t ra = root(a), rb = root(b);
+    if (ra != rb) {
+      component[static_cast<size_t>(std::max(ra, rb))] = std::min(ra, rb);
+      --components;
+    }
+  };
+  // Shared vertices.
+  for (size_t i = 1; i < points.size(); ++i) {
+    if (points[i].first == points[i - 1].first) link(points[i - 1].second, points[i].second, 0.0);
+  }
+  const auto& box = mesh.check().bbox;
+  const Eigen::Vector3d lo = box.min;
+  const double diagonal = std::max(box.diagonal(), std::numeric_limits<double>::min());
+  double cell = diagonal / std::sqrt(static_cast<double>(std::max<size_t>(points.size(), 1)));
+  using Key = std::array<int64_t, 3>;
+  auto distance = [&](size_t i, size_t j) {
+    return (mesh.position(points[i].first) - mesh.position(points[j].first)).norm();
+  };
+  for (bool first = true; components > 1; first = false, cell *= 2.0) {
+    if (interrupt) interrupt();
+    // Every point by cell, then piece, then index; a run is one piece's points in one cell.
+    std::vector<std::pair<Key, int32_t>> cells;
+    cells.reserve(points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d x = (mesh.position(points[i].first) - lo) / cell;
+      cells.emplace_back(Key{static_cast<int64_t>(std::floor(x.x())),
+                             static_cast<int64_t>(std::floor(x.y())),
+                             static_cast<int64_t>(std::floor(x.z()))},
+                         static_cast<int32_t>(i));
+    }
+    auto piece_at = [&](size_t c) { return points[static_cast<size_t>(cells[c].second)].second; };
+    std::sort(cells.begin(), cells.end(), [&](const auto& x, const auto& y) {
+      const int32_t px = points[static_cast<size_t>(x.second)].second;
+      const int32_t py = points[static_cast<size_t>(y.second)].second;
+      return std::tie(x.first, px, x.second) < std::tie(y.first, py, y.second);
+    });
+    std::vector<std::pair<size_t, size_t>> runs;  // [begin, end) in `cells`
+    std::map<Key, std::pair<size_t, size_t>> range;  // a cell's runs
+    for (size_t i = 0; i < cells.size();) {
+      size_t j = i;
+      while (j < cells.size() && cells[j].first == cells[i].first && piece_at(j) == piece_at(i)) ++j;
+      const auto [it, inserted] = range.emplace(cells[i].first, std::make_pair(runs.size(), runs.size()));
+      static_cast<void>(inserted);
+      runs.emplace_back(i, j);
+      it->second.second = runs.size();
+      i = j;
+    }
+    // The exact smallest distance between two runs' points.
+    size_t work = 0;
+    auto exact = [&](size_t ra, size_t rb) {
+      double best = std::numeric_limits<double>::infinity();
+      for (size_t i = runs[ra].first; i < runs[ra].second; ++i) {
+        for (size_t j = runs[rb].first; j < runs[rb].second; ++j) {
+          if (interrupt && ++work % (1 << 20) == 0) interrupt();
+          best = std::min(best, distance(static_cast<size_t>(cells[i].second),
+                                         static_cast<size_t>(cells[j].second)));
+        }
+      }
+      return best;
+    };
+    // Per pair of pieces: the smallest distance found and the two runs it was found between.
+    struct Found {
+      double d;
+      size_t ra, rb;
+    };
+    std::map<std::pair<int32_t, int32_t>, Found> found;
+    for (const auto& [key, r] : range) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            const Key other{key[0] + dx, key[1] + dy, key[2] + dz};
+            if (other < key) continue;
+            const auto it = range.find(other);
+            if (it == range.end()) continue;
+            for (size_t a = r.first; a < r.second; ++a) {
+              const int32_t pa = piece_at(runs[a].first);
+              for (size_t b = other == key ? a + 1 : it->second.first; b < it->second.second; ++b) {
+                const int32_t pb = piece_at(runs[b].first);
+                if (pa == pb || (!first && root(pa) == root(pb))) continue;
+                // The finest grid compares every point; coarser ones each run's first point.
+                const double d = first ? exact(a, b)
+                                       : distance(static_cast<size_t>(cells[runs[a].first].second),
+                                                  static_cast<size_t>(cells[runs[b].first].second));
+                const auto pair = std::minmax(pa, pb);
+                const auto [slot, inserted] = found.emplace(pair, Found{d, a, b});
+                if (!inserted && d < slot->second.d) slot->second = Found{d, a, b};
+              }
+            }
+          }
+        }
+      }
+    }
+    for (auto& [pair, f] : found) {
+      // On a coarse grid, the closest two runs compared point by point (when not too large).
+      if (!first) {
+        const size_t na = runs[f.ra].second - runs[f.ra].first;
+        const size_t nb = runs[f.rb].second - runs[f.rb].first;
+        if (na * nb <= (size_t{1} << 22)) f.d = std::min(f.d, exact(f.ra, f.rb));
+      }
+      link(pair.first, pair.second, f.d);
+    }
+    if (cell > 4.0 * diagonal) break;  // every point was in a neighbouring cell of every other
+  }
+  return graph;
+}
+
+// gap / min(size_a, size_b) (0 for touching pieces, +infinity for a size-0 side apart).
+double proximity_score(double gap, double size_a, double size_b) {
+  if (!(gap > 0.0)) return 0.0;
+  const double size = std::min(size_a, size_b);
+  return size > 0.0 ? gap / size : std::numeric_limits<double>::infinity();
+}
+
+// After the boundary merges (`graph` contracted over them): single linkage of the remaining
+// pieces on proximity_score, the bounding box of a union being the union's, down to one part.
+void proximity_merge(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                     const RegionGraph<MergeBoundary>& graph, int32_t parts,
+                     const std::function<void()>& interrupt, std::vector<MergeStep>& steps) {
+  if (parts <= 1) return;
+  const int32_t n = graph.size();
+  const size_t un = static_cast<size_t>(n);
+  std::vector<int32_t> piece(un, -1);
+  std::vector<Eigen::Vector3d> lo(un, Eigen::Vector3d::Constant(std::numeric_limits<double>::max()));
+  std::vector<Eigen::Vector3d> hi(un, Eigen::Vector3d::Constant(-std::numeric_limits<double>::max()));
+  for (size_t f = 0; f < labels.size(); ++f) {
+    const size_t l = static_cast<size_t>(labels[f]);
+    const int32_t p = graph.find(labels[f]);
+    piece[l] = p;
+    for (int32_t v : mesh.triangles()[f]) {
+      const Eigen::Vector3d& x = mesh.position(v);
+      lo[static_cast<size_t>(p)] = lo[static_cast<size_t>(p)].cwiseMin(x);
+      hi[static_cast<size_t>(p)] = hi[static_cast<size_t>(p)].cwiseMax(x);
+    }
+  }
+  RegionGraph<Gap> gaps = proximity_graph(mesh, labels, piece, parts, interrupt);
+  auto size_of = [&](int32_t p) {
+    return (hi[static_cast<size_t>(p)] - lo[static_cast<size_t>(p)]).norm();
+  };
+  std::vector<uint32_t> version(un, 0);
+  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
+  auto push_pairs = [&](int32_t a, bool once) {
+    for (const auto& [other, gap] : gaps.neighbors(a)) {
+      if (once && other < a) continue;
+      const int32_t x = std::min(a, other), y = std::max(a, other);
+      queue.push(Candidate{proximity_score(gap.d, size_of(x), size_of(y)), x, y,
+                           version[static_cast<size_t>(x)], version[static_cast<size_t>(y)]});
+    }
+  };
+  for (int32_t a = 0; a < n; ++a) push_pairs(a, true);
   for (size_t popped = 0; !queue.empty(); ++popped) {
     if (interrupt && popped % 1024 == 0) interrupt();
     const Candidate c = queue.top();
     queue.pop();
     const size_t ua = static_cast<size_t>(c.a), ub = static_cast<size_t>(c.b);
     if (version[ua] != c.version_a || version[ub] != c.version_b) continue;
-    if (mp.require_convex_union && std::min(area[ua], area[ub]) >= small_area) {
-      both = faces[ua];
-      both.insert(both.end(), faces[ub].begin(), faces[ub].end());
-      const PartConvexity pc = part_convexity(mesh, topo, both, params.convexity);
-      if (needs_split(pc, params.convexity)) continue;  // stays apart until a side changes
-    }
-    // b joins a (a < b): faces, area, boundaries; neighbours of b now border a.
-    faces[ua].insert(faces[ua].end(), faces[ub].begin(), faces[ub].end());
-    std::vector<int32_t>().swap(faces[ub]);
-    area[ua] += area[ub];
-    graph.contract(c.a, c.b);
+    gaps.contract(c.a, c.b);
+    lo[ua] = lo[ua].cwiseMin(lo[ub]);
+    hi[ua] = hi[ua].cwiseMax(hi[ub]);
     ++version[ua];
     ++version[ub];
-    ++merges;
-    // The merged part's boundaries are new.
+    --parts;
+    steps.push_back(MergeStep{c.a, c.b, c.value, MergeStep::Kind::kProximity, parts});
     push_pairs(c.a, false);
   }
-  return merges;
 }
 
 // Labels in order of each part's smallest face, what each input label became, which output
-// parts are unions, and the convexity of those.
+// parts are unions, and the convexity of those; `group` is each input label's part name.
 void number_merged_parts(const TriMesh& mesh, const Topology& topo,
-                         const std::vector<int32_t>& labels,
-                         const RegionGraph<MergeBoundary>& graph, const Params& params,
-                         const std::function<void()>& interrupt, MergeResult& out) {
+                         const std::vector<int32_t>& labels, const std::vector<int32_t>& group,
+                         const Params& params, const std::function<void()>& interrupt,
+                         MergeResult& out) {
   const size_t nf = labels.size();
-  const size_t un = static_cast<size_t>(graph.size());
+  const size_t un = group.size();
   std::vector<int32_t> new_of_group(un, -1);
   out.labels.resize(nf);
   int32_t m = 0;
   for (size_t f = 0; f < nf; ++f) {
-    const size_t g = static_cast<size_t>(graph.find(labels[f]));
+    const size_t g = static_cast<size_t>(group[static_cast<size_t>(labels[f])]);
     if (new_of_group[g] < 0) new_of_group[g] = m++;
     out.labels[f] = new_of_group[g];
   }
   out.part_of.assign(un, -1);
   std::vector<int32_t> inputs_per_part(static_cast<size_t>(m), 0);
   for (size_t l = 0; l < un; ++l) {
-    const int32_t p = new_of_group[static_cast<size_t>(graph.find(static_cast<int32_t>(l)))];
+    const int32_t p = new_of_group[static_cast<size_t>(group[l])];
     out.part_of[l] = p;
     if (p >= 0) ++inputs_per_part[static_cast<size_t>(p)];
   }
@@ -249,17 +492,72 @@ double boundary_concavity(const MergeBoundary& b, const MergeParams& params) {
   return 0.0;
 }
 
+int merge_cut(const MergeParams& p, int32_t input_parts, int default_merges,
+              int hierarchy_steps, std::string& warning) {
+  warning.clear();
+  const int32_t fewest = input_parts - hierarchy_steps;
+  const int32_t by_threshold = input_parts - default_merges;
+  int32_t want = by_threshold;
+  if (p.parts > 0) {
+    want = p.parts;
+  } else {
+    if (p.min_parts > 0) want = std::max(want, static_cast<int32_t>(p.min_parts));
+    if (p.max_parts > 0) want = std::min(want, static_cast<int32_t>(p.max_parts));
+  }
+  if (want > input_parts) {
+    warning = "merge: " + std::to_string(want) + " parts asked for, but there are only " +
+              std::to_string(input_parts) + " before the merge; keeping them all";
+    want = input_parts;
+  } else if (want < fewest) {
+    warning = "merge: " + std::to_string(want) + " parts asked for, but the parts join into no " +
+              "fewer than " + std::to_string(fewest);
+    want = fewest;
+  }
+  return input_parts - want;
+}
+
+std::vector<int32_t> cut_groups(const std::vector<MergeStep>& hierarchy, int steps,
+                                int32_t num_labels) {
+  if (steps < 0 || static_cast<size_t>(steps) > hierarchy.size()) {
+    throw std::invalid_argument("cut_groups: more steps than the hierarchy has");
+  }
+  std::vector<int32_t> group(static_cast<size_t>(num_labels));
+  std::iota(group.begin(), group.end(), 0);
+  for (int i = 0; i < steps; ++i) {
+    const MergeStep& s = hierarchy[static_cast<size_t>(i)];
+    if (s.a < 0 || s.b <= s.a || s.b >= num_labels) {
+      throw std::invalid_argument("cut_groups: a step names a part that does not exist");
+    }
+    group[static_cast<size_t>(s.b)] = s.a;
+  }
+  // Each name points at a smaller one (or itself), so one ascending pass resolves them all.
+  for (size_t l = 0; l < group.size(); ++l) group[l] = group[static_cast<size_t>(group[l])];
+  return group;
+}
+
 MergeResult merge_parts(const TriMesh& mesh, const Topology& topo,
                         const std::vector<int32_t>& labels, const std::vector<double>& local_depth,
                         const Params& params, const std::function<void()>& interrupt) {
   const int32_t n = check_merge_input(mesh, topo, labels, local_depth, params.merge);
   MergeResult out;
-  RegionGraph<MergeBoundary> graph(n);
-  if (params.merge.enabled && n > 1) {
-    graph = boundary_graph(mesh, topo, labels, n, local_depth, params.merge);
-    out.merges = greedy_merge(mesh, topo, labels, graph, params, interrupt);
+  std::vector<uint8_t> used(static_cast<size_t>(n), 0);
+  for (int32_t l : labels) used[static_cast<size_t>(l)] = 1;
+  out.input_parts = static_cast<int32_t>(std::count(used.begin(), used.end(), 1));
+  if (params.merge.enabled && out.input_parts > 1) {
+    RegionGraph<MergeBoundary> graph =
+        boundary_graph(mesh, topo, labels, n, local_depth, params.merge);
+    greedy_merge(mesh, topo, labels, graph, params, out.input_parts, interrupt, out.hierarchy,
+                 out.default_merges);
+    proximity_merge(mesh, labels, graph,
+                    out.input_parts - static_cast<int32_t>(out.hierarchy.size()), interrupt,
+                    out.hierarchy);
+    std::string warning;
+    out.merges = merge_cut(params.merge, out.input_parts, out.default_merges,
+                           static_cast<int>(out.hierarchy.size()), warning);
+    if (!warning.empty()) out.warnings.push_back(warning);
   }
-  number_merged_parts(mesh, topo, labels, graph, params, interrupt, out);
+  number_merged_parts(mesh, topo, labels, cut_groups(out.hierarchy, out.merges, n), params,
+                      interrupt, out);
   return out;
 }
 

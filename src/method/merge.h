@@ -4,10 +4,17 @@
 // (Eq. 7, #V) and the parameters (MergeParams, ConvexityParams). Output: labels 0..m-1 in the
 // order of each part's smallest face, m <= n. Parts meet over manifold edges only; a part
 // with no such neighbour, or a mesh with one part, is returned as it is (renumbered).
+//
+// The pass also records the whole merge hierarchy, down to one part: after the merges the
+// threshold allows (the default answer), the remaining adjacent pairs merge in the same order
+// whatever their score (without the convex-union test), then parts with no adjacent pair left
+// (separate pieces, or pieces touching only at non-manifold vertices) join by proximity.
+// MergeParams::parts / min_parts / max_parts choose another cut of that hierarchy.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "method/convexity.h"
@@ -32,13 +39,41 @@ struct MergeBoundary {
 // concave length fraction, mean LD / mean edge length, or mean signed angle in degrees.
 double boundary_concavity(const MergeBoundary& b, const MergeParams& params);
 
+// One step of the hierarchy: the part named b joins the part named a (a < b). A part is named
+// by its smallest input label. `score` is boundary_concavity for kBoundary; for kProximity
+// it is gap / min(size_a, size_b): gap the smallest distance between a vertex of one part and
+// a vertex of the other (exact below a grid cell, see merge.cpp; else an upper bound), size
+// a part's bounding-box diagonal. `parts` is the part count after the step.
+struct MergeStep {
+  enum class Kind { kBoundary, kProximity };
+  int32_t a = 0, b = 0;
+  double score = 0.0;
+  Kind kind = Kind::kBoundary;
+  int32_t parts = 0;
+};
+
 struct MergeResult {
   std::vector<int32_t> labels;   // per face, 0..m-1 in order of each part's smallest face
   std::vector<int32_t> part_of;  // per input label, its output label
   std::vector<uint8_t> merged;   // per output label: 1 when made of two or more input labels
   std::vector<PartConvexity> convexity;  // per output label; filled where merged == 1
-  int merges = 0;
+  int merges = 0;                  // steps of `hierarchy` applied (the cut)
+  int32_t input_parts = 0;         // input labels with faces
+  int default_merges = 0;          // the steps the threshold allows (the cut when no count is set)
+  std::vector<MergeStep> hierarchy;  // every step, in order, down to one part (empty: disabled)
+  std::vector<std::string> warnings;  // e.g. a part count the mesh cannot reach
 };
+
+// The number of hierarchy steps to apply for MergeParams::parts / min_parts / max_parts (all 0:
+// `default_merges`), given `input_parts` parts before the merge; a warning goes to `warning`
+// (else it is left empty) when the count asked for cannot be reached.
+int merge_cut(const MergeParams& params, int32_t input_parts, int default_merges,
+              int hierarchy_steps, std::string& warning);
+
+// Per input label, the name (smallest input label) of the part it belongs to after the first
+// `steps` steps of `hierarchy`, over `num_labels` labels.
+std::vector<int32_t> cut_groups(const std::vector<MergeStep>& hierarchy, int steps,
+                                int32_t num_labels);
 
 // Greedy merge: among adjacent pairs whose boundary_concavity is at most the threshold (and,
 // with require_convex_union, whose union has C >= ConvexityParams::threshold unless the
