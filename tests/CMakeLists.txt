@@ -42,6 +42,8 @@ if(TARGET test_batch_crash)
   add_dependencies(test_batch_crash cefm)
 endif()
 cefm_add_test(test_merge SOURCES test_merge.cpp LABELS unit)
+cefm_add_test(test_granularity SOURCES test_granularity.cpp LABELS unit)
+cefm_add_test(test_granularity_data SOURCES test_granularity_data.cpp LABELS gltf)
 cefm_add_test(test_api SOURCES test_api.cpp test_params.cpp test_data_rule.cpp LABELS unit)
 cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_app nlohmann_json::nlohmann_json)
 # GCC 12 reports a false maybe-uninitialized inside CGAL's SDF_calculation.h (a

@@ -328,7 +328,8 @@ TEST_F(Api, JsonRecordHasTheCommandLinesKeys) {
   for (const auto& [k, v] : j.items()) keys.insert(k);
   EXPECT_EQ(keys, (std::set<std::string>{"input", "faces", "triangles", "stage", "clusters",
                                          "initial_parts", "parts", "seconds", "part_list",
-                                         "warnings", "parameters"}));
+                                         "warnings", "parameters", "premerge_parts",
+                                         "threshold_merges", "merges_applied", "merges"}));
   EXPECT_EQ(j.at("input"), "spheres");
   EXPECT_EQ(j.at("part_list").size(), j.at("parts").get<size_t>());
   EXPECT_EQ(j.at("parameters"), json::parse(params_to_json(Params{})));

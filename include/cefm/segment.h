@@ -77,6 +77,22 @@ struct HeuristicCounts {
   int merges = 0;           // pairs joined by the final merge
 };
 
+// One step of the final merge's hierarchy: part b joins part a (a < b), each part named by
+// its smallest pre-merge label (Segmentation::premerge_triangle_labels), leaving `parts`
+// parts. kBoundary: the two share a boundary and `score` is its concavity (MergeParams::
+// criterion's value; the first Segmentation::threshold_merges steps are those at most the
+// threshold, in order). kProximity: they share none (separate pieces, or pieces touching only
+// at non-manifold vertices) and `score` is gap / min(size_a, size_b), gap the smallest
+// distance between their vertices (exact when small, else an upper bound from a grid), size
+// a bounding-box diagonal; single linkage, the smallest score first.
+struct Merge {
+  enum class Kind { kBoundary, kProximity };
+  int32_t a = 0, b = 0;
+  double score = 0.0;
+  Kind kind = Kind::kBoundary;
+  int32_t parts = 0;
+};
+
 struct Segmentation {
   std::string input;  // the mesh's name (its file's path when read from one)
   int64_t faces = 0;  // faces as the input counts them
@@ -99,7 +115,28 @@ struct Segmentation {
   HeuristicCounts heuristic;
   // In order: the reader's, the repairs', the segmentation's (e.g. no SDF ray hit).
   std::vector<std::string> warnings;
+  // The final merge's hierarchy, so that any part count can be cut from it (labels_at):
+  // per triangle the labels before the merge (0..premerge_parts-1, in order of each part's
+  // smallest triangle), and every merge step down to one part (empty for Stage::kInitial or
+  // MergeParams::enabled false, where the labels before the merge are the labels). The labels
+  // above are the first heuristic.merges steps applied; threshold_merges is how many steps the
+  // threshold alone takes (the answer without MergeParams::parts / min_parts / max_parts).
+  std::vector<int32_t> premerge_triangle_labels;
+  int32_t premerge_parts = 0;
+  std::vector<Merge> merges;
+  int threshold_merges = 0;
+  // Per triangle, its input face; empty when every face is one triangle.
+  std::vector<int32_t> triangle_faces;
 };
+
+// Labels of the cut of `segmentation`'s merge hierarchy with `parts` parts, numbered as the
+// merge numbers them (in order of each part's smallest face): per triangle, and per input
+// face (a polygon takes the label most of its triangles carry; ties: the lowest). A count
+// above premerge_parts gives the labels before the merge; below what the hierarchy reaches,
+// its last step's. labels_at(s, s.num_parts) is s.labels. Throws cefm::Error (kUsage) when
+// parts < 1.
+std::vector<int32_t> triangle_labels_at(const Segmentation& segmentation, int32_t parts);
+std::vector<int32_t> labels_at(const Segmentation& segmentation, int32_t parts);
 
 // The full method with the default parameters, as `cefm segment MESH` runs it.
 Segmentation segment(const Mesh& mesh);
@@ -122,7 +159,9 @@ SdfValues sdf(const Mesh& mesh, const Params& params = {}, const SegmentOptions&
 
 // The JSON record `cefm segment --json` prints and `.json` outputs hold: input, faces,
 // triangles, stage, clusters, initial_parts, parts, seconds per stage, part_list, warnings,
-// parameters. `indent` spaces per level; -1 puts it on one line.
+// parameters, and the merge hierarchy: premerge_parts, threshold_merges, merges_applied and
+// merges (each {"a", "b", "score", "kind": "boundary" or "proximity", "parts"}; a score that
+// is not finite is null). `indent` spaces per level; -1 puts it on one line.
 std::string to_json(const Segmentation& segmentation, int indent = 2);
 
 }  // namespace cefm

@@ -218,11 +218,15 @@ void merge(MeshState& s) {
   if (!full(s)) {
     s.labels = s.initial.parts;
     s.part_info = summarize_parts(s.topo, s.labels, s.initial.num_parts);
+    s.premerge_labels = s.labels;
+    s.premerge_parts = s.initial.num_parts;
     return;
   }
   HeuristicLog log;
   s.labels = s.parts->finish(&log);
   s.parts.reset();
+  s.premerge_labels = s.labels;
+  s.premerge_parts = static_cast<int32_t>(log.parts.size());
   if (s.params.merge.enabled) {
     check_cancel(s);
     MergeResult merged = merge_parts(s.repaired.mesh, s.topo, s.labels, s.local_depth, s.params,
@@ -230,6 +234,9 @@ void merge(MeshState& s) {
     log.parts = join_merged_parts(std::move(log.parts), merged);
     s.labels = std::move(merged.labels);
     s.counts.merges = merged.merges;
+    s.hierarchy = std::move(merged.hierarchy);
+    s.threshold_merges = merged.default_merges;
+    for (std::string& w : merged.warnings) s.warnings.push_back(std::move(w));
   }
   s.part_info.reserve(log.parts.size());
   for (const HeuristicPart& p : log.parts) {
@@ -262,6 +269,18 @@ Segmentation result(MeshState& s) {
   out.sdf_raw = to_input_triangles(s.sdf.raw, s.repaired.face_origin, triangles);
   out.sdf_normalized = to_input_triangles(s.sdf.normalized, s.repaired.face_origin, triangles);
   out.heuristic = s.counts;
+  out.premerge_triangle_labels =
+      labels_to_input(*in.geometry, s.repaired.face_origin, s.premerge_labels);
+  out.premerge_parts = s.premerge_parts;
+  out.threshold_merges = s.threshold_merges;
+  out.merges.reserve(s.hierarchy.size());
+  for (const MergeStep& m : s.hierarchy) {
+    out.merges.push_back({m.a, m.b, m.score,
+                          m.kind == MergeStep::Kind::kBoundary ? Merge::Kind::kBoundary
+                                                               : Merge::Kind::kProximity,
+                          m.parts});
+  }
+  if (in.faces != static_cast<int64_t>(triangles)) out.triangle_faces = *in.face_origin;
   out.warnings = std::move(s.warnings);
   out.seconds = s.seconds;
   out.seconds.total = seconds_since(s.start);

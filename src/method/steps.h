@@ -74,6 +74,10 @@ struct MeshState {
   std::unique_ptr<PartLoop> parts;
   // merge
   std::vector<int32_t> labels;  // per repaired face
+  std::vector<int32_t> premerge_labels;  // per repaired face, before the final merge
+  int32_t premerge_parts = 0;
+  std::vector<MergeStep> hierarchy;  // the final merge's, every step down to one part
+  int threshold_merges = 0;          // its steps the threshold allows
   std::vector<PartInfo> part_info;
   HeuristicCounts counts;
   // Time.
@@ -103,7 +107,8 @@ std::vector<PartTask> open_parts(MeshState& state);
 // After a part settled: progress, and the cancel check before the next part.
 void part_done(MeshState& state);
 // The labels from the final parts (or the initial ones), then cefm's final merge of parts
-// whose shared boundary is not a concave crease (MergeParams), and the per-part info.
+// whose shared boundary is not a concave crease (MergeParams), cut where MergeParams asks,
+// with its whole hierarchy and the labels before it, and the per-part info.
 void merge(MeshState& state);
 // The public result: labels carried back to the input's triangles and faces, SDF per input
 // triangle, warnings, counters and seconds.
