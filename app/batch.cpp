@@ -58,6 +58,7 @@ struct BatchArgs {
   BatchOptions options;
   std::string stage = "full", clusters, shard, formats = "seg";
   std::vector<std::string> overrides;
+  PartCounts counts;
   int shard_count = 0;
   int threads = 0;
   bool quiet = false;
@@ -75,7 +76,7 @@ std::vector<std::string> split_formats(const std::string& text) {
 
 int run_batch(BatchArgs& a) {
   BatchOptions& o = a.options;
-  o.params = params_from(a.overrides, a.clusters);
+  o.params = params_from(a.overrides, a.clusters, a.counts);
   o.stage = parse_stage(a.stage);
   o.formats = split_formats(a.formats);
   const Shard shard =
@@ -211,6 +212,7 @@ Command batch_command(CLI::App& parent) {
   batch->add_option("--stage", a->stage, "initial or full (default)")
       ->check(CLI::IsMember({"initial", "full"}));
   batch->add_option("--clusters", a->clusters, "GMM components: a number, or auto (BIC)");
+  add_part_count_options(*batch, a->counts);
   batch->add_option("--param", a->overrides, "Override a parameter (repeatable)");
   batch->add_flag("--color-parts", o.write.color_parts, "glTF output: COLOR_0 per part");
   batch->add_flag("--primitive-per-part", o.write.primitive_per_part,

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <limits>
+#include <string>
 
 #include "app/command.h"
 
@@ -21,9 +23,34 @@ std::unique_ptr<tbb::global_control> limit_threads(int threads) {
                                                static_cast<size_t>(threads));
 }
 
-Params params_from(const std::vector<std::string>& overrides, const std::string& clusters) {
+void add_part_count_options(CLI::App& app, PartCounts& c) {
+  app.add_option("--parts", c.parts,
+                 "Exactly N parts where the mesh allows (a cut of the merge hierarchy)")
+      ->check(CLI::Range(1, std::numeric_limits<int>::max()));
+  app.add_option("--min-parts", c.min_parts, "At least A parts (undoes the last merges)")
+      ->check(CLI::Range(1, std::numeric_limits<int>::max()));
+  app.add_option("--max-parts", c.max_parts,
+                 "At most B parts (merges on, also between separate pieces by proximity)")
+      ->check(CLI::Range(1, std::numeric_limits<int>::max()));
+}
+
+Params params_from(const std::vector<std::string>& overrides, const std::string& clusters,
+                   const PartCounts& counts) {
   Params params;
   for (const std::string& o : overrides) set_param(params, o);
+  if (counts.parts > 0 && (counts.min_parts > 0 || counts.max_parts > 0)) {
+    throw Error(Error::Kind::kUsage, "--parts cannot be combined with --min-parts or --max-parts");
+  }
+  if (counts.min_parts > 0 && counts.max_parts > 0 && counts.min_parts > counts.max_parts) {
+    throw Error(Error::Kind::kUsage, "--min-parts " + std::to_string(counts.min_parts) +
+                                         " exceeds --max-parts " +
+                                         std::to_string(counts.max_parts));
+  }
+  if (counts.parts > 0 || counts.min_parts > 0 || counts.max_parts > 0) {
+    params.merge.parts = counts.parts;
+    params.merge.min_parts = counts.min_parts;
+    params.merge.max_parts = counts.max_parts;
+  }
   if (!clusters.empty()) {
     if (clusters == "auto") {
       params.gmm.clusters = 0;

@@ -32,9 +32,18 @@ Command sheet_command(CLI::App& parent);
 // limit). The limit holds while the returned object lives.
 std::unique_ptr<tbb::global_control> limit_threads(int threads);
 
-// The parameters from `--param stage.name=value` overrides and `--clusters auto|N`; throws
-// cefm::Error (kUsage) naming a bad one.
-Params params_from(const std::vector<std::string>& overrides, const std::string& clusters);
+// `--parts N`, `--min-parts A`, `--max-parts B` (0: not given): MergeParams::parts,
+// min_parts and max_parts, which cut the final merge's hierarchy elsewhere.
+struct PartCounts {
+  int parts = 0, min_parts = 0, max_parts = 0;
+};
+void add_part_count_options(CLI::App& app, PartCounts& counts);
+
+// The parameters from `--param stage.name=value` overrides, `--clusters auto|N` and the part
+// counts (which win over merge.parts / min_parts / max_parts overrides); throws cefm::Error
+// (kUsage) naming a bad one, e.g. --min-parts above --max-parts.
+Params params_from(const std::vector<std::string>& overrides, const std::string& clusters,
+                   const PartCounts& counts = {});
 
 // "initial" or "full" (CLI11 checks the value).
 Stage parse_stage(const std::string& name);

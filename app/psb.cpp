@@ -22,6 +22,7 @@ struct PsbArgs {
   std::string stage = "full";
   std::string clusters;
   std::vector<std::string> overrides;
+  PartCounts counts;
   bool reuse = false;
   bool human = false;
   bool json = false;
@@ -49,7 +50,7 @@ PsbRun run_benchmark(const PsbArgs& a, const Params& params) {
 }
 
 int run_psb_command(const PsbArgs& a) {
-  const Params params = params_from(a.overrides, a.clusters);
+  const Params params = params_from(a.overrides, a.clusters, a.counts);
   if (!a.human && a.results.empty()) {
     throw Error(Error::Kind::kUsage, "psb: -o RESULTS_DIR is required");
   }
@@ -84,6 +85,7 @@ Command psb_command(CLI::App& parent) {
   psb->add_option("--stage", a->stage, "initial or full (default)")
       ->check(CLI::IsMember({"initial", "full"}));
   psb->add_option("--clusters", a->clusters, "GMM components: a number, or auto (BIC)");
+  add_part_count_options(*psb, a->counts);
   psb->add_option("--param", a->overrides, "Override a parameter (repeatable)");
   psb->add_option("--threads", a->threads, "Worker threads (default: all cores)")
       ->check(kThreadRange);

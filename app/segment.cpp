@@ -17,6 +17,7 @@ struct SegmentArgs {
   std::string stage = "full";
   std::string clusters;
   std::vector<std::string> overrides;
+  PartCounts counts;
   std::string sdf_out;
   bool json = false;
   bool print_params = false;
@@ -25,7 +26,7 @@ struct SegmentArgs {
 };
 
 int run_segment(const SegmentArgs& a) {
-  const Params params = params_from(a.overrides, a.clusters);
+  const Params params = params_from(a.overrides, a.clusters, a.counts);
   if (a.print_params) {
     std::cout << params_to_json(params) << "\n";
     if (a.input.empty()) return kExitOk;
@@ -57,6 +58,7 @@ Command segment_command(CLI::App& parent) {
   segment->add_option("--stage", a->stage, "initial (Sec. 3.1 only) or full (default)")
       ->check(CLI::IsMember({"initial", "full"}));
   segment->add_option("--clusters", a->clusters, "GMM components: a number, or auto (BIC)");
+  add_part_count_options(*segment, a->counts);
   segment->add_option("--param", a->overrides,
                       "Override a parameter, e.g. --param graph_cut.lambda=0.5 (repeatable)");
   segment->add_option("--sdf-out", a->sdf_out, "Write per-face raw and normalised SDF values");
