@@ -150,6 +150,25 @@ def _params(params):
     return p
 
 
+def _part_counts(p, parts, min_parts, max_parts):
+    """Sets merge.parts / min_parts / max_parts from segment()'s keywords (None: unset)."""
+    counts = {"parts": parts, "min_parts": min_parts, "max_parts": max_parts}
+    for key, value in counts.items():
+        if value is None:
+            continue
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+            raise ValueError(f"{key} must be None or a number of parts, not {value!r}")
+        if int(value) < 1:
+            raise ValueError(f"{key} must be at least 1, not {value}")
+    if parts is not None and (min_parts is not None or max_parts is not None):
+        raise ValueError("parts cannot be combined with min_parts or max_parts")
+    if min_parts is not None and max_parts is not None and int(min_parts) > int(max_parts):
+        raise ValueError(f"min_parts {min_parts} exceeds max_parts {max_parts}")
+    for key, value in counts.items():
+        if value is not None:
+            p.set("merge." + key, str(int(value)))
+
+
 def _stage(stage):
     if stage not in ("full", "initial"):
         raise ValueError(f"stage must be 'full' or 'initial', not {stage!r}")
@@ -228,6 +247,22 @@ class Segmentation:
             in mesh units and normalised to [0, 1] (0 for triangles the repair dropped).
         warnings: what the reader and the repair changed, and what the method met.
         params: the parameters used, {"stage.name": value}, as default_params() lists them.
+        premerge_labels: int32 array (m,), per triangle the labels before the final merge
+            (0..premerge_parts-1 in order of first appearance); equal to `labels` for the
+            initial stage or with merge.enabled False.
+        premerge_parts: number of parts before the final merge.
+        merges: the final merge's whole hierarchy, down to one part: one dict per step, in
+            order, {"a", "b", "score", "kind", "parts"}: part b joins part a (a < b; a part is
+            named by its smallest pre-merge label), leaving `parts` parts. kind "boundary":
+            the two share a boundary and score is its concavity (the merge.criterion value);
+            kind "proximity": they share none and score is gap / min(size_a, size_b) (gap the
+            smallest vertex distance between them, size a bounding-box diagonal). The first
+            `threshold_merges` steps are those the threshold takes; `labels` are the first
+            `heuristic["merges"]` steps applied (they differ with parts / min_parts /
+            max_parts).
+        threshold_merges: the steps the merge threshold alone takes.
+
+    at_parts(n) cuts the hierarchy at n parts without rerunning.
 
     The segmentation remembers its mesh: evaluate(s, references) and write(path, s) need no
     arrays, and `s.mesh` gives (V, F).
@@ -235,7 +270,8 @@ class Segmentation:
 
     __slots__ = ("_result", "labels", "face_labels", "parts", "initial_parts", "clusters",
                  "stage", "input", "faces", "triangles", "part_info", "seconds", "heuristic",
-                 "sdf_raw", "sdf_normalized", "warnings", "params")
+                 "sdf_raw", "sdf_normalized", "warnings", "params", "premerge_labels",
+                 "premerge_parts", "merges", "threshold_merges")
 
     def __init__(self, result):
         self._result = result
@@ -255,6 +291,24 @@ class Segmentation:
         self.sdf_normalized = result.sdf_normalized
         self.warnings = list(result.warnings)
         self.params = _flatten_json(json.loads(result.params_json))
+        self.premerge_labels = result.premerge_labels
+        self.premerge_parts = int(result.premerge_parts)
+        self.merges = [{"a": a, "b": b, "score": score, "kind": kind, "parts": parts}
+                       for a, b, score, kind, parts in result.merges]
+        self.threshold_merges = int(result.threshold_merges)
+
+    def at_parts(self, n, *, faces=False):
+        """Labels of the merge hierarchy cut at `n` parts, numbered as `labels` are (in
+        order of first appearance): an int32 array per triangle, or per face as the input
+        counted its faces when `faces` is True. n above premerge_parts gives the labels
+        before the merge; at_parts(self.parts) equals `labels`. The hierarchy reaches one part
+        for a full-stage result with the merge enabled. Raises ValueError when n < 1."""
+        if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral):
+            raise ValueError(f"n must be a number of parts, not {n!r}")
+        if int(n) < 1:
+            raise ValueError(f"n must be at least 1, not {n}")
+        triangle_labels, face_labels = self._result.labels_at(min(int(n), 2**31 - 1))
+        return face_labels if faces else triangle_labels
 
     @property
     def mesh(self):
@@ -265,7 +319,9 @@ class Segmentation:
     def to_json(self, indent=2):
         """The JSON record `cefm segment --json` prints and `.json` outputs hold: input, faces,
         triangles, stage, clusters, initial_parts, parts, seconds, part_list, warnings,
-        parameters. `indent` spaces per level; -1 (or None) puts it on one line."""
+        parameters, and the merge hierarchy: premerge_parts, threshold_merges, merges_applied,
+        merges (as the `merges` attribute; a score that is not finite is null). `indent`
+        spaces per level; -1 (or None) puts it on one line."""
         return self._result.to_json(-1 if indent is None else int(indent))
 
     def __repr__(self):
@@ -328,7 +384,7 @@ def read_mesh(path):
 
 
 def segment(V, F, *, stage="full", clusters="auto", threads=None, params=None, progress=None,
-            name="mesh"):
+            name="mesh", parts=None, min_parts=None, max_parts=None):
     """Segment the mesh (V, F) into parts with the CEFM method.
 
     Args:
@@ -350,6 +406,13 @@ def segment(V, F, *, stage="full", clusters="auto", threads=None, params=None, p
             fraction of the work done growing to 1. An exception it raises stops the
             segmentation and propagates.
         name: the mesh's name in messages and in the JSON record.
+        parts, min_parts, max_parts: None or a count >= 1 (merge.parts, merge.min_parts,
+            merge.max_parts): exactly `parts` parts where the mesh allows (fewer before the
+            merge: all of them, with a warning), or the merge threshold's count raised to
+            min_parts / lowered to max_parts, by cutting the final merge's hierarchy
+            elsewhere (Segmentation.merges); max_parts also joins separate pieces, the
+            nearest relative to their size first. `parts` cannot be combined with the other
+            two. No effect for the initial stage or with merge.enabled False.
 
     Returns a Segmentation; `.labels` has one int32 label per row of F.
 
@@ -363,6 +426,7 @@ def segment(V, F, *, stage="full", clusters="auto", threads=None, params=None, p
     """
     stage, clusters = _stage(stage), _clusters(clusters)
     threads, p = _threads(threads), _params(params)
+    _part_counts(p, parts, min_parts, max_parts)
     mesh = _mesh(V, F, name)
     result = _cefm.segment(mesh, p, stage, clusters, threads,
                            _callable_or_none(progress, "progress"))
@@ -370,7 +434,8 @@ def segment(V, F, *, stage="full", clusters="auto", threads=None, params=None, p
 
 
 def segment_file(path, outputs=(), *, stage="full", clusters="auto", threads=None, params=None,
-                 progress=None, color_parts=False, primitive_per_part=False):
+                 progress=None, color_parts=False, primitive_per_part=False, parts=None,
+                 min_parts=None, max_parts=None):
     """Read a mesh file, segment it and write the outputs, as `cefm segment PATH -o ...` does.
 
     The file is read by cefm's own reader (the formats of read_mesh()), so a .glb or .gltf
@@ -389,6 +454,7 @@ def segment_file(path, outputs=(), *, stage="full", clusters="auto", threads=Non
     outs = _check_outputs(outputs)
     stage, clusters = _stage(stage), _clusters(clusters)
     threads, p = _threads(threads), _params(params)
+    _part_counts(p, parts, min_parts, max_parts)
     result = _cefm.segment_file(path, outs, p, stage, clusters, threads, bool(color_parts),
                                 bool(primitive_per_part), _callable_or_none(progress, "progress"))
     return Segmentation(result)

@@ -32,6 +32,11 @@ class Segmentation:
     sdf_normalized: npt.NDArray[np.float64]
     warnings: list[str]
     params: dict[str, Union[int, float, bool]]
+    premerge_labels: npt.NDArray[np.int32]
+    premerge_parts: int
+    merges: list[dict[str, Union[int, float, str]]]
+    threshold_merges: int
+    def at_parts(self, n: int, *, faces: bool = ...) -> npt.NDArray[np.int32]: ...
     @property
     def mesh(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]: ...
     def to_json(self, indent: Optional[int] = ...) -> str: ...
@@ -57,6 +62,9 @@ def segment(
     params: Optional[_Params] = ...,
     progress: Optional[Callable[[str, float], object]] = ...,
     name: str = ...,
+    parts: Optional[int] = ...,
+    min_parts: Optional[int] = ...,
+    max_parts: Optional[int] = ...,
 ) -> Segmentation: ...
 def segment_file(
     path: _Path,
@@ -69,6 +77,9 @@ def segment_file(
     progress: Optional[Callable[[str, float], object]] = ...,
     color_parts: bool = ...,
     primitive_per_part: bool = ...,
+    parts: Optional[int] = ...,
+    min_parts: Optional[int] = ...,
+    max_parts: Optional[int] = ...,
 ) -> Segmentation: ...
 def sdf(
     V: _Positions,

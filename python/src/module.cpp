@@ -496,6 +496,17 @@ py::dict heuristic_of(const cefm::HeuristicCounts& h) {
   return d;
 }
 
+// The merge hierarchy's steps as (a, b, score, kind, parts) tuples.
+py::list merges_of(const cefm::Segmentation& s) {
+  py::list out;
+  for (const cefm::Merge& m : s.merges) {
+    out.append(py::make_tuple(m.a, m.b, m.score,
+                              m.kind == cefm::Merge::Kind::kBoundary ? "boundary" : "proximity",
+                              m.parts));
+  }
+  return out;
+}
+
 // For the package's tests: raises the Python exception a cefm::Error of this kind becomes.
 void raise_error(int kind, const std::string& message, const std::string& path, bool output) {
   if (kind < 0 || kind > static_cast<int>(Kind::kCancelled)) {
@@ -572,6 +583,21 @@ PYBIND11_MODULE(_cefm, m) {
       .def_property_readonly("heuristic",
                              [](const Result& r) { return heuristic_of(r.segmentation.heuristic); })
       .def_property_readonly("warnings", [](const Result& r) { return r.segmentation.warnings; })
+      .def_property_readonly(
+          "premerge_labels",
+          [](const Result& r) { return to_numpy(r.segmentation.premerge_triangle_labels); })
+      .def_property_readonly("premerge_parts",
+                             [](const Result& r) { return r.segmentation.premerge_parts; })
+      .def_property_readonly("threshold_merges",
+                             [](const Result& r) { return r.segmentation.threshold_merges; })
+      .def_property_readonly("merges", [](const Result& r) { return merges_of(r.segmentation); })
+      .def(
+          "labels_at",
+          [](const Result& r, int32_t parts) {
+            return py::make_tuple(to_numpy(cefm::triangle_labels_at(r.segmentation, parts)),
+                                  to_numpy(cefm::labels_at(r.segmentation, parts)));
+          },
+          py::arg("parts"))
       .def_property_readonly(
           "params_json",
           [](const Result& r) { return cefm::params_to_json(r.segmentation.params, -1); })
