@@ -149,16 +149,17 @@ TEST(Granularity, SeparatePiecesJoinByProximityNearestFirst) {
   EXPECT_EQ(r.hierarchy[0].b, 1);
   EXPECT_EQ(r.hierarchy[1].a, 0);
   EXPECT_EQ(r.hierarchy[1].b, 2);
-  // Score: vertex gap over the smaller bounding-box diagonal. The surfaces are 0.5 apart,
-  // vertices at least that; a unit sphere's box diagonal is 2 sqrt(3) (its vertices' a bit
-  // less).
+  // Score: (vertex gap + the smaller side's bounding-box diagonal) / the mesh's diagonal. The
+  // surfaces are 0.5 apart, vertices at least that; a unit sphere's box diagonal is
+  // 2 sqrt(3) (its vertices' a bit less); the mesh spans x in [-1, 11.5], y and z in [-1, 1].
   const double size = 2.0 * std::sqrt(3.0);
-  EXPECT_GE(r.hierarchy[0].score, 0.5 / size);
-  EXPECT_LE(r.hierarchy[0].score, 0.6 / (0.95 * size));
-  // The far sphere: 6 from the nearer one, the union's box is larger but min() takes the
+  const double diagonal = std::sqrt(12.5 * 12.5 + 8.0);
+  EXPECT_GE(r.hierarchy[0].score, (0.5 + 0.95 * size) / diagonal);
+  EXPECT_LE(r.hierarchy[0].score, (0.6 + size) / diagonal);
+  // The far sphere: 6 from the nearer one; the union's box is larger but min() takes the
   // sphere's.
-  EXPECT_GE(r.hierarchy[1].score, 6.0 / size);
-  EXPECT_LE(r.hierarchy[1].score, 6.1 / (0.95 * size));
+  EXPECT_GE(r.hierarchy[1].score, (6.0 + 0.95 * size) / diagonal);
+  EXPECT_LE(r.hierarchy[1].score, (6.1 + size) / diagonal);
   Params p;
   p.merge.max_parts = 1;
   EXPECT_EQ(count_parts(merge(l, p).labels), 1);

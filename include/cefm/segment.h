@@ -82,9 +82,10 @@ struct HeuristicCounts {
 // parts. kBoundary: the two share a boundary and `score` is its concavity (MergeParams::
 // criterion's value; the first Segmentation::threshold_merges steps are those at most the
 // threshold, in order). kProximity: they share none (separate pieces, or pieces touching only
-// at non-manifold vertices) and `score` is gap / min(size_a, size_b), gap the smallest
-// distance between their vertices (exact when small, else an upper bound from a grid), size
-// a bounding-box diagonal; single linkage, the smallest score first.
+// at non-manifold vertices) and `score` is (gap + min(size_a, size_b)) / the mesh's
+// bounding-box diagonal, gap the smallest distance between their vertices (exact when small,
+// else an upper bound from a grid; a union's gap is its members' smallest), size a part's
+// bounding-box diagonal: small, close pieces join first, the smallest score first.
 struct Merge {
   enum class Kind { kBoundary, kProximity };
   int32_t a = 0, b = 0;

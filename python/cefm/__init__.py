@@ -255,8 +255,9 @@ class Segmentation:
             order, {"a", "b", "score", "kind", "parts"}: part b joins part a (a < b; a part is
             named by its smallest pre-merge label), leaving `parts` parts. kind "boundary":
             the two share a boundary and score is its concavity (the merge.criterion value);
-            kind "proximity": they share none and score is gap / min(size_a, size_b) (gap the
-            smallest vertex distance between them, size a bounding-box diagonal). The first
+            kind "proximity": they share none and score is (gap + min(size_a, size_b)) / the
+            mesh's diagonal (gap the smallest vertex distance between them, size a
+            bounding-box diagonal: small, close pieces join first). The first
             `threshold_merges` steps are those the threshold takes; `labels` are the first
             `heuristic["merges"]` steps applied (they differ with parts / min_parts /
             max_parts).

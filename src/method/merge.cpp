@@ -359,15 +359,19 @@ RegionGraph<Gap> proximity_graph(const TriMesh& mesh, const std::vector<int32_t>
   return graph;
 }
 
-// gap / min(size_a, size_b) (0 for touching pieces, +infinity for a size-0 side apart).
-double proximity_score(double gap, double size_a, double size_b) {
-  if (!(gap > 0.0)) return 0.0;
-  const double size = std::min(size_a, size_b);
-  return size > 0.0 ? gap / size : std::numeric_limits<double>::infinity();
+// (gap + min(size_a, size_b)) / mesh diagonal: the closer and the smaller the smaller side,
+// the sooner the two join. With gap alone over the smaller size, a small piece far out would
+// stay apart longest and single linkage would chain every touching piece into one part
+// first; with the smaller side's size added, small pieces join their nearest neighbour
+// first and the large, separate ones are the last parts left.
+double proximity_score(double gap, double size_a, double size_b, double diagonal) {
+  const double g = gap > 0.0 ? gap : 0.0;
+  return diagonal > 0.0 ? (g + std::min(size_a, size_b)) / diagonal : 0.0;
 }
 
-// After the boundary merges (`graph` contracted over them): single linkage of the remaining
-// pieces on proximity_score, the bounding box of a union being the union's, down to one part.
+// After the boundary merges (`graph` contracted over them): the remaining pieces join on
+// proximity_score, smallest first, a union's gap to another part the smallest of its members'
+// (single linkage) and its bounding box the union's, down to one part.
 void proximity_merge(const TriMesh& mesh, const std::vector<int32_t>& labels,
                      const RegionGraph<MergeBoundary>& graph, int32_t parts,
                      const std::function<void()>& interrupt, std::vector<MergeStep>& steps) {
@@ -388,6 +392,7 @@ void proximity_merge(const TriMesh& mesh, const std::vector<int32_t>& labels,
     }
   }
   RegionGraph<Gap> gaps = proximity_graph(mesh, labels, piece, parts, interrupt);
+  const double diagonal = mesh.check().bbox.diagonal();
   auto size_of = [&](int32_t p) {
     return (hi[static_cast<size_t>(p)] - lo[static_cast<size_t>(p)]).norm();
   };
@@ -397,7 +402,7 @@ void proximity_merge(const TriMesh& mesh, const std::vector<int32_t>& labels,
     for (const auto& [other, gap] : gaps.neighbors(a)) {
       if (once && other < a) continue;
       const int32_t x = std::min(a, other), y = std::max(a, other);
-      queue.push(Candidate{proximity_score(gap.d, size_of(x), size_of(y)), x, y,
+      queue.push(Candidate{proximity_score(gap.d, size_of(x), size_of(y), diagonal), x, y,
                            version[static_cast<size_t>(x)], version[static_cast<size_t>(y)]});
     }
   };

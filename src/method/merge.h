@@ -8,7 +8,8 @@
 // The pass also records the whole merge hierarchy, down to one part: after the merges the
 // threshold allows (the default answer), the remaining adjacent pairs merge in the same order
 // whatever their score (without the convex-union test), then parts with no adjacent pair left
-// (separate pieces, or pieces touching only at non-manifold vertices) join by proximity.
+// (separate pieces, or pieces touching only at non-manifold vertices) join by proximity
+// (MergeStep).
 // MergeParams::parts / min_parts / max_parts choose another cut of that hierarchy.
 #pragma once
 
@@ -41,9 +42,10 @@ double boundary_concavity(const MergeBoundary& b, const MergeParams& params);
 
 // One step of the hierarchy: the part named b joins the part named a (a < b). A part is named
 // by its smallest input label. `score` is boundary_concavity for kBoundary; for kProximity
-// it is gap / min(size_a, size_b): gap the smallest distance between a vertex of one part and
-// a vertex of the other (exact below a grid cell, see merge.cpp; else an upper bound), size
-// a part's bounding-box diagonal. `parts` is the part count after the step.
+// it is (gap + min(size_a, size_b)) / the mesh's bounding-box diagonal: gap the smallest
+// distance between a vertex of one part and a vertex of the other (exact below a grid cell,
+// see merge.cpp; else an upper bound), size a part's bounding-box diagonal; small, close
+// pieces join first. `parts` is the part count after the step.
 struct MergeStep {
   enum class Kind { kBoundary, kProximity };
   int32_t a = 0, b = 0;
