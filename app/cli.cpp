@@ -44,6 +44,12 @@ Stage parse_stage(const std::string& name) {
   return name == "initial" ? Stage::kInitial : Stage::kFull;
 }
 
+void add_read_options(CLI::App* app, ReadOptions& options) {
+  app->add_flag("--allow-external-uris", options.allow_external_uris,
+                "glTF: read buffers and images outside the asset's folder (absolute paths, "
+                "'..', links leading out, file: URIs); only for trusted files");
+}
+
 int run_cli(int argc, char** argv) {
   CLI::App app{"cefm: segment triangle meshes into meaningful parts (CEFM, GRAPP 2015)"};
   app.set_version_flag("--version", std::string("cefm ") + version());

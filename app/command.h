@@ -2,6 +2,7 @@
 // and returns how to run it once parsed. The helpers below are shared by several of them.
 #pragma once
 
+#include <cefm/mesh.h>
 #include <cefm/params.h>
 #include <cefm/segment.h>
 #include <tbb/global_control.h>
@@ -38,5 +39,8 @@ Params params_from(const std::vector<std::string>& overrides, const std::string&
 
 // "initial" or "full" (CLI11 checks the value).
 Stage parse_stage(const std::string& name);
+
+// The options of every subcommand that reads meshes: --allow-external-uris.
+void add_read_options(CLI::App* app, ReadOptions& options);
 
 }  // namespace cefm

@@ -19,6 +19,7 @@ struct EvalArgs {
   std::string mesh, seg;
   std::vector<std::string> refs;
   bool json = false;
+  ReadOptions read;
 };
 
 void print_table(const EvalArgs& a, const Evaluation& e) {
@@ -36,7 +37,7 @@ void print_table(const EvalArgs& a, const Evaluation& e) {
 }
 
 int run_eval(const EvalArgs& a) {
-  const Mesh mesh = read_mesh(a.mesh);
+  const Mesh mesh = read_mesh(a.mesh, a.read);
   const std::vector<int32_t> labels = read_labels(a.seg, mesh.num_triangles());
   std::vector<std::vector<int32_t>> refs;
   for (const std::string& r : a.refs) refs.push_back(read_labels(r, mesh.num_triangles()));
@@ -70,6 +71,7 @@ Command eval_command(CLI::App& parent) {
   eval->add_option("--seg", a->seg, "Segmentation to score (.seg)")->required();
   eval->add_option("--ref", a->refs, "Reference segmentation (.seg, repeatable)")->required();
   eval->add_flag("--json", a->json, "Print one JSON object");
+  add_read_options(eval, a->read);
   return {eval, [a] { return run_eval(*a); }};
 }
 

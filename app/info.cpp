@@ -60,10 +60,11 @@ void print_info(const std::string& path, const MeshInfo& c) {
 struct InfoArgs {
   std::string path;
   bool json = false;
+  ReadOptions read;
 };
 
 int run_info(const InfoArgs& a) {
-  const Mesh mesh = read_mesh(a.path);
+  const Mesh mesh = read_mesh(a.path, a.read);
   const MeshInfo info = inspect(mesh);
   if (a.json) {
     json j = info_json(a.path, info);
@@ -85,6 +86,7 @@ Command info_command(CLI::App& parent) {
   CLI::App* info = parent.add_subcommand("info", "Describe a mesh: counts, topology, defects");
   info->add_option("MESH", a->path, "Mesh file (.off .obj .ply)")->required();
   info->add_flag("--json", a->json, "Print one JSON object");
+  add_read_options(info, a->read);
   return {info, [a] { return run_info(*a); }};
 }
 

@@ -189,9 +189,10 @@ std::array<int, 2> parse_image_size(const std::string& text, const std::string& 
   return {w, h};
 }
 
-LabelledMesh load_labelled_mesh(const std::string& mesh_path, const std::string& seg_path) {
+LabelledMesh load_labelled_mesh(const std::string& mesh_path, const std::string& seg_path,
+                                const ReadOptions& read) {
   LabelledMesh out;
-  out.source = read_mesh(mesh_path);
+  out.source = read_mesh(mesh_path, read);
   if (out.source.num_triangles() == 0) {
     throw Error(Error::Kind::kInvalidInput, mesh_path + ": the mesh has no faces");
   }
@@ -374,11 +375,11 @@ int sheet_columns(const SheetArgs& a, int cells, int cell_w, int cell_h, bool ps
 
 // One cell: the item's render captioned with its part count, or a red cell and `error`.
 Cell sheet_cell(const SheetItem& item, int cell_w, int cell_h, const RenderOptions& options,
-                std::string& error) {
+                const ReadOptions& read, std::string& error) {
   error = item.missing;
   if (error.empty()) {
     try {
-      const LabelledMesh lm = load_labelled_mesh(item.mesh, item.seg);
+      const LabelledMesh lm = load_labelled_mesh(item.mesh, item.seg, read);
       RenderResult r;
       if (item.like.empty()) {
         r = render_labelled(lm.mesh(), lm.labels, options);
@@ -425,7 +426,8 @@ Sheet build_sheet(const SheetArgs& a) {
             options.background);
   for (int i = 0; i < n; ++i) {
     std::string error;
-    const Cell cell = sheet_cell(items[static_cast<size_t>(i)], cell_w, cell_h, options, error);
+    const Cell cell =
+        sheet_cell(items[static_cast<size_t>(i)], cell_w, cell_h, options, a.read, error);
     if (!error.empty()) {
       sheet.warnings.push_back(items[static_cast<size_t>(i)].title + ": " + error);
       ++sheet.failed;
@@ -441,7 +443,7 @@ int run_render(const RenderArgs& a) {
   const auto size = parse_image_size(a.size, "--size");
   const RenderOptions options =
       make_options(a.view, a.azimuth, a.elevation, size[0], size[1], a.background, a.supersample);
-  const LabelledMesh lm = load_labelled_mesh(a.mesh, a.labels);
+  const LabelledMesh lm = load_labelled_mesh(a.mesh, a.labels, a.read);
   const RenderResult r = render_labelled(lm.mesh(), lm.labels, options);
   const io::Status s = io::write_png(a.output, r.width, r.height, r.rgba);
   if (!s) throw Error(Error::Kind::kIo, s.error().message());
@@ -489,6 +491,7 @@ Command render_command(CLI::App& parent) {
   add_view_options(render, a->view, a->azimuth, a->elevation, a->background, a->supersample);
   render->add_option("--size", a->size, "WxH pixels (default 512x512)");
   render->add_option("--threads", *threads, "Worker threads (default: all cores)");
+  add_read_options(render, a->read);
   return {render, [a, threads] {
             const auto control = limit_threads(*threads);
             return run_render(*a);
@@ -512,6 +515,7 @@ Command sheet_command(CLI::App& parent) {
   sheet->add_option("--cell", a->cell, "WxH pixels of each cell, caption included (256x256)");
   add_view_options(sheet, a->view, a->azimuth, a->elevation, a->background, a->supersample);
   sheet->add_option("--threads", *threads, "Worker threads (default: all cores)");
+  add_read_options(sheet, a->read);
   return {sheet, [a, threads] {
             const auto control = limit_threads(*threads);
             return run_sheet(*a);

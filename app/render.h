@@ -30,6 +30,7 @@ struct RenderArgs {
   std::string size = "512x512";
   std::string background = "white";  // or "transparent"
   bool supersample = false;
+  ReadOptions read;
 };
 
 struct SheetArgs {
@@ -45,6 +46,7 @@ struct SheetArgs {
   std::optional<double> azimuth, elevation;
   std::string background = "white";
   bool supersample = false;
+  ReadOptions read;
 };
 
 // A mesh as read, and one label per triangle of it.
@@ -61,8 +63,9 @@ std::array<int, 2> parse_image_size(const std::string& text, const std::string& 
 // Reads a mesh, then labels from `seg_path` (per input face, mapped to triangles, or per
 // triangle), or, when seg_path is empty, from segmenting it. cefm::Error: kInvalidInput for
 // an invalid or empty mesh or a .seg whose length matches neither count, kIo when a file
-// cannot be read.
-LabelledMesh load_labelled_mesh(const std::string& mesh_path, const std::string& seg_path);
+// cannot be read. `read` says how the mesh is read (read_mesh).
+LabelledMesh load_labelled_mesh(const std::string& mesh_path, const std::string& seg_path,
+                                const ReadOptions& read = {});
 
 // One colour per compact part (render/render.h numbering) so that adjacent parts differ.
 std::vector<std::array<uint8_t, 3>> part_palette(const TriMesh& mesh,

@@ -22,6 +22,7 @@ struct SegmentArgs {
   bool print_params = false;
   int threads = 0;
   WriteOptions write;
+  ReadOptions read;
 };
 
 int run_segment(const SegmentArgs& a) {
@@ -35,7 +36,7 @@ int run_segment(const SegmentArgs& a) {
     throw Error(Error::Kind::kUsage, "segment: give -o OUT (.seg .ply .obj .json) or --json");
   }
   const auto control = limit_threads(a.threads);
-  const Mesh mesh = read_mesh(a.input);
+  const Mesh mesh = read_mesh(a.input, a.read);
   SegmentOptions options;
   options.stage = parse_stage(a.stage);
   const Segmentation s = segment(mesh, params, options);
@@ -67,6 +68,7 @@ Command segment_command(CLI::App& parent) {
                     "glTF output: add a COLOR_0 attribute with each part's colour");
   segment->add_flag("--primitive-per-part", a->write.primitive_per_part,
                     "glTF output: one primitive and coloured material per part");
+  add_read_options(segment, a->read);
   return {segment, [a] { return run_segment(*a); }};
 }
 

@@ -41,6 +41,11 @@ cefm_add_test(test_batch_crash SOURCES test_batch_crash.cpp LABELS pipeline LIBS
 if(TARGET test_batch_crash)
   add_dependencies(test_batch_crash cefm)
 endif()
+cefm_add_test(test_gltf_uris SOURCES test_gltf_uris.cpp LABELS io LIBS TinyGLTF::TinyGLTF
+              nlohmann_json::nlohmann_json)
+if(TARGET test_gltf_uris)
+  add_dependencies(test_gltf_uris cefm)
+endif()
 cefm_add_test(test_merge SOURCES test_merge.cpp LABELS unit)
 cefm_add_test(test_api SOURCES test_api.cpp LABELS unit)
 cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_app nlohmann_json::nlohmann_json)

@@ -39,6 +39,7 @@ struct FilesOptions {
   size_t max_in_flight = 4;                   // meshes loaded at once (at least 1)
   int threads = 0;                            // 0: the caller's thread pool
   const std::atomic<bool>* cancel = nullptr;  // raised: inputs not yet started are skipped
+  ReadOptions read;                           // how each input is read (read_mesh)
 };
 
 // Reads and segments every input. `sink` is called once per input that `filter` (when
@@ -71,6 +72,7 @@ struct BatchOptions {
   size_t max_in_flight = 4;
   int threads = 0;
   const std::atomic<bool>* cancel = nullptr;
+  ReadOptions read;  // how each input is read (read_mesh)
 };
 
 // One input's line of the report.

@@ -159,6 +159,17 @@ class Mesh {
   std::shared_ptr<const detail::MeshData> data_;
 };
 
+// How read_mesh treats what a file refers to.
+struct ReadOptions {
+  // glTF buffers and images normally resolve only to relative paths inside the asset's own
+  // folder (after percent-decoding and following symbolic links) or to data URIs; absolute
+  // paths, `..` leading out, links leading out, `file:` and every other scheme are refused
+  // with kInvalidInput naming the URI, and no file outside the folder is opened. True lifts
+  // the folder rule for trusted assets (absolute paths and `file:` URIs then name local
+  // files); nothing is ever fetched from a network. Data URIs are checked either way.
+  bool allow_external_uris = false;
+};
+
 // Reads OFF (also COFF, NOFF), OBJ, PLY (ASCII and binary), glTF (.gltf with its buffers)
 // and GLB, chosen by the extension (any case). glTF scenes are read with their node
 // transforms, every triangle primitive in world space. Throws cefm::Error: kIo when the file
@@ -166,6 +177,7 @@ class Mesh {
 // file, the position in it and the problem). A file with no faces is read (0 triangles);
 // segment() refuses it.
 Mesh read_mesh(const std::string& path);
+Mesh read_mesh(const std::string& path, const ReadOptions& options);
 
 // What a mesh is made of, as `cefm info` reports it. Counts refer to the mesh as given.
 struct MeshInfo {

@@ -218,12 +218,16 @@ const std::vector<int32_t>& Mesh::triangle_faces() const { return data_->face_or
 const std::vector<std::string>& Mesh::warnings() const { return data_->warnings; }
 bool Mesh::has_gltf_scene() const { return data_->gltf != nullptr; }
 
-Mesh read_mesh(const std::string& path) {
+Mesh read_mesh(const std::string& path) { return read_mesh(path, ReadOptions{}); }
+
+Mesh read_mesh(const std::string& path, const ReadOptions& options) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext == ".gltf" || ext == ".glb") {
-    io::Result<io::GltfScene> scene = io::read_gltf(path);
+    io::GltfReadOptions gltf;
+    gltf.allow_external_uris = options.allow_external_uris;
+    io::Result<io::GltfScene> scene = io::read_gltf(path, gltf);
     if (!scene) throw detail::error_from(scene.error());
     auto document = std::make_shared<io::GltfScene>(std::move(scene).value());
     io::LoadedMesh loaded = std::move(document->mesh);

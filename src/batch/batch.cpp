@@ -222,6 +222,7 @@ BatchSummary batch(const BatchOptions& o,
   files.max_in_flight = o.max_in_flight;
   files.threads = o.threads;
   files.cancel = o.cancel;
+  files.read = o.read;
   try {
     segment_files(inputs, files, finished, filter);
   } catch (...) {

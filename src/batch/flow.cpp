@@ -86,7 +86,7 @@ struct Bodies {
 
   JobPtr load(JobPtr job) const {
     run_step(*job, [&] {
-      job->mesh = read_mesh(job->path);
+      job->mesh = read_mesh(job->path, options.read);
       SegmentOptions so;
       so.stage = options.stage;
       so.cancel = options.cancel;

@@ -7,7 +7,8 @@
 // Every accessor, bufferView and buffer range is checked before it is read. Images are not
 // decoded; their bytes are kept to be written back. Vertices are not welded here (glTF splits
 // them at UV and normal seams; the pipeline welds). Files that require a mesh compression
-// extension (Draco, meshopt) are refused with kInvalid naming the extension.
+// extension (Draco, meshopt) are refused with kInvalid naming the extension, and so are
+// buffer and image URIs that lead outside the asset's folder (io/gltf_uri.h).
 //
 // Writing keeps the input's scene, nodes, materials, textures and animations and adds the
 // labels as a `_FEATURE_ID_0` vertex attribute on every triangle primitive, described by the
@@ -49,15 +50,26 @@ struct GltfScene {
   std::shared_ptr<const void> model;
 };
 
-// By extension (.gltf or .glb, case-insensitive); `.gltf` resolves external files relative
-// to its own folder.
-Result<GltfScene> read_gltf(const std::string& path);
-// A binary glTF in memory. External URIs are resolved relative to `base_dir`.
+struct GltfReadOptions {
+  // Lets buffers and images name files outside the asset's folder: absolute paths and
+  // `file:` URIs, `..` leading out, symbolic links leading out. Off: such URIs, and every
+  // scheme but `data:`, are refused (kInvalid naming the URI) and no file outside the folder
+  // is opened. Data URIs are checked either way; nothing is ever fetched from a network.
+  bool allow_external_uris = false;
+};
+
+// By extension (.gltf or .glb, case-insensitive); external files resolve relative to the
+// file's own folder.
+Result<GltfScene> read_gltf(const std::string& path, const GltfReadOptions& options = {});
+// A binary glTF in memory. External URIs are resolved relative to `base_dir` ("": the current
+// folder), which is also the folder they must stay in.
 Result<GltfScene> parse_glb(std::string_view bytes, const std::string& name,
-                            const std::string& base_dir = "");
-// A JSON glTF in memory. External URIs are resolved relative to `base_dir`.
+                            const std::string& base_dir = "",
+                            const GltfReadOptions& options = {});
+// A JSON glTF in memory, with URIs resolved as for parse_glb.
 Result<GltfScene> parse_gltf_json(std::string_view text, const std::string& name,
-                                  const std::string& base_dir = "");
+                                  const std::string& base_dir = "",
+                                  const GltfReadOptions& options = {});
 
 struct GltfWriteOptions {
   // Adds COLOR_0 (the part's colour from io/palette.h, linear RGB float) to every labelled

@@ -4,6 +4,7 @@
 #include "io/gltf.h"
 
 #include "io/gltf_document.h"
+#include "io/gltf_uri.h"
 
 #include <tiny_gltf.h>
 
@@ -721,11 +722,33 @@ Result<GltfScene> finish_load(std::shared_ptr<Document> doc, bool ok, const std:
   return scene;
 }
 
-// A tinygltf loader that keeps image bytes undecoded.
-tinygltf::TinyGLTF make_loader() {
+// A tinygltf loader that keeps image bytes undecoded and opens files only through `guard`.
+tinygltf::TinyGLTF make_loader(gltf_detail::FileGuard* guard) {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&keep_image_bytes, nullptr);
+  loader.SetFsCallbacks(gltf_detail::guarded_callbacks(guard));
   return loader;
+}
+
+// The checks made on the JSON before tinygltf reads it: required extensions, buffer and
+// image URIs.
+Status check_document(const json& doc, const std::string& name, const std::string& base_dir,
+                      const GltfReadOptions& options) {
+  if (auto s = check_required_extensions(doc, name); !s) return s;
+  return gltf_detail::check_uris(doc, base_dir, options.allow_external_uris, name);
+}
+
+// tinygltf's verdict, or the guard's when it kept a file from being read.
+Result<GltfScene> finish_guarded(std::shared_ptr<Document> doc, bool ok, const std::string& err,
+                                 const std::string& warn, const gltf_detail::FileGuard& guard,
+                                 const std::string& name) {
+  if (!guard.refused.empty()) {
+    return invalid_input(name, "",
+                         "refused to read '" + guard.refused +
+                             "', which lies outside the asset's folder (--allow-external-uris, "
+                             "ReadOptions::allow_external_uris)");
+  }
+  return finish_load(std::move(doc), ok, err, warn, name);
 }
 
 // The little-endian 32-bit number at `p`.
@@ -738,7 +761,7 @@ uint32_t read_u32(const char* p) {
 }  // namespace
 
 Result<GltfScene> parse_glb(std::string_view bytes, const std::string& name,
-                            const std::string& base_dir) {
+                            const std::string& base_dir, const GltfReadOptions& options) {
   if (bytes.size() < 20) return invalid_input(name, "byte 0", "too short for a GLB header");
   if (std::memcmp(bytes.data(), "glTF", 4) != 0) {
     return invalid_input(name, "byte 0", "not a GLB file (magic is not 'glTF')");
@@ -766,40 +789,43 @@ Result<GltfScene> parse_glb(std::string_view bytes, const std::string& name,
   if (doc->doc.is_discarded() || !doc->doc.is_object()) {
     return invalid_input(name, "JSON chunk", "the JSON is not well-formed");
   }
-  if (auto s = check_required_extensions(doc->doc, name); !s) return s.error();
-  tinygltf::TinyGLTF loader = make_loader();
+  if (auto s = check_document(doc->doc, name, base_dir, options); !s) return s.error();
+  gltf_detail::FileGuard guard = gltf_detail::make_guard(base_dir, options.allow_external_uris);
+  tinygltf::TinyGLTF loader = make_loader(&guard);
   std::string err, warn;
   const bool ok = loader.LoadBinaryFromMemory(
       &doc->model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()), length,
-      base_dir.empty() ? std::string(".") : base_dir);
-  return finish_load(doc, ok, err, warn, name);
+      guard.base_arg);
+  return finish_guarded(doc, ok, err, warn, guard, name);
 }
 
 Result<GltfScene> parse_gltf_json(std::string_view text, const std::string& name,
-                                  const std::string& base_dir) {
+                                  const std::string& base_dir,
+                                  const GltfReadOptions& options) {
   auto doc = std::make_shared<Document>();
   doc->doc = json::parse(text, nullptr, false);
   if (doc->doc.is_discarded() || !doc->doc.is_object()) {
     return invalid_input(name, "", "the JSON is not well-formed");
   }
-  if (auto s = check_required_extensions(doc->doc, name); !s) return s.error();
+  if (auto s = check_document(doc->doc, name, base_dir, options); !s) return s.error();
   if (text.size() > std::numeric_limits<unsigned int>::max()) {
     return invalid_input(name, "", "the file is larger than 4 GB");
   }
-  tinygltf::TinyGLTF loader = make_loader();
+  gltf_detail::FileGuard guard = gltf_detail::make_guard(base_dir, options.allow_external_uris);
+  tinygltf::TinyGLTF loader = make_loader(&guard);
   std::string err, warn;
   const bool ok = loader.LoadASCIIFromString(&doc->model, &err, &warn, text.data(),
                                              static_cast<unsigned int>(text.size()),
-                                             base_dir.empty() ? std::string(".") : base_dir);
-  return finish_load(doc, ok, err, warn, name);
+                                             guard.base_arg);
+  return finish_guarded(doc, ok, err, warn, guard, name);
 }
 
-Result<GltfScene> read_gltf(const std::string& path) {
+Result<GltfScene> read_gltf(const std::string& path, const GltfReadOptions& options) {
   auto bytes = read_file(path);
   if (!bytes) return bytes.error();
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  if (ends_with_ci(path, ".glb")) return parse_glb(bytes.value(), path, dir);
-  if (ends_with_ci(path, ".gltf")) return parse_gltf_json(bytes.value(), path, dir);
+  if (ends_with_ci(path, ".glb")) return parse_glb(bytes.value(), path, dir, options);
+  if (ends_with_ci(path, ".gltf")) return parse_gltf_json(bytes.value(), path, dir, options);
   return invalid_input(path, "", "not a .gltf or .glb file");
 }
 
