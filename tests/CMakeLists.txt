@@ -46,6 +46,8 @@ cefm_add_test(test_gltf_uris SOURCES test_gltf_uris.cpp LABELS io LIBS TinyGLTF:
 if(TARGET test_gltf_uris)
   add_dependencies(test_gltf_uris cefm)
 endif()
+cefm_add_test(test_odd_inputs SOURCES test_odd_inputs.cpp LABELS unit
+              LIBS nlohmann_json::nlohmann_json)
 cefm_add_test(test_merge SOURCES test_merge.cpp LABELS unit)
 cefm_add_test(test_api SOURCES test_api.cpp LABELS unit)
 cefm_add_test(test_quality_gate SOURCES test_quality_gate.cpp LABELS psb-slow LIBS cefm_app nlohmann_json::nlohmann_json)

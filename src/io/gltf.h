@@ -8,7 +8,10 @@
 // decoded; their bytes are kept to be written back. Vertices are not welded here (glTF splits
 // them at UV and normal seams; the pipeline welds). Files that require a mesh compression
 // extension (Draco, meshopt) are refused with kInvalid naming the extension, and so are
-// buffer and image URIs that lead outside the asset's folder (io/gltf_uri.h).
+// buffer and image URIs that lead outside the asset's folder (io/gltf_uri.h), node
+// hierarchies that are not trees (cycles, self-children, missing or shared children) and
+// JSON nested deeper than kMaxJsonDepth. Node hierarchies of any depth are walked without
+// recursion.
 //
 // Writing keeps the input's scene, nodes, materials, textures and animations and adds the
 // labels as a `_FEATURE_ID_0` vertex attribute on every triangle primitive, described by the
@@ -27,6 +30,10 @@
 #include <vector>
 
 namespace cefm::io {
+
+// The deepest JSON nesting a glTF document may have (tinygltf converts `extras` and
+// `extensions` recursively; real documents nest a dozen levels).
+inline constexpr int kMaxJsonDepth = 256;
 
 // Where one loaded triangle came from: the node that instanced it, the mesh and primitive
 // indices in the document, and the triangle's index within that primitive (after strips and

@@ -684,13 +684,82 @@ Status walk_nodes(const Document& doc, const std::vector<int>& roots, const std:
   return Ok{};
 }
 
+// Refuses a child index that names no node and a node that is its own child.
+Status check_children(const tinygltf::Model& m, const std::string& name) {
+  for (size_t p = 0; p < m.nodes.size(); ++p) {
+    for (int c : m.nodes[p].children) {
+      const std::string where = "node " + std::to_string(p);
+      if (c < 0 || static_cast<size_t>(c) >= m.nodes.size()) {
+        return invalid_input(name, where, "child " + std::to_string(c) + " does not exist");
+      }
+      if (static_cast<size_t>(c) == p) {
+        return invalid_input(name, where, "the node is its own child (the node hierarchy is "
+                                          "not a tree)");
+      }
+    }
+  }
+  return Ok{};
+}
+
+// Refuses what the walk from the scene cannot see: a node with two parents, and cycles of
+// children that no scene reaches. Runs in time linear in nodes and children, without
+// recursion; the children are known to exist.
+Status check_forest(const tinygltf::Model& m, const std::string& name) {
+  const size_t n = m.nodes.size();
+  std::vector<int32_t> parent(n, -1);
+  for (size_t p = 0; p < n; ++p) {
+    for (int c : m.nodes[p].children) {
+      if (parent[static_cast<size_t>(c)] >= 0) {
+        return invalid_input(name, "node " + std::to_string(c),
+                             "the node is a child of both node " +
+                                 std::to_string(parent[static_cast<size_t>(c)]) + " and node " +
+                                 std::to_string(p) + " (the node hierarchy is not a tree)");
+      }
+      parent[static_cast<size_t>(c)] = static_cast<int32_t>(p);
+    }
+  }
+  // Every node of a forest is reached from a node without a parent.
+  std::vector<char> reached(n, 0);
+  std::vector<int32_t> stack;
+  for (size_t r = 0; r < n; ++r) {
+    if (parent[r] >= 0) continue;
+    stack.push_back(static_cast<int32_t>(r));
+    while (!stack.empty()) {
+      const auto u = static_cast<size_t>(stack.back());
+      stack.pop_back();
+      reached[u] = 1;
+      for (int c : m.nodes[u].children) stack.push_back(c);
+    }
+  }
+  for (size_t u = 0; u < n; ++u) {
+    if (reached[u]) continue;
+    // Up the parent links from an unreached node until one repeats: that one is on a cycle;
+    // name the cycle's smallest node.
+    std::vector<char> on_path(n, 0);
+    size_t v = u;
+    while (!on_path[v]) {
+      on_path[v] = 1;
+      v = static_cast<size_t>(parent[v]);
+    }
+    size_t smallest = v;
+    for (size_t w = static_cast<size_t>(parent[v]); w != v; w = static_cast<size_t>(parent[w])) {
+      smallest = std::min(smallest, w);
+    }
+    return invalid_input(name, "node " + std::to_string(smallest),
+                         "the node is in a cycle of children (the node hierarchy is not a tree)");
+  }
+  return Ok{};
+}
+
 // The scene's triangles in world space in traversal order, each its own input face, with the
 // document kept for writing back.
 Result<GltfScene> build_scene(std::shared_ptr<Document> doc, const std::string& name) {
   SceneBuild b;
+  if (auto s = check_children(doc->model, name); !s) return s.error();
   auto roots = scene_roots(doc->model, name, &b.scene.mesh.warnings);
   if (!roots) return roots.error();
   if (auto s = walk_nodes(*doc, roots.value(), name, &b); !s) return s.error();
+  if (auto s = check_forest(doc->model, name); !s) return s.error();
   GltfScene& scene = b.scene;
   const size_t nt = scene.mesh.triangles.size();
   scene.mesh.face_origin.resize(nt);
@@ -730,10 +799,28 @@ tinygltf::TinyGLTF make_loader(gltf_detail::FileGuard* guard) {
   return loader;
 }
 
-// The checks made on the JSON before tinygltf reads it: required extensions, buffer and
-// image URIs.
+// kInvalid when the JSON nests deeper than kMaxJsonDepth (walked with a stack of its own, so
+// the check itself cannot overflow).
+Status check_json_depth(const json& doc, const std::string& name) {
+  std::vector<std::pair<const json*, int>> stack = {{&doc, 1}};
+  while (!stack.empty()) {
+    const auto [j, depth] = stack.back();
+    stack.pop_back();
+    if (!j->is_structured()) continue;
+    if (depth > kMaxJsonDepth) {
+      return invalid_input(name, "", "the JSON nests deeper than " +
+                                         std::to_string(kMaxJsonDepth) + " levels");
+    }
+    for (const json& child : *j) stack.push_back({&child, depth + 1});
+  }
+  return Ok{};
+}
+
+// The checks made on the JSON before tinygltf reads it: nesting depth, required extensions,
+// buffer and image URIs.
 Status check_document(const json& doc, const std::string& name, const std::string& base_dir,
                       const GltfReadOptions& options) {
+  if (auto s = check_json_depth(doc, name); !s) return s;
   if (auto s = check_required_extensions(doc, name); !s) return s;
   return gltf_detail::check_uris(doc, base_dir, options.allow_external_uris, name);
 }

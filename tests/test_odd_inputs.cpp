@@ -1,0 +1,185 @@
+// Odd but legal inputs, and broken node graphs: glTF node hierarchies that are not trees are
+// refused naming the node, a chain of 100,000 nodes and JSON nested past any sane depth are
+// handled without recursion.
+#include <cefm/cefm.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "io/gltf.h"
+
+namespace cefm {
+namespace {
+
+using nlohmann::json;
+
+// One triangle (0,0,0) (1,0,0) (0,1,0) as a data URI: three float positions and three ushort
+// indices, padded to 44 bytes.
+std::string triangle_data_uri() {
+  const float p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const uint16_t idx[4] = {0, 1, 2, 0};
+  unsigned char b[44];
+  std::memcpy(b, p, 36);
+  std::memcpy(b + 36, idx, 8);
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out = "data:application/octet-stream;base64,";
+  for (size_t i = 0; i < 44; i += 3) {
+    uint32_t v = uint32_t{b[i]} << 16;
+    if (i + 1 < 44) v |= uint32_t{b[i + 1]} << 8;
+    if (i + 2 < 44) v |= b[i + 2];
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += i + 1 < 44 ? kAlphabet[(v >> 6) & 63] : '=';
+    out += i + 2 < 44 ? kAlphabet[v & 63] : '=';
+  }
+  return out;
+}
+
+// A document whose mesh 0 is that triangle, with the given nodes and scene roots (no scene
+// when `roots` is null).
+json doc_with_nodes(const json& nodes, const json& roots) {
+  json j = {{"asset", {{"version", "2.0"}}},
+            {"nodes", nodes},
+            {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}}}}}},
+            {"accessors",
+             {{{"bufferView", 0},
+               {"componentType", 5126},
+               {"count", 3},
+               {"type", "VEC3"},
+               {"min", {0, 0, 0}},
+               {"max", {1, 1, 0}}},
+              {{"bufferView", 1}, {"componentType", 5123}, {"count", 3}, {"type", "SCALAR"}}}},
+            {"bufferViews",
+             {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
+              {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 6}}}},
+            {"buffers", {{{"byteLength", 44}, {"uri", triangle_data_uri()}}}}};
+  if (!roots.is_null()) {
+    j["scene"] = 0;
+    j["scenes"] = {{{"nodes", roots}}};
+  }
+  return j;
+}
+
+// The same text as GLB bytes without a BIN chunk.
+std::string as_glb(const std::string& text_in) {
+  std::string text = text_in;
+  while (text.size() % 4 != 0) text += ' ';
+  std::string out = "glTF";
+  auto u32 = [&out](uint32_t v) {
+    char b[4];
+    std::memcpy(b, &v, 4);
+    out.append(b, 4);
+  };
+  u32(2);
+  u32(static_cast<uint32_t>(20 + text.size()));
+  u32(static_cast<uint32_t>(text.size()));
+  u32(0x4E4F534Au);
+  return out + text;
+}
+
+void expect_refused(const std::string& text, const std::string& fragment) {
+  for (bool binary : {false, true}) {
+    SCOPED_TRACE(binary ? "glb" : "gltf");
+    const auto r =
+        binary ? io::parse_glb(as_glb(text), "doc.glb") : io::parse_gltf_json(text, "doc.gltf");
+    ASSERT_FALSE(r.ok()) << "expected a refusal with '" << fragment << "'";
+    EXPECT_EQ(r.error().kind, io::IoError::Kind::kInvalid);
+    EXPECT_NE(r.error().message().find(fragment), std::string::npos) << r.error().message();
+  }
+}
+
+TEST(GltfNodes, GraphsThatAreNotTreesAreRefusedNamingTheNode) {
+  const json m = {{"mesh", 0}};
+  // Reached from the scene: a cycle, a node that is its own child, missing children.
+  expect_refused(
+      doc_with_nodes({{{"mesh", 0}, {"children", {1}}}, {{"children", {0}}}}, {0}).dump(),
+      "node 0: the node is reached twice");
+  expect_refused(doc_with_nodes({{{"mesh", 0}, {"children", {0}}}}, {0}).dump(),
+                 "node 0: the node is its own child");
+  expect_refused(doc_with_nodes({{{"mesh", 0}, {"children", {5}}}}, {0}).dump(),
+                 "node 0: child 5 does not exist");
+  expect_refused(doc_with_nodes({m, {{"children", {-1}}}}, {0}).dump(),
+                 "node 1: child -1 does not exist");
+  expect_refused(doc_with_nodes({m}, {3}).dump(), "node 3: the node does not exist");
+  // Outside the scene: a node with two parents, a cycle no scene reaches.
+  expect_refused(
+      doc_with_nodes({m, {{"children", {3}}}, {{"children", {3}}}, json::object()}, {0}).dump(),
+      "node 3: the node is a child of both node 1 and node 2");
+  expect_refused(
+      doc_with_nodes({m, {{"children", {2}}}, {{"children", {3}}}, {{"children", {1}}}}, {0})
+          .dump(),
+      "node 1: the node is in a cycle of children");
+  // No scene, and every node is some node's child.
+  expect_refused(
+      doc_with_nodes({{{"mesh", 0}, {"children", {1}}}, {{"children", {0}}}}, nullptr).dump(),
+      "node 0: the node is in a cycle of children");
+  // A forest outside the scene is fine.
+  const auto ok = io::parse_gltf_json(
+      doc_with_nodes({m, {{"children", {2}}}, json::object()}, {0}).dump(), "doc.gltf");
+  ASSERT_TRUE(ok.ok()) << ok.error().message();
+  EXPECT_EQ(ok.value().mesh.triangles.size(), 1u);
+}
+
+TEST(GltfNodes, AChainOf100000NodesIsReadWithoutRecursion) {
+  const int n = 100000;
+  json nodes = json::array();
+  for (int i = 0; i < n; ++i) {
+    json node = {{"translation", {0.001, 0.0, 0.0}}};
+    if (i + 1 < n) {
+      node["children"] = {i + 1};
+    } else {
+      node["mesh"] = 0;
+    }
+    nodes.push_back(node);
+  }
+  const std::string text = doc_with_nodes(nodes, {0}).dump();
+  for (bool binary : {false, true}) {
+    SCOPED_TRACE(binary ? "glb" : "gltf");
+    const auto r =
+        binary ? io::parse_glb(as_glb(text), "chain.glb") : io::parse_gltf_json(text, "chain.gltf");
+    ASSERT_TRUE(r.ok()) << r.error().message();
+    const io::GltfScene& scene = r.value();
+    ASSERT_EQ(scene.mesh.triangles.size(), 1u);
+    ASSERT_EQ(scene.mesh.positions.size(), 3u);
+    // Every ancestor's translation applies: the triangle sits 100 units along x.
+    EXPECT_NEAR(scene.mesh.positions[0].x(), 0.001 * n, 1e-6);
+    EXPECT_NEAR(scene.mesh.positions[1].x(), 1.0 + 0.001 * n, 1e-6);
+    EXPECT_EQ(scene.origins[0].node, n - 1);
+    // The labelled document (all 100,000 nodes kept) reads back.
+    const auto written = io::format_gltf_labelled(scene, {7}, {}, /*binary=*/true);
+    ASSERT_TRUE(written.ok()) << written.error().message();
+    const auto back = io::parse_glb(written.value(), "back.glb");
+    ASSERT_TRUE(back.ok()) << back.error().message();
+    EXPECT_EQ(back.value().feature_ids, std::vector<int32_t>{7});
+  }
+}
+
+TEST(GltfNodes, JsonNestedTooDeepIsRefusedWithoutOverflow) {
+  // tinygltf converts `extras` recursively: 100,000 levels would overflow its stack.
+  for (int depth : {io::kMaxJsonDepth, 100000}) {
+    SCOPED_TRACE(depth);
+    json j = doc_with_nodes({{{"mesh", 0}}}, {0});
+    j["extras"] = 0;
+    std::string text = j.dump();
+    const std::string nested = std::string(static_cast<size_t>(depth), '[') + "0" +
+                               std::string(static_cast<size_t>(depth), ']');
+    text.replace(text.find("\"extras\":0") + 9, 1, nested);
+    expect_refused(text, "the JSON nests deeper than " + std::to_string(io::kMaxJsonDepth));
+  }
+  // Just inside the limit (the document itself and the extras array count as levels).
+  json j = doc_with_nodes({{{"mesh", 0}}}, {0});
+  json nested = 0;
+  for (int i = 0; i < io::kMaxJsonDepth - 1; ++i) nested = json::array({nested});
+  j["extras"] = nested;
+  const auto r = io::parse_gltf_json(j.dump(), "doc.gltf");
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r.value().mesh.triangles.size(), 1u);
+}
+
+}  // namespace
+}  // namespace cefm
