@@ -43,4 +43,7 @@ Stage parse_stage(const std::string& name);
 // The options of every subcommand that reads meshes: --allow-external-uris.
 void add_read_options(CLI::App* app, ReadOptions& options);
 
+// What --threads takes: 0 (the default: SLURM_CPUS_PER_TASK or every core) to 4096.
+inline const CLI::Range kThreadRange(0, 4096);
+
 }  // namespace cefm

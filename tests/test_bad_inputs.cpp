@@ -4,7 +4,8 @@
 // failed run leaves neither an output nor a temporary file behind.
 //
 // Manifest columns (tab separated; '#' starts a comment line):
-//   file      relative to tests/bad_inputs/, or absolute (the row skips when it is absent)
+//   file      relative to tests/bad_inputs/, or absolute (a file of assimp-testmodels: the row
+//             skips when it is absent, and fails then under CI, tests/test_data.h)
 //   command   info | segment | eval:<mesh> (the file is the --seg, seg_ok.seg the --ref)
 //   exit      expected exit code
 //   fragment  text stderr must contain ('-' for none)
@@ -16,18 +17,24 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "test_data.h"
 
 namespace {
 
@@ -138,13 +145,32 @@ struct CliRun {
 };
 
 // Runs cefm with `args` (already quoted) in `dir`; stdout and stderr go to files outside it.
-CliRun run_cefm(const std::string& args, const fs::path& dir, const fs::path& logs) {
+// With `file_size_limit` > 0, cefm runs under that RLIMIT_FSIZE (bytes), SIGXFSZ left at its
+// default action, as `ulimit -f` leaves it.
+CliRun run_cefm(const std::string& args, const fs::path& dir, const fs::path& logs,
+                rlim_t file_size_limit = 0) {
   const fs::path out = logs / "stdout.txt", err = logs / "stderr.txt";
   const std::string cmd = "cd " + shell_quote(dir.string()) + " && timeout " +
                           std::to_string(kTimeoutSeconds) + " " + shell_quote(kCefm.string()) +
                           " " + args + " >" + shell_quote(out.string()) + " 2>" +
                           shell_quote(err.string());
-  const int status = std::system(cmd.c_str());
+  int status = -1;
+  if (file_size_limit == 0) {
+    status = std::system(cmd.c_str());
+  } else {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const struct rlimit limit = {file_size_limit, file_size_limit};
+      const struct rlimit no_core = {0, 0};
+      ::signal(SIGXFSZ, SIG_DFL);
+      if (::setrlimit(RLIMIT_FSIZE, &limit) != 0 || ::setrlimit(RLIMIT_CORE, &no_core) != 0) {
+        ::_exit(126);
+      }
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    if (pid < 0 || ::waitpid(pid, &status, 0) != pid) status = -1;
+  }
   CliRun r;
   r.exit = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.out = read_text(out);
@@ -282,7 +308,7 @@ TEST_P(BadInput, ExitCodeAndMessage) {
   ASSERT_GE(row.exit, 0) << row.file;
   ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
   const fs::path input = fs::path(row.file).is_absolute() ? fs::path(row.file) : kInputs / row.file;
-  if (!fs::exists(input)) GTEST_SKIP() << input << " is absent (assimp-testmodels not installed?)";
+  CEFM_REQUIRE_PATH(input, "assimp-testmodels (Debian package)");
   const std::string failures = check_row(row, input);
   if (!row.pending.empty()) {
     if (!failures.empty()) {
@@ -325,7 +351,7 @@ TEST(BadInputCorpus, ManifestCoversEveryFile) {
 }
 
 TEST(CliErrors, MissingInputIsAnIoError) {
-  if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
   TempDir work, logs;
   const CliRun r = run_cefm("segment no_such_mesh.off -o out.seg", work.path(), logs.path());
   EXPECT_EQ(r.exit, 4) << r.err;
@@ -338,7 +364,7 @@ TEST(CliErrors, MissingInputIsAnIoError) {
 }
 
 TEST(CliErrors, UnknownOutputFormatIsAUsageError) {
-  if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
   TempDir work, logs;
   const CliRun r = run_cefm("segment " + shell_quote((kInputs / "tetra.off").string()) +
                              " -o out.xyz",
@@ -348,13 +374,88 @@ TEST(CliErrors, UnknownOutputFormatIsAUsageError) {
 }
 
 // ---------------------------------------------------------------------------------------
+// Strict options: a parameter or numeric option out of its range is a usage error (exit 2)
+// naming it and its range, before anything is read or written.
+
+struct OptionCase {
+  std::string args;      // after the subcommand's input, already quoted
+  std::string fragment;  // stderr must hold it: the option or parameter and its range
+};
+
+void expect_usage_errors(const std::string& command, const std::vector<OptionCase>& cases) {
+  for (const OptionCase& c : cases) {
+    SCOPED_TRACE(command + " " + c.args);
+    TempDir work, logs;
+    const CliRun r = run_cefm(command + " " + c.args, work.path(), logs.path());
+    EXPECT_EQ(r.exit, 2) << r.err;
+    EXPECT_NE(r.err.find(c.fragment), std::string::npos) << "stderr lacks '" << c.fragment << "':\n"
+                                                         << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+    EXPECT_TRUE(listing(work.path()).empty()) << names_of(listing(work.path()));
+  }
+}
+
+TEST(StrictOptions, ParametersOutOfRangeAreUsageErrors) {
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
+  const std::string tetra = shell_quote((kInputs / "tetra.off").string());
+  const std::vector<OptionCase> cases = {
+      {"-o out.seg --param sdf.rays=0",
+       "parameter sdf.rays: 0 is out of range (valid: from 1 to 1024)"},
+      {"-o out.seg --param gmm.clusters=-4",
+       "parameter gmm.clusters: -4 is out of range (valid: from 0 to 16)"},
+      {"-o out.seg --param sdf.cone_angle_deg=180",
+       "parameter sdf.cone_angle_deg: 180 is out of range (valid: greater than 0 and less than "
+       "180)"},
+      {"-o out.seg --param sdf.outliers=3",
+       "parameter sdf.outliers: 3 is out of range (valid: one of 0"},
+      {"-o out.seg --param graph_cut.eps=0", "parameter graph_cut.eps: 0 is out of range"},
+      {"-o out.seg --param gmm.seed=-1", "parameter gmm.seed: -1 is out of range"},
+      {"-o out.seg --param sdf.rays=4294967297", "parameter sdf.rays: 4294967297 is out of range"},
+      {"-o out.seg --param gmm.auto_min_clusters=5",
+       "gmm.auto_min_clusters (5) and gmm.auto_max_clusters (4)"},
+      {"-o out.seg --threads -3", "--threads: Value -3 not in range 0 to 4096"},
+  };
+  expect_usage_errors("segment " + tetra, cases);
+  expect_usage_errors("psb " + shell_quote(kInputs.string()),
+                      {{"-o res --param split.samples=1", "parameter split.samples: 1"},
+                       {"-o res --threads -1", "--threads: Value -1 not in range"}});
+}
+
+TEST(StrictOptions, BatchOptionsOutOfRangeAreUsageErrors) {
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
+  const std::string batch = "batch " + shell_quote((kInputs / "tetra.off").string()) +
+                            " --out-dir out --report report.ndjson";
+  expect_usage_errors(batch, {
+                                 {"--threads -3", "--threads: Value -3 not in range 0 to 4096"},
+                                 {"--in-flight 0", "--in-flight: Value 0 not in range 1 to 1024"},
+                                 {"--shard-count 0", "--shard-count: Value 0 not in range"},
+                                 {"--param iteration.max_depth=65",
+                                  "parameter iteration.max_depth: 65 is out of range"},
+                                 {"--param merge.max_concave_fraction=1.5",
+                                  "parameter merge.max_concave_fraction: 1.5 is out of range"},
+                             });
+}
+
+TEST(StrictOptions, PictureOptionsOutOfRangeAreUsageErrors) {
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
+  const std::string tetra = shell_quote((kInputs / "tetra.off").string());
+  expect_usage_errors("render " + tetra + " -o out.png",
+                      {{"--size 0x5", "--size takes WxH, each from 1 to 16384"},
+                       {"--size 16385x5", "--size takes WxH, each from 1 to 16384"},
+                       {"--elevation 91", "--elevation: Value 91 not in range"},
+                       {"--azimuth -361", "--azimuth: Value -361 not in range"},
+                       {"--threads -2", "--threads: Value -2 not in range"}});
+  expect_usage_errors("sheet " + tetra + " -o out.png",
+                      {{"--columns 0", "--columns: Value 0 not in range 1 to 32768"},
+                       {"--cell 3x0", "--cell takes WxH, each from 1 to 16384"}});
+}
+
+// ---------------------------------------------------------------------------------------
 // Atomic outputs: a failed run leaves no output and no temporary file.
 
 class AtomicOutput : public ::testing::Test {
  protected:
-  void SetUp() override {
-    if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
-  }
+  void SetUp() override { ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built"; }
   CliRun segment(const std::string& input, const std::string& outputs) {
     return run_cefm("segment " + shell_quote((kInputs / input).string()) + " " + outputs,
                     work_.path(), logs_.path());
@@ -404,15 +505,160 @@ TEST_F(AtomicOutput, MissingFolderIsAnIoError) {
   EXPECT_TRUE(listing(work_.path()).empty()) << names_of(listing(work_.path()));
 }
 
-TEST_F(AtomicOutput, UnwritableFolderIsAnIoError) {
-  if (::geteuid() == 0) GTEST_SKIP() << "running as root: permissions do not stop writes";
-  const fs::path ro = work_.path() / "ro";
-  fs::create_directory(ro);
-  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
-  const CliRun r = segment("tetra.off", "-o ro/out.seg");
-  fs::permissions(ro, fs::perms::owner_all);
+// A folder that cannot hold the output, whoever runs the test (root included): its path
+// goes through a regular file.
+TEST_F(AtomicOutput, PathThroughAFileIsAnIoError) {
+  { std::ofstream(work_.path() / "plain") << "not a folder\n"; }
+  const CliRun r = segment("tetra.off", "-o plain/out.seg");
   EXPECT_EQ(r.exit, 4) << r.err;
-  EXPECT_TRUE(listing(ro).empty()) << names_of(listing(ro));
+  EXPECT_NE(r.err.find("cefm: error: plain/out.seg: cannot create a temporary file"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(listing(work_.path()), std::set<std::string>{"plain"});
+  EXPECT_EQ(read_text(work_.path() / "plain"), "not a folder\n");
+}
+
+// A full device: /dev/full refuses every write with ENOSPC, as a full disk does, for any
+// user. The output is a link to it: written in place (there is no file to replace), the
+// write fails, exit 4 names the output, and the link is neither replaced nor joined by a
+// temporary file.
+TEST_F(AtomicOutput, FullDeviceIsAnIoErrorNamingTheFile) {
+  ASSERT_TRUE(fs::exists("/dev/full"));
+  fs::create_symlink("/dev/full", work_.path() / "full.seg");
+  fs::create_symlink("/dev/full", work_.path() / "full.txt");
+  CliRun r = segment("tetra.off", "-o full.seg");
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: full.seg: cannot write: No space left on device"),
+            std::string::npos)
+      << r.err;
+  r = segment("tetra.off", "-o out.seg --sdf-out full.txt");
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: full.txt: cannot write: No space left on device"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(listing(work_.path()), (std::set<std::string>{"full.seg", "full.txt", "out.seg"}))
+      << names_of(listing(work_.path()));
+  for (const char* link : {"full.seg", "full.txt"}) {
+    EXPECT_TRUE(fs::is_symlink(work_.path() / link)) << link << " was replaced";
+  }
+  struct stat st;
+  ASSERT_EQ(::stat("/dev/full", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "/dev/full is no longer a device";
+}
+
+// The same in place write succeeds into a device that takes the bytes.
+TEST_F(AtomicOutput, OutputLinkedToADeviceIsWrittenInPlace) {
+  fs::create_symlink("/dev/null", work_.path() / "null.seg");
+  const CliRun r = segment("tetra.off", "-o null.seg -o out.seg");
+  ASSERT_EQ(r.exit, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(work_.path() / "null.seg")) << "the link was replaced by a file";
+  EXPECT_EQ(fs::read_symlink(work_.path() / "null.seg"), "/dev/null");
+  EXPECT_EQ(listing(work_.path()), (std::set<std::string>{"null.seg", "out.seg"}))
+      << names_of(listing(work_.path()));
+}
+
+// An OFF sphere of 2 * n * (n - 1) triangles (n >= 3), for outputs of a known size.
+std::string sphere_off(int n) {
+  std::string s;
+  int vertices = 2 + n * (n - 1);
+  s += "OFF\n" + std::to_string(vertices) + " " + std::to_string(2 * n * (n - 1)) + " 0\n";
+  s += "0 0 1\n0 0 -1\n";
+  for (int i = 1; i < n; ++i) {
+    const double theta = M_PI * i / n;
+    for (int j = 0; j < n; ++j) {
+      const double phi = 2 * M_PI * j / n;
+      s += std::to_string(std::sin(theta) * std::cos(phi)) + " " +
+           std::to_string(std::sin(theta) * std::sin(phi)) + " " + std::to_string(std::cos(theta)) +
+           "\n";
+    }
+  }
+  auto v = [n](int ring, int j) { return 2 + (ring - 1) * n + (j % n); };
+  for (int j = 0; j < n; ++j) {
+    s += "3 0 " + std::to_string(v(1, j)) + " " + std::to_string(v(1, j + 1)) + "\n";
+    s += "3 1 " + std::to_string(v(n - 1, j + 1)) + " " + std::to_string(v(n - 1, j)) + "\n";
+  }
+  for (int i = 1; i + 1 < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      s += "3 " + std::to_string(v(i, j)) + " " + std::to_string(v(i + 1, j)) + " " +
+           std::to_string(v(i + 1, j + 1)) + "\n";
+      s += "3 " + std::to_string(v(i, j)) + " " + std::to_string(v(i + 1, j + 1)) + " " +
+           std::to_string(v(i, j + 1)) + "\n";
+    }
+  }
+  return s;
+}
+
+// A file-size limit (RLIMIT_FSIZE, as `ulimit -f` sets it, SIGXFSZ at its default action):
+// the .seg fits under it, the binary PLY does not. Exit 4 naming the PLY, which is neither
+// there nor half there as a temporary file; the .seg is whole.
+TEST_F(AtomicOutput, FileSizeLimitIsAnIoErrorAndLeavesNoPartialFile) {
+  constexpr int n = 30;  // 1740 triangles, 872 vertices
+  const int faces = 2 * n * (n - 1);
+  { std::ofstream(logs_.path() / "sphere.off") << sphere_off(n); }
+  const rlim_t limit = 16384;
+  // The PLY: its header, 24 bytes a vertex, 1 + 12 + 3 + 4 a face; well above the limit.
+  ASSERT_GT(872 * 24 + faces * 20, static_cast<int>(limit));
+  const CliRun r = run_cefm("segment " + shell_quote((logs_.path() / "sphere.off").string()) +
+                                " --stage initial -o out.seg -o out.ply",
+                            work_.path(), logs_.path(), limit);
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: out.ply: cannot write: File too large"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(listing(work_.path()), std::set<std::string>{"out.seg"})
+      << names_of(listing(work_.path()));
+  const std::string seg = read_text(work_.path() / "out.seg");
+  EXPECT_EQ(std::count(seg.begin(), seg.end(), '\n'), faces);
+}
+
+// `cefm batch` meets a write failure for one input: that input is recorded as failed (exit
+// code 4 and the reason naming its output), the others are written whole, and no temporary
+// file is left. One output is a link to /dev/full, the other inputs' outputs are files.
+TEST_F(AtomicOutput, BatchRecordsAFailedWriteAndGoesOn) {
+  for (const char* name : {"a.off", "b.off", "c.off"})
+    fs::copy_file(kInputs / "tetra.off", logs_.path() / name);
+  fs::create_directory(work_.path() / "out");
+  fs::create_symlink("/dev/full", work_.path() / "out" / "b.seg");
+  const std::string in = logs_.path().string();
+  const CliRun r =
+      run_cefm("batch --quiet --report report.ndjson --out-dir out " + shell_quote(in + "/a.off") +
+                   " " + shell_quote(in + "/b.off") + " " + shell_quote(in + "/c.off"),
+               work_.path(), logs_.path());
+  EXPECT_EQ(r.exit, 1) << r.err;
+  EXPECT_EQ(listing(work_.path() / "out"), (std::set<std::string>{"a.seg", "b.seg", "c.seg"}))
+      << names_of(listing(work_.path() / "out"));
+  EXPECT_TRUE(fs::is_symlink(work_.path() / "out" / "b.seg"));
+  EXPECT_EQ(read_text(work_.path() / "out" / "a.seg"), read_text(work_.path() / "out" / "c.seg"));
+  std::ifstream report(work_.path() / "report.ndjson");
+  std::string line;
+  std::map<std::string, nlohmann::json> records;
+  while (std::getline(report, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << line;
+    records[fs::path(j.value("input", "")).filename().string()] = j;
+  }
+  ASSERT_EQ(records.size(), 3u);
+  EXPECT_EQ(records["a.off"].value("status", ""), "ok");
+  EXPECT_EQ(records["c.off"].value("status", ""), "ok");
+  EXPECT_EQ(records["b.off"].value("status", ""), "failed");
+  EXPECT_EQ(records["b.off"].value("exit_code", 0), 4);
+  EXPECT_NE(records["b.off"].value("error", "").find("out/b.seg: cannot write: No space left"),
+            std::string::npos)
+      << records["b.off"].dump();
+}
+
+// A report that cannot be written is an error of the whole run (exit 4 naming it), after
+// every input was done.
+TEST_F(AtomicOutput, BatchReportOnAFullDeviceIsAnIoError) {
+  fs::create_symlink("/dev/full", work_.path() / "report.ndjson");
+  const CliRun r = run_cefm("batch --quiet --report report.ndjson --out-dir out " +
+                                shell_quote((kInputs / "tetra.off").string()),
+                            work_.path(), logs_.path());
+  EXPECT_EQ(r.exit, 4) << r.err;
+  EXPECT_NE(r.err.find("cefm: error: report.ndjson: cannot append to the report: No space left "
+                       "on device (1 of 1 records lost)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(listing(work_.path() / "out"), std::set<std::string>{"tetra.seg"});
 }
 
 }  // namespace

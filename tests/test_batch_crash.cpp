@@ -4,7 +4,7 @@
 // ones, it finishes every good one, records each bad one with its reason and exits 1.
 //
 // Inputs are analytic meshes written to a temporary folder (so the tests run without data),
-// plus the smallest PSB meshes when CEFM_DATA_DIR/psb/off is present.
+// plus the smallest PSB meshes when CEFM_DATA_DIR/psb/off is present (required under CI).
 #include "io/mesh_io.h"
 #include "testing/shapes.h"
 
@@ -13,7 +13,8 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,13 +24,14 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
-extern char** environ;
+#include "test_data.h"
 
 namespace cefm {
 namespace {
@@ -51,9 +53,10 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-void write_off(const fs::path& p, const TriMesh& m) {
-  std::string s = "OFF\n" + std::to_string(m.num_vertices()) + " " +
-                  std::to_string(m.num_faces()) + " 0\n";
+// Writes `m` as OFF; false when the file cannot be written whole.
+bool write_off(const fs::path& p, const TriMesh& m) {
+  std::string s =
+      "OFF\n" + std::to_string(m.num_vertices()) + " " + std::to_string(m.num_faces()) + " 0\n";
   char buf[128];
   for (const Vec3& v : m.positions()) {
     std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", v.x(), v.y(), v.z());
@@ -63,28 +66,56 @@ void write_off(const fs::path& p, const TriMesh& m) {
     s += "3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " +
          std::to_string(t[2]) + "\n";
   }
-  std::ofstream(p, std::ios::binary) << s;
+  std::ofstream out(p, std::ios::binary);
+  out << s;
+  out.close();
+  return out.good();
 }
+
+// Writes `text` to `p`; false when it cannot.
+bool write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  out.close();
+  return out.good();
+}
+
+// How a child runs: under a file-size limit (RLIMIT_FSIZE, bytes; SIGXFSZ at its default
+// action, as `ulimit -f` leaves it), and/or behind a wrapper command (argv before cefm's).
+struct ChildOptions {
+  rlim_t file_size_limit = 0;  // 0: none
+  std::vector<std::string> wrapper;
+};
 
 // A child process running `cefm ARGS...`, stdout and stderr to files.
 class Child {
  public:
-  Child(const std::vector<std::string>& args, const fs::path& log) : log_(log) {
-    std::vector<std::string> argv_s{kCefm.string()};
+  Child(const std::vector<std::string>& args, const fs::path& log, const ChildOptions& o = {})
+      : log_(log) {
+    std::vector<std::string> argv_s = o.wrapper;
+    argv_s.push_back(kCefm.string());
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (std::string& a : argv_s) argv.push_back(a.data());
     argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
     const std::string out = log.string() + ".out", err = log.string() + ".err";
-    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) pid_ = -1;
+    // Everything the child needs is made before the fork: it only calls async-signal-safe
+    // functions before exec.
+    const struct rlimit limit = {o.file_size_limit, o.file_size_limit};
+    const struct rlimit no_core = {0, 0};
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fo < 0 || fe < 0 || ::dup2(fo, 1) < 0 || ::dup2(fe, 2) < 0) ::_exit(126);
+      ::signal(SIGXFSZ, SIG_DFL);
+      if (o.file_size_limit > 0 &&
+          (::setrlimit(RLIMIT_FSIZE, &limit) != 0 || ::setrlimit(RLIMIT_CORE, &no_core) != 0)) {
+        ::_exit(126);
+      }
+      ::execvp(argv[0], argv.data());
+      ::_exit(127);
+    }
   }
   ~Child() {
     if (pid_ > 0 && !done_) {
@@ -172,7 +203,7 @@ std::vector<json> read_report(const fs::path& p) {
 class BatchCrash : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kCefm)) GTEST_SKIP() << kCefm << " is not built";
+    ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
     std::string tmpl = (fs::temp_directory_path() / "cefm-batch-crash-XXXXXX").string();
     ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
     dir_ = tmpl;
@@ -195,7 +226,10 @@ class BatchCrash : public ::testing::Test {
       add("g" + k + "_lsolid", l_solid(5 + c));
       add("g" + k + "_box", box(1, 2 * s, 3, 6 + c));
     }
-    const fs::path psb = fs::path(CEFM_DATA_DIR) / "psb" / "off";
+    const fs::path psb = test::data_path("psb/off");
+    // Optional outside CI (the analytic meshes suffice); CI runs with every input.
+    ASSERT_TRUE(psb_count == 0 || fs::is_directory(psb) || !test::in_ci())
+        << psb << " is missing (required when CI is set)";
     if (psb_count > 0 && fs::is_directory(psb)) {
       std::vector<fs::path> files;
       for (const auto& e : fs::directory_iterator(psb)) {
@@ -216,7 +250,7 @@ class BatchCrash : public ::testing::Test {
   }
   void add(const std::string& name, const TriMesh& m) {
     const fs::path p = dir_ / "in" / (name + ".off");
-    write_off(p, m);
+    ASSERT_TRUE(write_off(p, m)) << p;
     inputs_.push_back(p.string());
   }
 
@@ -244,6 +278,29 @@ class BatchCrash : public ::testing::Test {
     return done;
   }
 
+  // The clean run, on two threads, into dir_/clean: every output, no temporary.
+  fs::path clean_run() {
+    const fs::path clean = dir_ / "clean";
+    Child run(batch_args(clean, dir_ / "clean.ndjson", "2"), dir_ / "clean");
+    EXPECT_TRUE(run.started());
+    EXPECT_EQ(run.wait(), 0) << run.err();
+    size_t temporaries = 0;
+    EXPECT_EQ(completed(clean, &temporaries), outputs_);
+    EXPECT_EQ(temporaries, 0u);
+    return clean;
+  }
+
+  // `name` in `out` equals the clean run's (the JSON record less its timings).
+  static void expect_as_clean(const fs::path& out, const fs::path& clean, const std::string& name) {
+    if (fs::path(name).extension() == ".json") {
+      const json a = without_seconds(read_text(out / name));
+      EXPECT_FALSE(a.is_discarded()) << name << " is not JSON";
+      EXPECT_EQ(a, without_seconds(read_text(clean / name))) << name << " differs";
+    } else {
+      EXPECT_EQ(read_text(out / name), read_text(clean / name)) << name << " differs";
+    }
+  }
+
   fs::path dir_;
   std::vector<std::string> inputs_;
   std::set<std::string> outputs_;
@@ -251,7 +308,7 @@ class BatchCrash : public ::testing::Test {
 };
 
 TEST_F(BatchCrash, KilledRunResumesToTheCleanRunsOutputs) {
-  make_inputs(4, 8);
+  ASSERT_NO_FATAL_FAILURE(make_inputs(4, 8));
   ASSERT_GE(inputs_.size(), 12u);
 
   // The clean run, on two threads.
@@ -319,8 +376,8 @@ TEST_F(BatchCrash, KilledRunResumesToTheCleanRunsOutputs) {
   // A temporary as a run killed inside write_file_atomic leaves it, and one of an output
   // that is not this batch's (another shard's, say), which must stay.
   const std::string first_stem = fs::path(inputs_.front()).stem().string();
-  std::ofstream(out / ("." + first_stem + ".ply.tmp-999999-7")) << "ply\npartial";
-  std::ofstream(out / ".other_shard.seg.tmp-12-0") << "0\n";
+  ASSERT_TRUE(write_text(out / ("." + first_stem + ".ply.tmp-999999-7"), "ply\npartial"));
+  ASSERT_TRUE(write_text(out / ".other_shard.seg.tmp-12-0", "0\n"));
 
   {
     std::vector<std::string> args = batch_args(out, dir_ / "resumed.ndjson", "1");
@@ -391,7 +448,7 @@ std::pair<int, std::string> manifest_row(const std::string& file) {
 }
 
 TEST_F(BatchCrash, BadFilesAreRecordedAndTheGoodOnesFinish) {
-  make_inputs(1, 0);
+  ASSERT_NO_FATAL_FAILURE(make_inputs(1, 0));
   // Valid though odd (an open surface, a tetrahedron): these succeed.
   for (const char* f : {"tetra.off", "gltf_triangle_ok.gltf"}) {
     inputs_.push_back((kBadInputs / f).string());
@@ -403,10 +460,11 @@ TEST_F(BatchCrash, BadFilesAreRecordedAndTheGoodOnesFinish) {
                                 "seg,json", "--report", (dir_ / "r.ndjson").string(),
                                 "--manifest", (dir_ / "list.txt").string()};
   {
-    std::ofstream list(dir_ / "list.txt");
-    for (const std::string& in : inputs_) list << in << "\n";
-    for (const std::string& f : bad) list << (kBadInputs / f).string() << "\n";
-    list << (dir_ / "in" / "no_such_mesh.off").string() << "\n";
+    std::string list;
+    for (const std::string& in : inputs_) list += in + "\n";
+    for (const std::string& f : bad) list += (kBadInputs / f).string() + "\n";
+    list += (dir_ / "in" / "no_such_mesh.off").string() + "\n";
+    ASSERT_TRUE(write_text(dir_ / "list.txt", list));
   }
   Child run(args, dir_ / "mixed");
   ASSERT_TRUE(run.started());
@@ -446,6 +504,190 @@ TEST_F(BatchCrash, BadFilesAreRecordedAndTheGoodOnesFinish) {
   EXPECT_EQ(by_input[missing].value("exit_code", 0), 4);
   EXPECT_NE(by_input[missing].value("error", "").find("cannot open"), std::string::npos)
       << by_input[missing].dump();
+}
+
+// A temporary file whose writer is alive (it holds the file's lock, as write_file_atomic
+// does from creation to rename) is not a killed run's: a batch starting meanwhile over the
+// same folder and inputs leaves it alone, and still removes one nobody holds.
+TEST_F(BatchCrash, RunningWritersTemporariesAreKept) {
+  ASSERT_NO_FATAL_FAILURE(make_inputs(1, 0));
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out);
+  const std::string first = fs::path(inputs_.front()).stem().string();
+  const std::string last = fs::path(inputs_.back()).stem().string();
+  const fs::path live = out / ("." + first + ".seg.tmp-" + std::to_string(::getpid()) + "-0");
+  const fs::path stale = out / ("." + last + ".ply.tmp-999999-3");
+  ASSERT_TRUE(write_text(live, "0\n1\n"));
+  ASSERT_TRUE(write_text(stale, "ply\npartial"));
+  const int fd = ::open(live.c_str(), O_RDWR | O_CLOEXEC);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  Child run(batch_args(out, dir_ / "r.ndjson", "2"), dir_ / "run");
+  ASSERT_TRUE(run.started());
+  const int code = run.wait();
+  ::close(fd);
+  EXPECT_EQ(code, 0) << run.err();
+  EXPECT_TRUE(fs::exists(live)) << "the running writer's temporary file was removed";
+  EXPECT_EQ(read_text(live), "0\n1\n");
+  EXPECT_FALSE(fs::exists(stale)) << "the killed run's temporary file was kept";
+  EXPECT_NE(run.err().find("removed 1 temporary file(s)"), std::string::npos) << run.err();
+  size_t temporaries = 0;
+  EXPECT_EQ(completed(out, &temporaries), outputs_);
+  EXPECT_EQ(temporaries, 1u);  // the live one
+}
+
+// Several `cefm batch` processes over one output folder and the same inputs at once: one
+// run does every input; two more do halves of them (--shard 0/2 and 1/2, one with
+// --skip-existing); meanwhile yet others start over the whole list (with and without
+// --skip-existing and shards), each looking for temporaries left by killed runs as it
+// starts, and are killed a moment later (as a cluster's pre-empted jobs are). The three
+// complete runs succeed; a last run with --skip-existing finishes what the killed ones left,
+// and the folder equals a clean run's, every output whole, no temporary file left.
+TEST_F(BatchCrash, ConcurrentRunsOverOneFolderEqualACleanRun) {
+  ASSERT_NO_FATAL_FAILURE(make_inputs(4, 8));
+  const fs::path clean = clean_run();
+  ASSERT_FALSE(HasFatalFailure());
+  const fs::path out = dir_ / "out";
+  std::vector<std::unique_ptr<Child>> complete;
+  const std::vector<std::vector<std::string>> halves = {{"--shard", "0/2"},
+                                                        {"--shard", "1/2", "--skip-existing"}};
+  complete.push_back(
+      std::make_unique<Child>(batch_args(out, dir_ / "whole.ndjson", "1"), dir_ / "whole"));
+  for (size_t h = 0; h < halves.size(); ++h) {
+    std::vector<std::string> args =
+        batch_args(out, dir_ / ("half" + std::to_string(h) + ".ndjson"), "1");
+    args.insert(args.end(), halves[h].begin(), halves[h].end());
+    complete.push_back(std::make_unique<Child>(args, dir_ / ("half" + std::to_string(h))));
+  }
+  for (const auto& c : complete) ASSERT_TRUE(c->started());
+  const std::vector<std::vector<std::string>> variants = {
+      {"--skip-existing"}, {}, {"--shard", "2/3"}, {"--shard", "0/3", "--skip-existing"}};
+  int killed = 0;
+  for (int k = 0; !complete.front()->poll() && k < 400; ++k) {
+    std::vector<std::string> args =
+        batch_args(out, dir_ / ("killed" + std::to_string(k) + ".ndjson"), "1");
+    const auto& v = variants[static_cast<size_t>(k) % variants.size()];
+    args.insert(args.end(), v.begin(), v.end());
+    Child other(args, dir_ / ("killed" + std::to_string(k)));
+    ASSERT_TRUE(other.started());
+    std::this_thread::sleep_for(std::chrono::milliseconds(10 + (k * 37) % 90));
+    other.kill_now();
+    ++killed;
+  }
+  for (size_t c = 0; c < complete.size(); ++c) {
+    EXPECT_EQ(complete[c]->wait(), 0) << "complete run " << c << ":\n" << complete[c]->err();
+  }
+  std::printf("%d runs started and killed while the whole run went on\n", killed);
+  EXPECT_GE(killed, 10) << "the whole run ended before the others could overlap it";
+  const std::vector<json> records = read_report(dir_ / "whole.ndjson");
+  EXPECT_EQ(records.size(), inputs_.size());
+  for (const json& r : records) EXPECT_EQ(r.value("status", ""), "ok") << r.dump();
+  std::vector<std::string> args = batch_args(out, dir_ / "last.ndjson", "2");
+  args.push_back("--skip-existing");
+  Child last(args, dir_ / "last");
+  ASSERT_TRUE(last.started());
+  EXPECT_EQ(last.wait(), 0) << last.err();
+  size_t temporaries = 0;
+  EXPECT_EQ(completed(out, &temporaries), outputs_);
+  EXPECT_EQ(temporaries, 0u);
+  for (const std::string& name : outputs_) expect_as_clean(out, clean, name);
+  RecordProperty("killed_runs", killed);
+}
+
+// The outputs under a file-size limit (RLIMIT_FSIZE, SIGXFSZ at its default action): an
+// input any of whose outputs the limit cuts is recorded as failed with exit code 4 and the
+// output's name, and the batch goes on; what is written is whole, no temporary is left.
+TEST_F(BatchCrash, FileSizeLimitFailsTheInputsItCuts) {
+  ASSERT_NO_FATAL_FAILURE(make_inputs(1, 0));
+  const fs::path clean = clean_run();
+  ASSERT_FALSE(HasFatalFailure());
+  const rlim_t limit = 40000;
+  // Which inputs must fail: those with an output the clean run made larger than the limit.
+  std::set<std::string> too_large;
+  for (const std::string& in : inputs_) {
+    const std::string stem = fs::path(in).stem().string();
+    for (const std::string& f : kFormats) {
+      if (fs::file_size(clean / (stem + "." + f)) > limit) too_large.insert(in);
+    }
+  }
+  ASSERT_FALSE(too_large.empty());
+  ASSERT_LT(too_large.size(), inputs_.size());
+  const fs::path out = dir_ / "out";
+  ChildOptions limited;
+  limited.file_size_limit = limit;
+  Child run(batch_args(out, dir_ / "r.ndjson", "2"), dir_ / "limited", limited);
+  ASSERT_TRUE(run.started());
+  EXPECT_EQ(run.wait(), 1) << run.err();
+  size_t temporaries = 0;
+  const std::set<std::string> written = completed(out, &temporaries);
+  EXPECT_EQ(temporaries, 0u);
+  for (const std::string& name : written) expect_as_clean(out, clean, name);
+  const std::vector<json> records = read_report(dir_ / "r.ndjson");
+  EXPECT_EQ(records.size(), inputs_.size());
+  for (const json& r : records) {
+    const std::string in = r.value("input", "");
+    const std::string stem = fs::path(in).stem().string();
+    if (too_large.count(in)) {
+      EXPECT_EQ(r.value("status", ""), "failed") << r.dump();
+      EXPECT_EQ(r.value("exit_code", 0), 4) << r.dump();
+      const std::string error = r.value("error", "");
+      EXPECT_NE(error.find((out / stem).string() + "."), std::string::npos) << error;
+      EXPECT_NE(error.find("cannot write: File too large"), std::string::npos) << error;
+    } else {
+      EXPECT_EQ(r.value("status", ""), "ok") << r.dump();
+      for (const std::string& f : kFormats) EXPECT_TRUE(written.count(stem + "." + f)) << stem;
+    }
+  }
+}
+
+// A full disk for real, where a small tmpfs can be mounted (a private mount namespace, as
+// root; elsewhere the test skips: the file-size limit and /dev/full tests cover the same
+// failures on every machine). The output folder holds 96 KiB, less than the outputs need.
+TEST_F(BatchCrash, FullTmpfsFailsInputsCleanly) {
+  ASSERT_NO_FATAL_FAILURE(make_inputs(1, 0));
+  const fs::path clean = clean_run();
+  ASSERT_FALSE(HasFatalFailure());
+  uintmax_t total = 0;
+  for (const std::string& name : outputs_) total += fs::file_size(clean / name);
+  ASSERT_GT(total, 96u * 1024) << "the outputs would fit";
+  const fs::path out = dir_ / "small", copy = dir_ / "copy";
+  fs::create_directories(out);
+  fs::create_directories(copy);
+  ChildOptions tmpfs;
+  tmpfs.wrapper = {"unshare",
+                   "-m",
+                   "sh",
+                   "-c",
+                   "mount -t tmpfs -o size=96k cefm-test '" + out.string() + "' || exit 99; " +
+                       "\"$@\"; rc=$?; cp -a '" + out.string() + "'/. '" + copy.string() +
+                       "'/ || exit 98; exit $rc",
+                   "sh"};
+  Child run(batch_args(out, dir_ / "r.ndjson", "2"), dir_ / "tmpfs", tmpfs);
+  ASSERT_TRUE(run.started());
+  const int code = run.wait();
+  if (code == 99 || code == 127) GTEST_SKIP() << "no tmpfs can be mounted here: " << run.err();
+  EXPECT_EQ(code, 1) << run.err();
+  size_t temporaries = 0;
+  const std::set<std::string> written = completed(copy, &temporaries);
+  EXPECT_EQ(temporaries, 0u);
+  for (const std::string& name : written) expect_as_clean(copy, clean, name);
+  size_t ok = 0, failed = 0;
+  for (const json& r : read_report(dir_ / "r.ndjson")) {
+    const std::string stem = fs::path(r.value("input", "")).stem().string();
+    if (r.value("status", "") == "ok") {
+      ++ok;
+      for (const std::string& f : kFormats) EXPECT_TRUE(written.count(stem + "." + f)) << stem;
+    } else {
+      ++failed;
+      EXPECT_EQ(r.value("exit_code", 0), 4) << r.dump();
+      const std::string error = r.value("error", "");
+      EXPECT_NE(error.find((out / stem).string() + "."), std::string::npos) << error;
+      EXPECT_NE(error.find("No space left on device"), std::string::npos) << error;
+    }
+  }
+  EXPECT_EQ(ok + failed, inputs_.size());
+  EXPECT_GE(failed, 1u);
+  std::printf("96 KiB tmpfs: %zu inputs written, %zu failed\n", ok, failed);
 }
 
 }  // namespace

@@ -84,7 +84,8 @@ struct Segmentation {
   Stage stage = Stage::kFull;
   Params params;  // the parameters used (clusters resolved from the options)
   // One label per input face (what `.seg` holds; polygons take the label most of their
-  // triangles have), and one per triangle, both 0..num_parts-1 in order of first appearance.
+  // triangles have), and one per triangle, both in 0..num_parts-1; `parts[l]` describes
+  // label l. Triangles the repair dropped take the label of a nearest kept neighbour.
   std::vector<int32_t> labels;
   std::vector<int32_t> triangle_labels;
   int32_t num_parts = 0;
@@ -103,8 +104,9 @@ struct Segmentation {
 // The full method with the default parameters, as `cefm segment MESH` runs it.
 Segmentation segment(const Mesh& mesh);
 // Throws cefm::Error: kInvalidInput when the mesh has no triangles or only degenerate
-// ones; kUsage for an out-of-range option (clusters outside 0..16, threads < 0);
-// kCancelled when the cancel flag was raised; kInternal for anything else that fails.
+// ones; kUsage for a parameter out of its range (validate(), params.h) or an out-of-range
+// option (clusters outside 0..16, threads < 0); kCancelled when the cancel flag was raised;
+// kInternal for anything else that fails.
 Segmentation segment(const Mesh& mesh, const Params& params, const SegmentOptions& options = {});
 
 // The shape diameter function alone (paper Sec. 3.1, docs/METHOD.md step 1), on the mesh

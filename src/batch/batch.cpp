@@ -1,16 +1,21 @@
 // cefm::batch: a shard of many input files through segment_files, each one's outputs written
 // atomically and its record appended to the report as it finishes.
 #include <cefm/batch.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
+
+#include "io/writers.h"
 
 namespace cefm {
 namespace {
@@ -29,15 +34,11 @@ std::string output_path(const BatchOptions& o, const std::string& input, const s
   return (fs::path(o.out_dir) / (fs::path(input).stem().string() + "." + fmt)).string();
 }
 
-bool is_digits(const std::string& s) {
-  return !s.empty() &&
-         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
-}
-
 // Atomic writes go through `<dir>/.<name>.tmp-<pid>-<n>` and a rename; a run killed between
 // the two leaves the temporary behind. Removes those whose <name> is one of this shard's
-// outputs: each output name belongs to one shard, so no other run is writing them. Returns
-// how many were removed.
+// outputs and whose writer is gone: another process writing the same outputs (the same
+// shard run twice, or two shardings of one list over one folder) keeps its temporaries,
+// which it holds locked (io::remove_stale_temporary). Returns how many were removed.
 size_t remove_stale_temporaries(const BatchOptions& o, const std::vector<std::string>& inputs) {
   std::set<std::string> names;
   for (const std::string& input : inputs) {
@@ -51,18 +52,10 @@ size_t remove_stale_temporaries(const BatchOptions& o, const std::vector<std::st
   std::error_code ec;
   for (auto it = fs::directory_iterator(o.out_dir, ec); !ec && it != fs::end(it);
        it.increment(ec)) {
-    const std::string file = it->path().filename().string();
-    const size_t tmp = file.rfind(".tmp-");
-    if (file.size() < 2 || file[0] != '.' || tmp == std::string::npos || tmp < 2) continue;
-    const std::string rest = file.substr(tmp + 5);
-    const size_t dash = rest.find('-');
-    if (dash == std::string::npos || !is_digits(rest.substr(0, dash)) ||
-        !is_digits(rest.substr(dash + 1))) {
-      continue;
-    }
-    if (names.count(file.substr(1, tmp - 1)) == 0) continue;
-    std::error_code rm;
-    if (fs::remove(it->path(), rm)) ++removed;
+    std::string output;
+    if (!io::is_temporary_name(it->path().filename().string(), &output)) continue;
+    if (names.count(output) == 0) continue;
+    if (io::remove_stale_temporary(it->path().string())) ++removed;
   }
   return removed;
 }
@@ -87,6 +80,7 @@ std::vector<std::string> shard_inputs(const std::vector<std::string>& all, const
 }
 
 void check_batch_options(const BatchOptions& o) {
+  validate(o.params);
   for (const std::string& f : o.formats) {
     if (f != "seg" && f != "ply" && f != "obj" && f != "glb" && f != "json") {
       throw Error(Error::Kind::kUsage,
@@ -97,6 +91,21 @@ void check_batch_options(const BatchOptions& o) {
     throw Error(Error::Kind::kUsage, "shard " + std::to_string(o.shard_index) + "/" +
                                          std::to_string(o.shard_count) + ": need 0 <= I < N");
   }
+}
+
+// Appends `line`, in one write(2) unless the first is cut short (a full disk); false, with
+// errno set, when it is not written whole.
+bool append_line(int fd, const std::string& line) {
+  size_t done = 0;
+  while (done < line.size()) {
+    const ssize_t n = ::write(fd, line.data() + done, line.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    done += static_cast<size_t>(n);
+  }
+  return true;
 }
 
 // The record of one finished input, its outputs written.
@@ -183,22 +192,26 @@ BatchSummary batch(const BatchOptions& o,
   summary.inputs = inputs.size();
   summary.removed_temporaries = remove_stale_temporaries(o, inputs);
 
-  std::FILE* report = nullptr;
+  // The report is appended to with one write(2) per record on an O_APPEND descriptor: a
+  // killed run leaves whole records only, and the records of runs appending to the same
+  // report at once do not interleave.
+  int report = -1;
   if (!o.report.empty()) {
-    report = std::fopen(o.report.c_str(), "a");
-    if (report == nullptr) {
-      throw Error(Error::Kind::kIo, o.report + ": cannot open report for appending");
+    report = ::open(o.report.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0666);
+    if (report < 0) {
+      throw Error(Error::Kind::kIo,
+                  o.report + ": cannot open report for appending: " + std::strerror(errno));
     }
   }
+  std::string report_error;  // the first failed append
+  size_t records_lost = 0;
   std::mutex mutex;
-  // Each record is one write of one line, so a killed run leaves whole records only.
   auto finished = [&](FileResult& r) {
     BatchRecord rec = record_of(o, r);
     std::lock_guard<std::mutex> lock(mutex);
-    if (report != nullptr) {
-      const std::string line = to_json(rec) + "\n";
-      std::fwrite(line.data(), 1, line.size(), report);
-      std::fflush(report);
+    if (report >= 0 && !append_line(report, to_json(rec) + "\n")) {
+      if (report_error.empty()) report_error = std::strerror(errno);
+      ++records_lost;
     }
     (rec.status == "ok" ? summary.done : summary.failed) += 1;
     if (on_record) on_record(rec);
@@ -226,10 +239,17 @@ BatchSummary batch(const BatchOptions& o,
   try {
     segment_files(inputs, files, finished, filter);
   } catch (...) {
-    if (report != nullptr) std::fclose(report);
+    if (report >= 0) ::close(report);
     throw;
   }
-  if (report != nullptr) std::fclose(report);
+  if (report >= 0 && ::close(report) != 0 && report_error.empty()) {
+    report_error = std::strerror(errno);
+  }
+  if (!report_error.empty()) {
+    throw Error(Error::Kind::kIo, o.report + ": cannot append to the report: " + report_error +
+                                      " (" + std::to_string(records_lost) + " of " +
+                                      std::to_string(summary.records.size()) + " records lost)");
+  }
   return summary;
 }
 
