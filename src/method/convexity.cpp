@@ -181,16 +181,19 @@ PartConvexity convexity_of_sorted(const TriMesh& mesh, const std::vector<int32_t
     std::vector<int32_t> fill(offsets.begin(), offsets.end() - 1);
     for (const Side& side : sides) bucketed[static_cast<size_t>(fill[side.lo]++)] = side;
   }
-  // A side is on the boundary when no other side of the part joins the same two vertices.
+  // A side is on the boundary when no other side of the part joins the same two vertices:
+  // within its lower end's bucket, sorted by upper end, it is alone in its run. (Sorting keeps
+  // this O(d log d) at a vertex of d sides; the boundary's order does not matter, the closer
+  // sorts it.)
   std::vector<Side> boundary;
   for (size_t v = 0; v < nv; ++v) {
     const auto first = bucketed.begin() + offsets[v], last = bucketed.begin() + offsets[v + 1];
-    for (auto it = first; it != last; ++it) {
-      const int32_t hi = it->hi;
-      const bool shared = std::any_of(first, last, [&](const Side& other) {
-        return &other != &*it && other.hi == hi;
-      });
-      if (!shared) boundary.push_back(*it);
+    std::sort(first, last, [](const Side& x, const Side& y) { return x.hi < y.hi; });
+    for (auto it = first; it != last;) {
+      auto run = it + 1;
+      while (run != last && run->hi == it->hi) ++run;
+      if (run - it == 1) boundary.push_back(*it);
+      it = run;
     }
   }
   if (!boundary.empty()) {
