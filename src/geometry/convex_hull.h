@@ -1,8 +1,9 @@
-// Volume of the convex hull of a point set (CGAL's convex_hull_3 with exact predicates).
+// Volume of the convex hull of a point set (from a CGAL triangulation with exact predicates,
+// in O(n log n) also when many hull points are coplanar).
 //
 // Input: any number of points. Output: the hull's volume, 0 when the points are fewer than
 // four or coplanar (the hull is then flat or empty). The volume is rounded to 12 significant
-// digits so it is the same on every run whatever order CGAL builds the hull in. This is the
+// digits so it is the same on every run however coplanar hull facets are triangulated. This is the
 // only cefm file that includes CGAL, so the rest of the project compiles without its headers.
 #pragma once
 

@@ -1,8 +1,8 @@
 #include "geometry/convex_hull.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Surface_mesh.h>
-#include <CGAL/convex_hull_3.h>
+#include <CGAL/Triangulation_3.h>
+#include <CGAL/hilbert_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -25,41 +25,74 @@ bool is_flat(const std::vector<Point>& pts) {
   return true;
 }
 
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Triangulation = CGAL::Triangulation_3<Kernel>;
+using Face = std::array<std::array<double, 3>, 3>;
+
+// The hull's boundary triangles, outward-oriented, from a triangulation of the points' hull.
+// Points go in along a Hilbert curve (so each point location starts next to the last one)
+// and a point that falls inside the triangulation built so far is not inserted: it cannot
+// be a hull vertex, and the triangulation stays no larger than the hull needs. Unlike
+// quickhull, which treats points coplanar with a hull facet as seeing it and so rebuilds the
+// whole facet for each of them (quadratic on a disk of many rim points), the triangulation
+// handles coplanar points in the time of a point location. Empty when the hull is flat.
+std::vector<Face> hull_faces(std::vector<Kernel::Point_3> pts) {
+  CGAL::hilbert_sort(pts.begin(), pts.end());
+  Triangulation t;
+  Triangulation::Cell_handle hint;
+  for (const Kernel::Point_3& p : pts) {
+    if (t.dimension() < 3) {
+      hint = t.insert(p, hint)->cell();
+      continue;
+    }
+    Triangulation::Locate_type type;
+    int li = 0, lj = 0;
+    const Triangulation::Cell_handle c = t.locate(p, type, li, lj, hint);
+    hint = c;
+    if (type != Triangulation::OUTSIDE_CONVEX_HULL) continue;
+    hint = t.insert(p, type, c, li, lj)->cell();
+  }
+  std::vector<Face> faces;
+  if (t.dimension() < 3) return faces;
+  // Each infinite cell holds one hull facet, opposite its infinite vertex; cells are
+  // positively oriented, so that facet's outward order depends on the vertex's index parity.
+  for (auto c = t.all_cells_begin(); c != t.all_cells_end(); ++c) {
+    if (!t.is_infinite(c)) continue;
+    const int i = c->index(t.infinite_vertex());
+    std::array<int, 3> corner = {(i + 1) & 3, (i + 2) & 3, (i + 3) & 3};
+    if (i % 2 == 0) std::swap(corner[0], corner[1]);
+    Face face;
+    for (int k = 0; k < 3; ++k) {
+      const Kernel::Point_3& q = c->vertex(corner[static_cast<size_t>(k)])->point();
+      face[static_cast<size_t>(k)] = {q.x(), q.y(), q.z()};
+    }
+    faces.push_back(face);
+  }
+  return faces;
+}
+
 }  // namespace
 
 double convex_hull_volume(const std::vector<Vec3>& points) {
-  using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
   using Point = Kernel::Point_3;
   if (points.size() < 4) return 0.0;
   std::vector<Point> pts;
   pts.reserve(points.size());
   for (const Vec3& p : points) pts.emplace_back(p.x(), p.y(), p.z());
-  // Reject flat sets before building: convex_hull_3 then yields a polygon, not a polyhedron.
+  // Reject flat sets before building: their hull is a polygon, not a polyhedron.
   if (is_flat(pts)) return 0.0;
 
-  CGAL::Surface_mesh<Point> hull;
-  CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
-  if (hull.number_of_faces() < 4) return 0.0;
-  // CGAL's hull varies from run to run in the order of its faces and, where hull points are
-  // coplanar, in how it triangulates them (it copies through maps keyed by handles). So the
-  // faces are put in a canonical order (each rotated to start at its lexicographically
-  // smallest corner, then sorted), the divergence theorem is summed about the smallest hull
-  // point with compensated (Neumaier) summation, and the result is rounded to 12 significant
-  // digits: a different triangulation of a coplanar facet changes the sum only by rounding,
-  // far below that.
-  using Face = std::array<std::array<double, 3>, 3>;
-  std::vector<Face> faces;
-  faces.reserve(hull.number_of_faces());
-  for (auto f : hull.faces()) {
-    auto h = hull.halfedge(f);
-    Face face;
-    for (int k = 0; k < 3; ++k, h = hull.next(h)) {
-      const Point& q = hull.point(hull.target(h));
-      face[k] = {q.x(), q.y(), q.z()};
-    }
+  std::vector<Face> faces = hull_faces(std::move(pts));
+  if (faces.size() < 4) return 0.0;
+  // Where hull points are coplanar, how the hull facet is triangulated depends on the order
+  // the points went in. So the faces are put in a canonical order (each rotated to start at
+  // its lexicographically smallest corner, then sorted), the divergence theorem is summed
+  // about the smallest hull point with compensated (Neumaier) summation, and the result is
+  // rounded to 12 significant digits: a different triangulation of a coplanar facet changes
+  // the sum only by rounding, far below that.
+  for (Face& face : faces) {
     const int first = static_cast<int>(std::min_element(face.begin(), face.end()) - face.begin());
     std::rotate(face.begin(), face.begin() + first, face.end());
-    faces.push_back(face);
   }
   std::sort(faces.begin(), faces.end());
   const std::array<double, 3> o = faces.front()[0];
