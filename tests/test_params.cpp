@@ -75,6 +75,7 @@ const std::vector<Bound>& bounds() {
       real("convexity.threshold", 0, 1),
       real("convexity.degenerate_hull_ratio", 0, 1),
       integer("local_depth.rings", 1, 10),
+      integer("local_depth.hub_valence", 1, kIntMax),
       integer("split.samples", 2, 1000),
       integer("split.top_pairs", 1, 1000000),
       boolean("split.clamp_negative_depth"),

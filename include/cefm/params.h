@@ -102,6 +102,11 @@ struct ConvexityParams {
 // Local depth (paper Eq. 7; Lin et al. 2010).
 struct LocalDepthParams {
   int rings = 3;                    // neighbourhood N3(v) (Sec. 3.2.2)
+  // A vertex with more neighbours than this (the apex of a huge fan, the first corner of a
+  // fan-triangulated polygon of thousands of corners) is a hub: N_k(v) enters it but does not
+  // pass through it, so LD stays local and takes time linear in the mesh. Meshes from
+  // scanners and modellers stay far below it.
+  int hub_valence = 256;
 };
 
 // Fast-marching split of one part (paper Sec. 3.2.3).

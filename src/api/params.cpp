@@ -96,6 +96,7 @@ void visit_params(Params& p, Visitor&& v) {
   v("convexity", "threshold", p.convexity.threshold, closed(0.0, 1.0));  // C(P) is in [0, 1]
   v("convexity", "degenerate_hull_ratio", p.convexity.degenerate_hull_ratio, closed(0.0, 1.0));
   v("local_depth", "rings", p.local_depth.rings, closed(1, 10));
+  v("local_depth", "hub_valence", p.local_depth.hub_valence, closed(1, kIntMax));
   v("split", "samples", p.split.samples, closed(2, 1000));
   v("split", "top_pairs", p.split.top_pairs, closed(1, 1000000));
   v("split", "clamp_negative_depth", p.split.clamp_negative_depth, kBool);

@@ -197,7 +197,7 @@ Topology build_topology(const TriMesh& mesh, double flat_angle) {
 }
 
 void k_ring(const Topology& topo, int32_t v, int k, std::vector<int32_t>& mark,
-            std::vector<int32_t>& out, bool sorted) {
+            std::vector<int32_t>& out, bool sorted, int32_t pass_limit) {
   out.clear();
   out.push_back(v);
   mark[v] = 0;
@@ -206,6 +206,7 @@ void k_ring(const Topology& topo, int32_t v, int k, std::vector<int32_t>& mark,
     const size_t end = out.size();
     for (size_t i = begin; i < end; ++i) {
       const int32_t u = out[i];
+      if (i > 0 && topo.vertex_neighbors.size(u) > pass_limit) continue;
       for (const int32_t* w = topo.vertex_neighbors.begin(u); w != topo.vertex_neighbors.end(u);
            ++w) {
         if (mark[*w] < 0) {

@@ -11,6 +11,7 @@
 #include "core/tri_mesh.h"
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace cefm {
@@ -61,9 +62,12 @@ Topology build_topology(const TriMesh& mesh, double flat_angle = 1e-9);
 
 // Vertices within k rings of v (v itself included; ascending when `sorted`, else ring by
 // ring), using `mark` (size #V, all -1 on entry, restored on exit) as scratch so repeated
-// calls allocate nothing.
+// calls allocate nothing. Rings are walked from v and from every gathered vertex with at most
+// `pass_limit` neighbours; others (hubs: the apex of a huge fan) are gathered but not walked
+// from, so that near a hub each call takes time in the hub's valence, not its square.
 void k_ring(const Topology& topo, int32_t v, int k, std::vector<int32_t>& mark,
-            std::vector<int32_t>& out, bool sorted = true);
+            std::vector<int32_t>& out, bool sorted = true,
+            int32_t pass_limit = std::numeric_limits<int32_t>::max());
 
 // Signed volume enclosed by the given triangles (divergence theorem); positive for a closed
 // outward-oriented surface.

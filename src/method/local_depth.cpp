@@ -46,7 +46,8 @@ std::vector<double> local_depth(const TriMesh& mesh, const Topology& topo,
     std::vector<int32_t> mark(nv, -1), ring;
     for (size_t i = begin; i < end; ++i) {
       const auto v = static_cast<int32_t>(i);
-      k_ring(topo, v, params.rings, mark, ring, /*sorted=*/false);  // a max: order is moot
+      k_ring(topo, v, params.rings, mark, ring, /*sorted=*/false,  // a max: order is moot
+             params.hub_valence);
       out[i] = depth_over(v, topo.vertex_normals[i], mesh.position(v), ring, position_of);
     }
   });
@@ -100,18 +101,20 @@ std::vector<double> local_depth_in_part(const TriMesh& mesh, const Topology& top
     std::vector<int32_t> ring;
     for (size_t i = begin; i < end; ++i) {
       const auto v = static_cast<int32_t>(i);
-      // Breadth-first over the part's edges, k rings deep.
+      // Breadth-first over the part's edges, k rings deep, not through hubs.
       ring.assign(1, v);
       seen[i] = 1;
       size_t first = 0;
       for (int r = 0; r < params.rings; ++r) {
         const size_t last = ring.size();
-        for (size_t j = first; j < last; ++j)
+        for (size_t j = first; j < last; ++j) {
+          if (j > 0 && adj.size(ring[j]) > params.hub_valence) continue;
           for (const int32_t* w = adj.begin(ring[j]); w != adj.end(ring[j]); ++w)
             if (!seen[static_cast<size_t>(*w)]) {
               seen[static_cast<size_t>(*w)] = 1;
               ring.push_back(*w);
             }
+        }
         first = last;
       }
       for (int32_t u : ring) seen[static_cast<size_t>(u)] = 0;

@@ -7,7 +7,9 @@
 // vertex convex in every direction (a tip); v itself is excluded, else LD could never be
 // negative. On a flat region and along a straight convex crease LD = 0 (the neighbours on the
 // crease lie in the tangent plane). Output: one value per mesh vertex, in mesh units
-// (LD scales with the mesh); a vertex with no neighbours gets 0.
+// (LD scales with the mesh); a vertex with no neighbours gets 0. N_k(v) enters hubs (vertices
+// with more than params.hub_valence neighbours) without passing through them, so LD
+// stays local and takes time linear in the mesh on fans of any size.
 #pragma once
 
 #include "core/tri_mesh.h"
