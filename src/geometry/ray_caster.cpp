@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <string>
 #include <utility>
 #include <vector>
+
 
 namespace cefm {
 
@@ -29,14 +31,295 @@ bool seen_from_inside(float ng_x, float ng_y, float ng_z, const float dir[3]) {
   return ng_x * dir[0] + ng_y * dir[1] + ng_z * dir[2] > 0.0f;
 }
 
+// The faces around one hub vertex (core/topology.h) and a hierarchy over them. Faces of a fan
+// with many thousands of faces are slivers radiating from the hub: their axis-aligned boxes
+// all overlap near it, so in a bounding-box hierarchy every ray that passes there tests them
+// all. Here each node bounds its faces also by a cone from the hub (every point of a face is
+// a positive combination of its corners' directions), and a ray is tested only against the
+// nodes its plane through the hub cuts: near two spokes of a fan, O(log n) nodes.
+struct FanNode {
+  std::array<double, 3> lo, hi;  // bounding box
+  Vec3 axis = Vec3::Zero();      // the cone from the hub holding every corner's direction
+  double sin_half = 1.0;         // sine of its half-angle; no cone when the angle is >= 90 deg
+  bool has_cone = false;
+  int32_t begin = 0, end = 0;  // the node's faces (a leaf's are tested one by one)
+  int32_t left = -1, right = -1;
+};
+
+struct Fan {
+  Vec3 hub = Vec3::Zero();
+  std::vector<std::array<Vec3, 3>> corners;  // per face, in the scene's float frame
+  std::vector<int32_t> face;                 // the mesh face of each
+  std::vector<FanNode> nodes;                // nodes[0] is the root
+};
+
+// What the scene holds besides Embree's triangles: the mesh face of each of its triangles
+// (empty: triangle i is face i) and the hub fans, one Embree user primitive each.
+struct SceneFaces {
+  std::vector<int32_t> of_triangle;
+  std::vector<Fan> fans;
+  bool skip_by_id = true;  // rays skip the face their id names (false with a skip offset)
+};
+
+constexpr int32_t kFanLeaf = 8;
+
+// Fills node `index` for the faces order[begin, end) of `fan` and, above kFanLeaf faces,
+// splits them at the median of their directions from the hub along the widest axis (ties by
+// face, so the hierarchy is the same on every run). Depth is about log2(faces / kFanLeaf).
+void build_fan_node(Fan& fan, const std::vector<Vec3>& direction, std::vector<int32_t>& order,
+                    int32_t begin, int32_t end, int32_t index) {
+  FanNode node;
+  node.begin = begin;
+  node.end = end;
+  node.lo = {DBL_MAX, DBL_MAX, DBL_MAX};
+  node.hi = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
+  auto corners = [&](int32_t k) -> const std::array<Vec3, 3>& {
+    return fan.corners[static_cast<size_t>(order[static_cast<size_t>(k)])];
+  };
+  Vec3 sum = Vec3::Zero();
+  for (int32_t k = begin; k < end; ++k) {
+    for (const Vec3& p : corners(k)) {
+      for (size_t c = 0; c < 3; ++c) {
+        node.lo[c] = std::min(node.lo[c], p[static_cast<int>(c)]);
+        node.hi[c] = std::max(node.hi[c], p[static_cast<int>(c)]);
+      }
+      const Vec3 d = p - fan.hub;
+      if (d.squaredNorm() > 0.0) sum += d.normalized();
+    }
+  }
+  if (sum.squaredNorm() > 0.0) {
+    node.axis = sum.normalized();
+    double min_cos = 1.0;
+    for (int32_t k = begin; k < end; ++k) {
+      for (const Vec3& p : corners(k)) {
+        const Vec3 d = p - fan.hub;
+        if (d.squaredNorm() > 0.0) min_cos = std::min(min_cos, node.axis.dot(d.normalized()));
+      }
+    }
+    node.has_cone = min_cos > 1e-6;
+    node.sin_half = std::sqrt(std::max(0.0, 1.0 - min_cos * min_cos));
+  }
+  fan.nodes[static_cast<size_t>(index)] = node;
+  if (end - begin <= kFanLeaf) return;
+  Vec3 dlo = Vec3::Constant(DBL_MAX), dhi = Vec3::Constant(-DBL_MAX);
+  for (int32_t k = begin; k < end; ++k) {
+    dlo = dlo.cwiseMin(direction[static_cast<size_t>(order[static_cast<size_t>(k)])]);
+    dhi = dhi.cwiseMax(direction[static_cast<size_t>(order[static_cast<size_t>(k)])]);
+  }
+  int axis = 0;
+  (dhi - dlo).maxCoeff(&axis);
+  const int32_t mid = begin + (end - begin) / 2;
+  std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+                   [&](int32_t a, int32_t b) {
+                     const double x = direction[static_cast<size_t>(a)][axis];
+                     const double y = direction[static_cast<size_t>(b)][axis];
+                     return x != y ? x < y : a < b;
+                   });
+  const auto left = static_cast<int32_t>(fan.nodes.size());
+  fan.nodes.emplace_back();
+  fan.nodes.emplace_back();
+  fan.nodes[static_cast<size_t>(index)].left = left;
+  fan.nodes[static_cast<size_t>(index)].right = left + 1;
+  build_fan_node(fan, direction, order, begin, mid, left);
+  build_fan_node(fan, direction, order, mid, end, left + 1);
+}
+
+// Builds the hierarchy of a fan whose corners and faces are filled in, and puts the faces in
+// its leaves' order.
+void build_fan(Fan& fan) {
+  const size_t n = fan.face.size();
+  std::vector<Vec3> direction(n);
+  for (size_t k = 0; k < n; ++k) {
+    const Vec3 c = (fan.corners[k][0] + fan.corners[k][1] + fan.corners[k][2]) / 3.0 - fan.hub;
+    direction[k] = c.squaredNorm() > 0.0 ? Vec3(c.normalized()) : Vec3::Zero();
+  }
+  std::vector<int32_t> order(n);
+  for (size_t k = 0; k < n; ++k) order[k] = static_cast<int32_t>(k);
+  fan.nodes.assign(1, FanNode{});
+  build_fan_node(fan, direction, order, 0, static_cast<int32_t>(n), 0);
+  std::vector<std::array<Vec3, 3>> corners(n);
+  std::vector<int32_t> face(n);
+  for (size_t k = 0; k < n; ++k) {
+    corners[k] = fan.corners[static_cast<size_t>(order[k])];
+    face[k] = fan.face[static_cast<size_t>(order[k])];
+  }
+  fan.corners.swap(corners);
+  fan.face.swap(face);
+}
+
+// One ray against a fan, in the scene's frame.
+struct FanRay {
+  Vec3 org, dir;
+  double tnear = 0.0, tfar = 0.0;
+  int64_t skip = -1;  // a face never hit
+  bool inside_only = false;
+};
+struct FanHit {
+  double t = 0.0, u = 0.0, v = 0.0;
+  Vec3 ng = Vec3::Zero();
+  int32_t face = -1;
+};
+
+// Whether the ray's segment [tnear, t_max] meets the node's box (slab test).
+bool meets_box(const FanNode& node, const FanRay& r, double t_max) {
+  double t0 = r.tnear, t1 = t_max;
+  for (int c = 0; c < 3; ++c) {
+    const double lo = node.lo[static_cast<size_t>(c)], hi = node.hi[static_cast<size_t>(c)];
+    if (r.dir[c] == 0.0) {
+      if (r.org[c] < lo || r.org[c] > hi) return false;
+      continue;
+    }
+    const double inv = 1.0 / r.dir[c];
+    double a = (lo - r.org[c]) * inv, b = (hi - r.org[c]) * inv;
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// Moller-Trumbore in double; edges and corners count as inside, so adjacent faces of the fan
+// leave no gap between them.
+bool hit_triangle(const std::array<Vec3, 3>& p, const FanRay& r, double t_max, FanHit* hit) {
+  const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
+  const Vec3 pv = r.dir.cross(e2);
+  const double det = e1.dot(pv);
+  if (!(std::abs(det) > 0.0)) return false;
+  const double inv = 1.0 / det;
+  const Vec3 tv = r.org - p[0];
+  const double u = tv.dot(pv) * inv;
+  if (u < 0.0 || u > 1.0) return false;
+  const Vec3 qv = tv.cross(e1);
+  const double v = r.dir.dot(qv) * inv;
+  if (v < 0.0 || u + v > 1.0) return false;
+  const double t = e2.dot(qv) * inv;
+  if (!(t >= r.tnear && t < t_max)) return false;
+  const Vec3 ng = e1.cross(e2);
+  if (r.inside_only && !(ng.dot(r.dir) > 0.0)) return false;
+  hit->t = t;
+  hit->u = u;
+  hit->v = v;
+  hit->ng = ng;
+  return true;
+}
+
+// The closest face of `fan` the ray hits before r.tfar. The ray lies in the plane through
+// the hub spanned by (org - hub) and dir; a node whose cone lies wholly on one side of that
+// plane holds no face the ray can meet.
+bool intersect_fan(const Fan& fan, const FanRay& r, FanHit* best) {
+  const Vec3 normal = (r.org - fan.hub).cross(r.dir);
+  const double length = normal.norm();
+  const bool use_plane = length > 1e-12 * (r.org - fan.hub).norm() * r.dir.norm();
+  const Vec3 m = use_plane ? Vec3(normal / length) : Vec3::Zero();
+  double t_max = r.tfar;
+  bool found = false;
+  int32_t stack[128];
+  int depth = 0;
+  stack[depth++] = 0;
+  while (depth > 0) {
+    const FanNode& node = fan.nodes[static_cast<size_t>(stack[--depth])];
+    if (use_plane && node.has_cone && std::abs(m.dot(node.axis)) > node.sin_half + 1e-12) {
+      continue;
+    }
+    if (!meets_box(node, r, t_max)) continue;
+    if (node.left < 0) {
+      for (int32_t k = node.begin; k < node.end; ++k) {
+        const int32_t face = fan.face[static_cast<size_t>(k)];
+        if (face == r.skip) continue;
+        FanHit h;
+        if (hit_triangle(fan.corners[static_cast<size_t>(k)], r, t_max, &h)) {
+          h.face = face;
+          *best = h;
+          t_max = h.t;
+          found = true;
+        }
+      }
+      continue;
+    }
+    if (depth + 2 > 128) continue;  // deeper than any fan of 2^31 faces
+    stack[depth++] = node.right;
+    stack[depth++] = node.left;
+  }
+  return found;
+}
+
+// Embree's callbacks for the user geometry whose primitive i is fan i.
+void fan_bounds(const RTCBoundsFunctionArguments* args) {
+  const auto* faces = static_cast<const SceneFaces*>(args->geometryUserPtr);
+  const FanNode& root = faces->fans[args->primID].nodes[0];
+  RTCBounds* b = args->bounds_o;
+  // The corners are floats already, so the box converts exactly.
+  b->lower_x = static_cast<float>(root.lo[0]);
+  b->lower_y = static_cast<float>(root.lo[1]);
+  b->lower_z = static_cast<float>(root.lo[2]);
+  b->upper_x = static_cast<float>(root.hi[0]);
+  b->upper_y = static_cast<float>(root.hi[1]);
+  b->upper_z = static_cast<float>(root.hi[2]);
+}
+
+FanRay fan_ray(const SceneFaces& faces, RTCRayN* ray, unsigned n, unsigned i, Facing facing) {
+  FanRay r;
+  r.org = Vec3(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
+  r.dir = Vec3(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
+  r.tnear = RTCRayN_tnear(ray, n, i);
+  r.tfar = RTCRayN_tfar(ray, n, i);
+  const unsigned id = RTCRayN_id(ray, n, i);
+  r.skip = faces.skip_by_id && id != RTC_INVALID_GEOMETRY_ID ? static_cast<int64_t>(id) : -1;
+  r.inside_only = facing == Facing::kInsideOnly;
+  return r;
+}
+
+void fan_intersect(const RTCIntersectFunctionNArguments* args) {
+  const auto* faces = static_cast<const SceneFaces*>(args->geometryUserPtr);
+  const auto* context = reinterpret_cast<const FilterContext*>(args->context);
+  const Fan& fan = faces->fans[args->primID];
+  const unsigned n = args->N;
+  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, n);
+  RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, n);
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] != -1) continue;
+    const FanRay r = fan_ray(*faces, ray, n, i, context->facing);
+    FanHit h;
+    if (!intersect_fan(fan, r, &h)) continue;
+    const auto t = static_cast<float>(h.t);
+    if (!(t <= RTCRayN_tfar(ray, n, i))) continue;
+    RTCRayN_tfar(ray, n, i) = t;
+    RTCHitN_Ng_x(hit, n, i) = static_cast<float>(h.ng.x());
+    RTCHitN_Ng_y(hit, n, i) = static_cast<float>(h.ng.y());
+    RTCHitN_Ng_z(hit, n, i) = static_cast<float>(h.ng.z());
+    RTCHitN_u(hit, n, i) = static_cast<float>(h.u);
+    RTCHitN_v(hit, n, i) = static_cast<float>(h.v);
+    RTCHitN_primID(hit, n, i) = static_cast<unsigned>(h.face);
+    RTCHitN_geomID(hit, n, i) = args->geomID;
+    RTCHitN_instID(hit, n, i, 0) = args->context->instID[0];
+  }
+}
+
+void fan_occluded(const RTCOccludedFunctionNArguments* args) {
+  const auto* faces = static_cast<const SceneFaces*>(args->geometryUserPtr);
+  const auto* context = reinterpret_cast<const FilterContext*>(args->context);
+  const Fan& fan = faces->fans[args->primID];
+  const unsigned n = args->N;
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] != -1) continue;
+    FanHit h;
+    if (intersect_fan(fan, fan_ray(*faces, args->ray, n, i, context->facing), &h)) {
+      RTCRayN_tfar(args->ray, n, i) = -std::numeric_limits<float>::infinity();
+    }
+  }
+}
+
 // Rejects the ray's own face (its `id` carries the face to skip) and, for kInsideOnly, faces
 // not seen from inside. Embree then keeps looking for the next closest candidate.
 void hit_filter(const RTCFilterFunctionNArguments* args) {
   const auto* context = reinterpret_cast<const FilterContext*>(args->context);
+  const auto* faces = static_cast<const SceneFaces*>(args->geometryUserPtr);
   const unsigned n = args->N;
   for (unsigned i = 0; i < n; ++i) {
     if (args->valid[i] == 0) continue;
-    const unsigned prim = RTCHitN_primID(args->hit, n, i);
+    unsigned prim = RTCHitN_primID(args->hit, n, i);
+    if (!faces->of_triangle.empty()) prim = static_cast<unsigned>(faces->of_triangle[prim]);
     if (prim == RTCRayN_id(args->ray, n, i)) {
       args->valid[i] = 0;
       continue;
@@ -75,6 +358,9 @@ struct RayCaster::Impl {
   // RayCasterOptions::skip_offset in scene units (the scene's diagonal is 1); 0: the filter
   // skips faces.
   double skip_tnear_unit = 0.0;
+  // Which face each hit names; the Embree geometry of the plain triangles.
+  SceneFaces faces_of;
+  unsigned triangle_geometry = RTC_INVALID_GEOMETRY_ID;
   std::mutex error_mutex;
   std::string error;
 
@@ -149,7 +435,9 @@ struct RayCaster::Impl {
       }
     }
     hit.t = static_cast<double>(tfar) * scale;
-    hit.face = static_cast<int32_t>(prim);
+    hit.face = geom_id == triangle_geometry && !faces_of.of_triangle.empty()
+                   ? faces_of.of_triangle[prim]
+                   : static_cast<int32_t>(prim);
     return hit;
   }
 
@@ -265,12 +553,55 @@ RayCaster::RayCaster(const TriMesh& mesh, RayCasterOptions options)
   s.scene = rtcNewScene(s.device);
   rtcSetSceneBuildQuality(s.scene, options.high_quality_build ? RTC_BUILD_QUALITY_HIGH
                                                               : RTC_BUILD_QUALITY_MEDIUM);
-  if (!tris.empty()) {
+  // Faces around hubs go into fans (each face to its corner with the most faces, ties to the
+  // lower vertex); the rest, on every mesh without hubs all faces, are Embree triangles.
+  std::vector<int32_t> incident(pos.size(), 0);
+  for (const Tri& t : tris) {
+    for (int k = 0; k < 3; ++k) {
+      if (k > 0 && (t[k] == t[0] || (k == 2 && t[2] == t[1]))) continue;
+      ++incident[static_cast<size_t>(t[k])];
+    }
+  }
+  auto scene_point = [&](int32_t v) {
+    const Vec3 p = (pos[static_cast<size_t>(v)] - s.offset) / s.scale;
+    return Vec3(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+  };
+  std::vector<int32_t> fan_of_vertex(pos.size(), -1);
+  std::vector<int32_t> plain;
+  plain.reserve(tris.size());
+  for (size_t f = 0; f < tris.size(); ++f) {
+    const Tri& t = tris[f];
+    int32_t hub = -1;
+    for (int32_t v : t) {
+      const int32_t c = incident[static_cast<size_t>(v)];
+      if (c > options.fan_valence &&
+          (hub < 0 || c > incident[static_cast<size_t>(hub)] ||
+           (c == incident[static_cast<size_t>(hub)] && v < hub))) {
+        hub = v;
+      }
+    }
+    if (hub < 0) {
+      plain.push_back(static_cast<int32_t>(f));
+      continue;
+    }
+    int32_t& fan = fan_of_vertex[static_cast<size_t>(hub)];
+    if (fan < 0) {
+      fan = static_cast<int32_t>(s.faces_of.fans.size());
+      s.faces_of.fans.emplace_back();
+      s.faces_of.fans.back().hub = scene_point(hub);
+    }
+    Fan& fn = s.faces_of.fans[static_cast<size_t>(fan)];
+    fn.corners.push_back({scene_point(t[0]), scene_point(t[1]), scene_point(t[2])});
+    fn.face.push_back(static_cast<int32_t>(f));
+  }
+  s.faces_of.skip_by_id = s.skip_tnear_unit == 0.0;
+  if (!s.faces_of.fans.empty()) s.faces_of.of_triangle = plain;
+  if (!plain.empty()) {
     RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
         geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), pos.size()));
     auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris.size()));
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), plain.size()));
     if (vb == nullptr || ib == nullptr) {
       rtcReleaseGeometry(geom);
       s.check("allocating geometry buffers");
@@ -280,11 +611,24 @@ RayCaster::RayCaster(const TriMesh& mesh, RayCasterOptions options)
       const Vec3 p = (pos[v] - s.offset) / s.scale;
       for (int k = 0; k < 3; ++k) vb[3 * v + k] = static_cast<float>(p[k]);
     }
-    for (size_t f = 0; f < tris.size(); ++f) {
-      const Tri& t = tris[f];
-      for (int k = 0; k < 3; ++k) ib[3 * f + k] = static_cast<unsigned>(t[k]);
+    for (size_t i = 0; i < plain.size(); ++i) {
+      const Tri& t = tris[static_cast<size_t>(plain[i])];
+      for (int k = 0; k < 3; ++k) ib[3 * i + k] = static_cast<unsigned>(t[k]);
     }
+    rtcSetGeometryUserData(geom, &s.faces_of);
     if (s.skip_tnear_unit == 0.0) rtcSetGeometryIntersectFilterFunction(geom, &hit_filter);
+    rtcCommitGeometry(geom);
+    s.triangle_geometry = rtcAttachGeometry(s.scene, geom);
+    rtcReleaseGeometry(geom);
+  }
+  if (!s.faces_of.fans.empty()) {
+    for (Fan& fan : s.faces_of.fans) build_fan(fan);
+    RTCGeometry geom = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(s.faces_of.fans.size()));
+    rtcSetGeometryUserData(geom, &s.faces_of);
+    rtcSetGeometryBoundsFunction(geom, &fan_bounds, nullptr);
+    rtcSetGeometryIntersectFunction(geom, &fan_intersect);
+    rtcSetGeometryOccludedFunction(geom, &fan_occluded);
     rtcCommitGeometry(geom);
     rtcAttachGeometry(s.scene, geom);
     rtcReleaseGeometry(geom);

@@ -50,6 +50,11 @@ struct RayCasterOptions {
   // skip_face start at this distance (times the mesh's bounding-box diagonal) and the scene
   // has no filter, which saves a callback per candidate hit; Facing::kInsideOnly then throws.
   double skip_offset = 0.0;
+  // The faces around a vertex of more incident faces than this (the apex of a huge fan) go
+  // into a hierarchy of cones from that vertex instead of Embree's boxes, which all overlap
+  // near it (every ray passing there would test them all). Hits are the same up to rounding:
+  // those faces are intersected in double precision.
+  int32_t fan_valence = 256;
 };
 
 class RayCaster {
