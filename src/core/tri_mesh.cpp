@@ -451,10 +451,15 @@ std::vector<int32_t> labels_to_input(const TriMesh& input, const std::vector<int
   std::vector<int32_t> frontier;
   for (size_t f = 0; f < nf; ++f)
     if (out[f] >= 0) frontier.push_back(static_cast<int32_t>(f));
+  // Once a vertex's faces have been scanned they are all labelled, so no vertex needs a
+  // second scan: the fill is linear however many faces share a vertex (a fan's apex).
+  std::vector<char> scanned(nv, 0);
   while (!frontier.empty()) {
     std::vector<int32_t> next;
     for (int32_t f : frontier) {
       for (int32_t v : input.triangles()[f]) {
+        if (scanned[static_cast<size_t>(v)] != 0) continue;
+        scanned[static_cast<size_t>(v)] = 1;
         for (int32_t k = offsets[v]; k < offsets[v + 1]; ++k) {
           const int32_t g = items[k];
           if (out[g] < 0) {
