@@ -1,17 +1,26 @@
 // Odd but legal inputs, and broken node graphs: glTF node hierarchies that are not trees are
 // refused naming the node, a chain of 100,000 nodes and JSON nested past any sane depth are
-// handled without recursion.
+// handled without recursion; a polygon of 200,000 corners and a vertex of valence 100,000
+// segment completely (bench/bench_odd_inputs.cpp times them), and the steps they stress give
+// values that can be derived independently.
 #include <cefm/cefm.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "core/topology.h"
+#include "core/tri_mesh.h"
+#include "geometry/convex_hull.h"
 #include "io/gltf.h"
+#include "method/local_depth.h"
 
 namespace cefm {
 namespace {
@@ -179,6 +188,112 @@ TEST(GltfNodes, JsonNestedTooDeepIsRefusedWithoutOverflow) {
   const auto r = io::parse_gltf_json(j.dump(), "doc.gltf");
   ASSERT_TRUE(r.ok()) << r.error().message();
   EXPECT_EQ(r.value().mesh.triangles.size(), 1u);
+}
+
+
+// A regular n-gon of radius 1 in the plane z = 0, as one OFF polygon (the reader fans it out
+// from its first corner, whose valence is then n - 1).
+std::string polygon_off(int n) {
+  std::string text = "OFF\n" + std::to_string(n) + " 1 0\n";
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * M_PI * i / n;
+    text += std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) + " 0\n";
+  }
+  text += std::to_string(n);
+  for (int i = 0; i < n; ++i) text += " " + std::to_string(i);
+  return text + "\n";
+}
+
+// A closed double cone over a regular n-gon of radius 1: apex (0,0,1) and base centre
+// (0,0,0), each joined to all n rim vertices (valence n). Outward-oriented.
+TriMesh double_cone(int n) {
+  std::vector<Vec3> p;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * M_PI * i / n;
+    p.emplace_back(std::cos(a), std::sin(a), 0.0);
+  }
+  p.emplace_back(0.0, 0.0, 1.0);
+  p.emplace_back(0.0, 0.0, 0.0);
+  std::vector<Tri> t;
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    t.push_back({i, j, n});
+    t.push_back({j, i, n + 1});
+  }
+  return TriMesh(p, t);
+}
+
+void expect_complete(const Segmentation& s, int64_t faces, int64_t triangles) {
+  ASSERT_EQ(s.faces, faces);
+  ASSERT_EQ(s.triangles, triangles);
+  ASSERT_EQ(s.labels.size(), static_cast<size_t>(faces));
+  ASSERT_EQ(s.triangle_labels.size(), static_cast<size_t>(triangles));
+  ASSERT_GE(s.num_parts, 1);
+  ASSERT_EQ(s.parts.size(), static_cast<size_t>(s.num_parts));
+  std::set<int32_t> used;
+  for (int32_t l : s.triangle_labels) {
+    ASSERT_GE(l, 0);
+    ASSERT_LT(l, s.num_parts);
+    used.insert(l);
+  }
+  // Labels are 0..num_parts-1 with none unused.
+  EXPECT_EQ(used.size(), static_cast<size_t>(s.num_parts));
+}
+
+TEST(LargeFans, APolygonOf200000CornersSegments) {
+  const int n = 200000;
+  const std::string path = ::testing::TempDir() + "/cefm_polygon_200000.off";
+  {
+    std::ofstream out(path);
+    out << polygon_off(n);
+  }
+  const Mesh mesh = read_mesh(path);
+  std::filesystem::remove(path);
+  ASSERT_EQ(mesh.num_faces(), 1);
+  ASSERT_EQ(mesh.num_triangles(), n - 2);
+  const Segmentation s = segment(mesh);
+  expect_complete(s, 1, n - 2);
+  EXPECT_EQ(s.labels[0], 0);  // the polygon takes its triangles' majority label
+}
+
+TEST(LargeFans, AVertexOfValence100000Segments) {
+  const int n = 100000;
+  const TriMesh cone = double_cone(n);
+  std::vector<std::array<double, 3>> p;
+  for (int32_t v = 0; v < cone.num_vertices(); ++v) {
+    const Vec3 q = cone.position(v);
+    p.push_back({q.x(), q.y(), q.z()});
+  }
+  std::vector<std::array<int32_t, 3>> t;
+  for (int32_t f = 0; f < cone.num_faces(); ++f) {
+    const Tri& tri = cone.triangle(f);
+    t.push_back({tri[0], tri[1], tri[2]});
+  }
+  const Segmentation s = segment(Mesh(p, t, "double cone"));
+  expect_complete(s, 2 * n, 2 * n);
+}
+
+TEST(LargeFans, LocalDepthOfAConvexFanIsNeverPositive) {
+  // Every vertex of a convex closed surface sees all others on or below its tangent plane
+  // (up to the normal's error on the sharp rim), so LD <= 0 up to rounding.
+  const TriMesh cone = double_cone(100000);
+  const Topology topo = build_topology(cone);
+  const std::vector<double> ld = local_depth(cone, topo, LocalDepthParams{});
+  ASSERT_EQ(ld.size(), static_cast<size_t>(cone.num_vertices()));
+  for (double d : ld) {
+    ASSERT_TRUE(std::isfinite(d));
+    ASSERT_LE(d, 1e-9);
+  }
+}
+
+TEST(LargeFans, HullVolumeOfACone) {
+  // The hull of the double cone's vertices is the cone itself: base area (a regular n-gon,
+  // n/2 sin(2 pi / n)) times height 1, over 3. Its rim is 100,000 coplanar hull points.
+  const int n = 100000;
+  const TriMesh cone = double_cone(n);
+  std::vector<Vec3> points(cone.positions().begin(), cone.positions().end());
+  const double expected = n / 2.0 * std::sin(2.0 * M_PI / n) / 3.0;
+  EXPECT_NEAR(convex_hull_volume(points), expected, 1e-9);
 }
 
 }  // namespace
