@@ -67,9 +67,15 @@ class RegionGraph {
     parent_[static_cast<size_t>(from)] = into;
   }
 
-  // The region r belongs to after every contraction so far.
-  int32_t find(int32_t r) const {
-    while (parent_[static_cast<size_t>(r)] != r) r = parent_[static_cast<size_t>(r)];
+  // The region r belongs to after every contraction so far. Halves the path it walks, so a
+  // long chain of contractions (pieces absorbed one into the next) is walked once, not once
+  // per call: a find per face stays near-linear in the faces.
+  int32_t find(int32_t r) {
+    while (parent_[static_cast<size_t>(r)] != r) {
+      int32_t& up = parent_[static_cast<size_t>(r)];
+      up = parent_[static_cast<size_t>(up)];
+      r = up;
+    }
     return r;
   }
 

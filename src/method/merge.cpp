@@ -180,7 +180,7 @@ int greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<in
 // parts are unions, and the convexity of those.
 void number_merged_parts(const TriMesh& mesh, const Topology& topo,
                          const std::vector<int32_t>& labels,
-                         const RegionGraph<MergeBoundary>& graph, const Params& params,
+                         RegionGraph<MergeBoundary>& graph, const Params& params,
                          const std::function<void()>& interrupt, MergeResult& out) {
   const size_t nf = labels.size();
   const size_t un = static_cast<size_t>(graph.size());
