@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of cefm's readers (fuzz/: OFF, OBJ, PLY, .seg, glTF, GLB) with
-# clang, -fsanitize=fuzzer,address,undefined, into build-fuzz/ (or $CEFM_FUZZ_BUILD_DIR), seeds
-# each from real files and runs it for a bounded number of executions. Exits non-zero when a
-# target finds a crash, leak, sanitizer report or timeout; the input is then in
-# <build>/artifacts/ (turn it into a file in tests/bad_inputs/ with its expected error).
+# Builds the libFuzzer targets of cefm's readers (fuzz/: OFF, OBJ, PLY, .seg, glTF, GLB) and of
+# the GLB writer (glb_roundtrip: write, then read back) with clang,
+# -fsanitize=fuzzer,address,undefined, into build-fuzz/ (or $CEFM_FUZZ_BUILD_DIR), seeds each
+# and runs it for a bounded number of executions. Exits non-zero when a target finds a crash,
+# leak, sanitizer report or timeout; the input is then in <build>/artifacts/ (turn it into a
+# file in tests/bad_inputs/ with its expected error, or a regression test).
 #
-#   scripts/fuzz.sh [--ci] [--runs N] [--max-len BYTES] [--timeout SECONDS]
+#   scripts/fuzz.sh [--ci | --long] [--runs N] [--max-len BYTES] [--timeout SECONDS]
 #                   [--max-time SECONDS] [TARGET...]
 #
-# TARGET is one of off obj ply seg gltf glb (default: all). --ci is the short run CI makes:
-# 4000 executions per target, at most 60 s each. The defaults: 20000 executions, inputs up to
-# 16 KiB (64 KiB for glTF and GLB), 10 s per input, 300 s per target. Seeds come from tests/bad_inputs/, small samples
-# written here, ../shared/data (when present) and /usr/share/assimp/models (assimp-testmodels,
-# when installed); they are regenerated on every run, into <build>/corpus/<target>/, where
-# libFuzzer also keeps what it finds interesting.
+# TARGET is one of off obj ply seg gltf glb glb_roundtrip (default: all). --ci is the short run
+# CI makes: 4000 executions per target, at most 60 s each. --long is the deep run: 1,000,000
+# executions per target with no time limit (hours on two cores). The defaults: 20000
+# executions, inputs up to 16 KiB (64 KiB for glTF and GLB), 10 s per input, 300 s per
+# target (--max-time 0: no limit). Seeds come from fuzz/corpus/<target>/ (committed),
+# tests/bad_inputs/ (the bad-input corpus), ../shared/data (when present) and
+# /usr/share/assimp/models (assimp-testmodels, when installed); they are copied on every run
+# into <build>/corpus/<target>/, where libFuzzer also keeps what it finds interesting. The
+# text formats get a dictionary of their keywords (fuzz/dict/<format>.dict).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${CEFM_FUZZ_BUILD_DIR:-$root/build-fuzz}
@@ -26,17 +30,18 @@ targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --ci) runs=4000; max_time=60 ;;
+    --long) runs=1000000; max_time=0 ;;
     --runs) runs=$2; shift ;;
     --max-len) max_len=$2; shift ;;
     --timeout) timeout=$2; shift ;;
     --max-time) max_time=$2; shift ;;
-    off|obj|ply|seg|gltf|glb) targets+=("$1") ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    off|obj|ply|seg|gltf|glb|glb_roundtrip) targets+=("$1") ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "fuzz.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
   shift
 done
-[ ${#targets[@]} -gt 0 ] || targets=(off obj ply seg gltf glb)
+[ ${#targets[@]} -gt 0 ] || targets=(off obj ply seg gltf glb glb_roundtrip)
 
 cxx=${CEFM_FUZZ_CXX:-}
 if [ -z "$cxx" ]; then
@@ -62,8 +67,10 @@ mkdir -p "$artifacts"
 data=$root/../shared/data
 assimp=/usr/share/assimp/models
 
-len_for() {  # glTF documents with inlined buffers are larger: they get four times max_len
-  case "$1" in gltf|glb) echo $((max_len * 4)) ;; *) echo "$max_len" ;; esac
+len_for() {  # glTF documents with inlined buffers are larger: they get four times max_len;
+  # a round trip writes and reads two documents per input: a quarter (about 1000 triangles)
+  case "$1" in gltf|glb) echo $((max_len * 4)) ;; glb_roundtrip) echo $((max_len / 4)) ;;
+    *) echo "$max_len" ;; esac
 }
 add_seed() {  # add_seed TARGET FILE: copies FILE (its first max_len bytes) into the corpus
   local t=$1 f=$2
@@ -77,55 +84,12 @@ write_seed() {  # write_seed TARGET NAME: stdin into the corpus
 
 for t in "${targets[@]}"; do mkdir -p "$corpus/$t"; done
 
-# Small samples of each format, valid and odd.
-printf 'OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n' |
-  write_seed off tetra
-printf 'COFF\n# comment\n5 1 0\n0 0 0\n1 0 0\n1 1 0\n0.5 1.5 0\n0 1 0\n5 0 1 2 3 4 255 0 0\n' |
-  write_seed off pentagon
-printf 'OFF 3 1 0\n0 0 0\n1e300 0 0\n0 -1e-300 0\n3 0 1 2\n' | write_seed off extremes
-printf '%s\n' 'v 0 0 0' 'v 1 0 0' 'v 0 1 0' 'v 0 0 1' 'vt 0 0' 'vn 0 0 1' 'g a' 'usemtl m' \
-  'f 1/1/1 3/1/1 2/1/1' 'f -4 -3 -1' 'f 1//1 4//1 3//1' 'f 2 3 4' | write_seed obj tetra
-printf '%s\n' 'o q' 'v 0 0 0 1' 'v 1 0 0' 'v 1 1 0' 'v 0 1 0' 'f 1 2 3 4' 'l 1 2' 'p 3' 's off' |
-  write_seed obj quad
-printf '%s\n' ply 'format ascii 1.0' 'comment c' 'element vertex 4' 'property float x' \
-  'property float y' 'property float z' 'element face 2' \
-  'property list uchar int vertex_indices' end_header '0 0 0' '1 0 0' '1 1 0' '0 1 0' \
-  '3 0 1 2' '4 0 2 3 1' | write_seed ply ascii
-{
-  printf '%s\n' ply 'format binary_little_endian 1.0' 'element vertex 3' 'property float x' \
-    'property float y' 'property float z' 'element face 1' \
-    'property list uchar uint vertex_indices' 'property uchar red' end_header
-  printf '\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00'
-  printf '\x00\x00\x80\x3f\x00\x00\x00\x00\x00\x00\x00\x00'
-  printf '\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00'
-  printf '\x03\x00\x00\x00\x00\x01\x00\x00\x00\x02\x00\x00\x00\x07'
-} | write_seed ply binary_le
-{
-  printf '%s\n' ply 'format binary_big_endian 1.0' 'element vertex 3' 'property double x' \
-    'property double y' 'property double z' 'element face 1' \
-    'property list uchar int vertex_indices' end_header
-  printf '\x00\x00\x00\x00\x00\x00\x00\x00%.0s' 1 2 3 4
-  printf '\x3f\xf0\x00\x00\x00\x00\x00\x00'
-  printf '\x00\x00\x00\x00\x00\x00\x00\x00%.0s' 1 2 3
-  printf '\x3f\xf0\x00\x00\x00\x00\x00\x00'
-  printf '\x03\x00\x00\x00\x00\x00\x00\x00\x01\x00\x00\x00\x02'
-} | write_seed ply binary_be
-printf '0\n0\n1\n1\n2\n' | write_seed seg five
-printf '3\r\n1\r\n' | write_seed seg crlf
-# A one-triangle glTF with its buffer as a data URI (3 float positions + 3 ushort indices).
-tri_b64=AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA=
-{
-  printf '{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],'
-  printf '"nodes":[{"mesh":0,"translation":[1,2,3]}],'
-  printf '"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],'
-  printf '"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",'
-  printf '"min":[0,0,0],"max":[1,1,0]},'
-  printf '{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],'
-  printf '"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},'
-  printf '{"buffer":0,"byteOffset":36,"byteLength":6}],'
-  printf '"buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,%s"}]}' \
-    "$tri_b64"
-} | write_seed gltf triangle
+# The committed seeds (fuzz/corpus/<target>/: small valid and odd samples of each format).
+for t in "${targets[@]}"; do
+  for f in "$root/fuzz/corpus/$t"/*; do
+    add_seed "$t" "$f"
+  done
+done
 
 # Every file of a matching extension under the in-repo corpus and the data folders.
 while IFS= read -r -d '' f; do
@@ -166,7 +130,10 @@ for t in "${targets[@]}"; do
   seeds=$(find "$corpus/$t" -type f | wc -l)
   start=$SECONDS
   status=0
-  "$build/fuzz/fuzz_$t" -runs="$runs" -max_len="$(len_for "$t")" -timeout="$timeout" \
+  dict=()
+  case "$t" in off|obj|ply|gltf) dict=(-dict="$root/fuzz/dict/$t.dict") ;;
+    glb) dict=(-dict="$root/fuzz/dict/gltf.dict") ;; esac  # its JSON chunk
+  "$build/fuzz/fuzz_$t" "${dict[@]}" -runs="$runs" -max_len="$(len_for "$t")" -timeout="$timeout" \
     -max_total_time="$max_time" -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$artifacts/$t-" "$corpus/$t" >"$log" 2>&1 || status=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
