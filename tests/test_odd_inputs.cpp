@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <limits>
+#include <random>
 #include <fstream>
 #include <set>
 #include <nlohmann/json.hpp>
@@ -19,6 +21,7 @@
 #include "core/topology.h"
 #include "core/tri_mesh.h"
 #include "geometry/convex_hull.h"
+#include "geometry/ray_caster.h"
 #include "io/gltf.h"
 #include "method/local_depth.h"
 
@@ -294,6 +297,43 @@ TEST(LargeFans, HullVolumeOfACone) {
   std::vector<Vec3> points(cone.positions().begin(), cone.positions().end());
   const double expected = n / 2.0 * std::sin(2.0 * M_PI / n) / 3.0;
   EXPECT_NEAR(convex_hull_volume(points), expected, 1e-9);
+}
+
+TEST(LargeFans, RaysHitTheSameFacesWithAndWithoutTheFanHierarchy) {
+  // The faces around both hubs go into cone hierarchies by default; with fan_valence past
+  // every valence they are plain Embree triangles. Rays from every 997th face, inward along
+  // random directions and with the face skipped, must hit the same faces at the same t.
+  const TriMesh cone = double_cone(20000);
+  RayCasterOptions plain;
+  plain.fan_valence = std::numeric_limits<int32_t>::max();
+  const RayCaster fans(cone), embree(cone, plain);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  std::vector<CasterRay> rays;
+  for (int32_t f = 0; f < cone.num_faces(); f += 997) {
+    const Tri& t = cone.triangle(f);
+    CasterRay r;
+    r.origin = (cone.position(t[0]) + cone.position(t[1]) + cone.position(t[2])) / 3.0;
+    for (int k = 0; k < 8; ++k) {
+      r.direction = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
+      r.skip_face = f;
+      rays.push_back(r);
+    }
+  }
+  for (Facing facing : {Facing::kAny, Facing::kInsideOnly, Facing::kFirstHitInside}) {
+    std::vector<CasterHit> a(rays.size()), b(rays.size());
+    fans.intersect(rays.data(), rays.size(), a.data(), facing);
+    embree.intersect(rays.data(), rays.size(), b.data(), facing);
+    int hits = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      ASSERT_EQ(a[i].face, b[i].face) << "ray " << i;
+      if (b[i].face >= 0) {
+        ++hits;
+        EXPECT_NEAR(a[i].t, b[i].t, 1e-5) << "ray " << i;
+      }
+    }
+    EXPECT_GT(hits, 0);
+  }
 }
 
 }  // namespace
