@@ -12,9 +12,9 @@
 # TARGET is one of off obj ply seg gltf glb glb_roundtrip (default: all). --ci is the short run
 # CI makes: 4000 executions per target, at most 60 s each. --long is the deep run: 1,000,000
 # executions per target with no time limit (hours on two cores). The defaults: 20000
-# executions, inputs up to 16 KiB (64 KiB for glTF and GLB), 10 s per input, 300 s per
-# target (--max-time 0: no limit). Seeds come from fuzz/corpus/<target>/ (committed),
-# tests/bad_inputs/ (the bad-input corpus), ../shared/data (when present) and
+# executions, inputs up to 16 KiB (64 KiB for glTF and GLB, 4 KiB for the round trip), 10 s
+# per input, 300 s per target (--max-time 0: no limit). Seeds come from fuzz/corpus/<target>/
+# (committed), tests/bad_inputs/ (the bad-input corpus), ../shared/data (when present) and
 # /usr/share/assimp/models (assimp-testmodels, when installed); they are copied on every run
 # into <build>/corpus/<target>/, where libFuzzer also keeps what it finds interesting. The
 # text formats get a dictionary of their keywords (fuzz/dict/<format>.dict).
