@@ -2,6 +2,7 @@
 // and returns how to run it once parsed. The helpers below are shared by several of them.
 #pragma once
 
+#include <cefm/mesh.h>
 #include <cefm/params.h>
 #include <cefm/segment.h>
 #include <tbb/global_control.h>
@@ -48,6 +49,9 @@ Params params_from(const std::vector<std::string>& overrides, const std::string&
 
 // "initial" or "full" (CLI11 checks the value).
 Stage parse_stage(const std::string& name);
+
+// The options of every subcommand that reads meshes: --allow-external-uris.
+void add_read_options(CLI::App* app, ReadOptions& options);
 
 // What --threads takes: 0 (the default: SLURM_CPUS_PER_TASK or every core) to 4096.
 inline const CLI::Range kThreadRange(0, 4096);

@@ -373,7 +373,7 @@ double proximity_score(double gap, double size_a, double size_b, double diagonal
 // proximity_score, smallest first, a union's gap to another part the smallest of its members'
 // (single linkage) and its bounding box the union's, down to one part.
 void proximity_merge(const TriMesh& mesh, const std::vector<int32_t>& labels,
-                     const RegionGraph<MergeBoundary>& graph, int32_t parts,
+                     RegionGraph<MergeBoundary>& graph, int32_t parts,
                      const std::function<void()>& interrupt, std::vector<MergeStep>& steps) {
   if (parts <= 1) return;
   const int32_t n = graph.size();
