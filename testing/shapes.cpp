@@ -1,5 +1,6 @@
 #include "testing/shapes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <utility>
@@ -128,6 +129,52 @@ TriMesh cylinder(double radius, double height, int segments, int rings) {
   for (int s = 0; s < segments; ++s) {
     t.push_back({bottom, id(0, s + 1), id(0, s)});
     t.push_back({top, id(rings, s), id(rings, s + 1)});
+  }
+  return TriMesh(std::move(p), std::move(t));
+}
+
+TriMesh lathe(const std::vector<Eigen::Vector2d>& profile, int segments, double max_step) {
+  // The profile with the steps in between; poles are kept as r = 0 points.
+  std::vector<Eigen::Vector2d> rz{profile.front()};
+  for (size_t i = 1; i < profile.size(); ++i) {
+    const Eigen::Vector2d a = profile[i - 1], b = profile[i];
+    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / max_step - 1e-9)));
+    for (int k = 1; k <= steps; ++k) rz.push_back(a + (b - a) * (static_cast<double>(k) / steps));
+  }
+  std::vector<Vec3> p;
+  std::vector<Tri> t;
+  // Ring i's first vertex; a pole is one vertex.
+  std::vector<int32_t> first(rz.size());
+  auto pole = [](const Eigen::Vector2d& q) { return q.x() == 0.0; };
+  for (size_t i = 0; i < rz.size(); ++i) {
+    first[i] = static_cast<int32_t>(p.size());
+    if (pole(rz[i])) {
+      p.emplace_back(0.0, 0.0, rz[i].y());
+      continue;
+    }
+    for (int s = 0; s < segments; ++s) {
+      const double a = 2 * kPi * s / segments;
+      p.emplace_back(rz[i].x() * std::cos(a), rz[i].x() * std::sin(a), rz[i].y());
+    }
+  }
+  auto id = [&](size_t i, int s) {
+    return pole(rz[i]) ? first[i] : first[i] + (s % segments);
+  };
+  for (size_t i = 0; i + 1 < rz.size(); ++i)
+    for (int s = 0; s < segments; ++s) {
+      if (!pole(rz[i])) t.push_back({id(i, s), id(i, s + 1), id(i + 1, s + 1)});
+      if (!pole(rz[i + 1])) t.push_back({id(i, s), id(i + 1, s + 1), id(i + 1, s)});
+    }
+  if (!pole(rz.front())) {
+    const auto c = static_cast<int32_t>(p.size());
+    p.emplace_back(0.0, 0.0, rz.front().y());
+    for (int s = 0; s < segments; ++s) t.push_back({c, id(0, s + 1), id(0, s)});
+  }
+  if (!pole(rz.back())) {
+    const auto c = static_cast<int32_t>(p.size());
+    p.emplace_back(0.0, 0.0, rz.back().y());
+    const size_t n = rz.size() - 1;
+    for (int s = 0; s < segments; ++s) t.push_back({c, id(n, s), id(n, s + 1)});
   }
   return TriMesh(std::move(p), std::move(t));
 }

@@ -18,6 +18,11 @@ TriMesh icosphere(int levels, double radius = 1.0, const Vec3& center = Vec3::Ze
 TriMesh torus(double major_radius, double minor_radius, int n, int m);
 // Capped cylinder along z from 0 to height, `segments` around, `rings` along, fan caps.
 TriMesh cylinder(double radius, double height, int segments, int rings);
+// Surface of revolution about the z axis: the polyline through `profile` (r, z) points,
+// from bottom to top, turned through `segments` steps, each profile segment cut into steps no
+// longer than `max_step`. An end with r = 0 is a pole; an end with r > 0 is closed by a flat
+// fan to the axis. Outward normals when the profile runs upwards on the outside.
+TriMesh lathe(const std::vector<Eigen::Vector2d>& profile, int segments, double max_step);
 // Flat sheet [0,sx]x[0,sy] at z = 0 with n x m quads, normals +z (open).
 TriMesh grid(double sx, double sy, int n, int m);
 // L-shaped prism: the L of [0,2]x[0,2] minus [1,2]x[1,2], extruded to height 1 (volume 3,

@@ -73,10 +73,10 @@ TEST(GranularityData, PsbMinPartsUndoesTheLastMerges) {
   CEFM_REQUIRE_DATA("psb/off/341.off");
   const Mesh mesh = read_mesh(test::data_path("psb/off/341.off").string());
   const Segmentation plain = segment(mesh);
-  ASSERT_LT(plain.num_parts, 5);
-  ASSERT_GE(plain.premerge_parts, 5);
-  const Segmentation s = segment(mesh, with(0, 5, 0));
-  EXPECT_GE(s.num_parts, 5);
+  const int32_t more = plain.num_parts + 2;
+  ASSERT_GE(plain.premerge_parts, more);
+  const Segmentation s = segment(mesh, with(0, more, 0));
+  EXPECT_EQ(s.num_parts, more);
   EXPECT_TRUE(nested(s.labels, plain.labels));
   // Already at least as many: unchanged.
   EXPECT_EQ(segment(mesh, with(0, plain.num_parts, 0)).labels, plain.labels);

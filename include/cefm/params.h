@@ -141,11 +141,51 @@ struct IterationParams {
   double min_part_area_fraction = 0.05;  // ... and this fraction of the mesh area (cefm's own, by score)
 };
 
+// Cuts along closed concave creases before the final merge (cefm's own; not in the paper):
+// src/method/creases.h. Dev-set 1-RI / HD / CD, halves A and B (docs/METHOD.md): off 0.140 /
+// 0.142 / 0.201 and 0.147 / 0.150 / 0.199; these defaults 0.122 / 0.133 / 0.163 and 0.140 /
+// 0.148 / 0.194. Chosen on A; every value below was measured on both halves:
+// angle_deg 25 / 30 / 40 (weak 5, region 0.01): A 0.1225 / 0.1227 / 0.1233; weak_angle_deg
+// 30 (off) / 15 / 7 / 5 / 4 / 3 / 0: A 0.1277 / 0.1270 / 0.1243 / 0.1227 / 0.1166 / 0.1165 /
+// 0.1325, B 0.1464 / 0.1441 / 0.1426 / 0.1400 / 0.1404 / 0.1411 / 0.1539 (4 and 3 worsen B's
+// HD, 0 adds 4 parts per model); min_region_fraction 0.005 / 0.01 / 0.02: A 0.1229 / 0.1227 /
+// 0.1239; min_piece_fraction 0.005 / 0.01: A 0.1227 / 0.1224, B 0.1400 / 0.1397.
+// Cuts along closed concave creases before the final merge (cefm's own; not in the paper):
+// src/method/creases.h. Dev-set 1-RI / HD / CD, halves A and B (docs/METHOD.md): off 0.140 /
+// 0.142 / 0.201 and 0.147 / 0.150 / 0.199; these defaults 0.122 / 0.133 / 0.163 and 0.140 /
+// 0.148 / 0.194. Chosen on A; every value below was measured on both halves:
+// angle_deg 25 / 30 / 40 (weak 5, region 0.01): A 0.1225 / 0.1227 / 0.1233; weak_angle_deg
+// 30 (off) / 15 / 7 / 5 / 4 / 3 / 0: A 0.1277 / 0.1270 / 0.1243 / 0.1227 / 0.1166 / 0.1165 /
+// 0.1325, B 0.1464 / 0.1441 / 0.1426 / 0.1400 / 0.1404 / 0.1411 / 0.1539 (4 and 3 worsen B's
+// HD, 0 adds 4 parts per model); min_region_fraction 0.005 / 0.01 / 0.02: A 0.1229 / 0.1227 /
+// 0.1239; min_piece_fraction 0.005 / 0.01: A 0.1227 / 0.1224, B 0.1400 / 0.1397.
+// Boundary refinement onto concave creases before the crease cut (cefm's own; not in the
+// paper): every part boundary moves, within a band of faces, to the cheapest cut when concave
+// edges are cheap to cut (Katz and Tal 2003's min cut in a fuzzy region). src/method/refine.h.
+struct RefineParams {
+  bool enabled = false;
+  int band_rings = 4;              // faces within this many face rings of a boundary may move
+  double convex_eta = 0.1;         // weight of convex and flat edges' angles (Katz and Tal: 0.1)
+  int max_cycles = 5;              // alpha-expansion sweeps at most
+  double min_piece_area_fraction = 0.002;  // smaller pieces the cut leaves join a neighbour
+  bool after_crease = false;
+};
+
+struct CreaseParams {
+  bool enabled = true;
+  double angle_deg = 30.0;      // a crease edge is concave by more than this (dihedral angle)
+  double weak_angle_deg = 5.0;  // ...or by more than this, next to a crease edge (hysteresis)
+  double min_region_fraction = 0.01;  // smaller crease regions join a neighbour (area fraction)
+  double min_piece_fraction = 0.01;   // smaller pieces of a cut part join a neighbour
+};
+
 // A final merge of adjacent parts whose shared boundary is not a concave crease (cefm's own;
 // not in the paper: the minima rule of Hoffman and Richards 1984, parts meet along concave
 // creases). Pairs merge greedily, the least concave boundary first (src/method/merge.h). Every
 // default is cefm's own, by PSB score on the 76 dev models (1-RI / HD / CD, parts): merge
-// off 0.226 / 0.228 / 0.335, 12.2; these defaults 0.143 / 0.146 / 0.200, 7.9.
+// off 0.226 / 0.228 / 0.335, 12.2; these defaults 0.143 /
+// 0.146 / 0.200, 7.9 (before the crease cut; with it 0.131 / 0.140 / 0.178, 9.8). The values
+// tried below were measured before the crease cut.
 struct MergeParams {
   bool enabled = true;              // run the pass at the end of the full method
   // What "not concave" means for a shared boundary B (length-weighted over its edges):
@@ -206,6 +246,7 @@ struct Params {
   LocalDepthParams local_depth;
   SplitParams split;
   IterationParams iteration;
+  CreaseParams crease;
   MergeParams merge;
   RepairParams repair;
 };

@@ -109,6 +109,11 @@ void visit_params(Params& p, Visitor&& v) {
   v("iteration", "max_depth", p.iteration.max_depth, closed(0, 64));
   v("iteration", "min_part_faces", p.iteration.min_part_faces, closed(1, kIntMax));
   v("iteration", "min_part_area_fraction", p.iteration.min_part_area_fraction, closed(0.0, 1.0));
+  v("crease", "enabled", p.crease.enabled, kBool);
+  v("crease", "angle_deg", p.crease.angle_deg, closed(0.0, 180.0));
+  v("crease", "weak_angle_deg", p.crease.weak_angle_deg, closed(0.0, 180.0));
+  v("crease", "min_region_fraction", p.crease.min_region_fraction, closed(0.0, 1.0));
+  v("crease", "min_piece_fraction", p.crease.min_piece_fraction, closed(0.0, 1.0));
   v("merge", "enabled", p.merge.enabled, kBool);
   visit_enum(v, "merge", "criterion", p.merge.criterion, 3,
              "0 (concave fraction), 1 (local depth), 2 (signed angle)");

@@ -7,6 +7,7 @@
 #include "core/labels.h"
 #include "core/parallel.h"
 #include "geometry/graph_cut.h"
+#include "method/creases.h"
 #include "method/cut_energy.h"
 #include "method/gmm.h"
 #include "method/local_depth.h"
@@ -70,6 +71,46 @@ std::vector<PartInfo> summarize_parts(const Topology& topo, const std::vector<in
     ++p.faces;
     p.area += topo.face_areas[static_cast<size_t>(f)];
   }
+  return parts;
+}
+
+// The part records after split_at_creases cut parts along creases: a part whose faces are
+// those of a part before keeps its record; any other is judged again (Eq. 5), its depth that
+// of the part most of its faces came from.
+std::vector<HeuristicPart> cut_part_records(const TriMesh& mesh, const Topology& topo,
+                                            const std::vector<int32_t>& labels,
+                                            const std::vector<HeuristicPart>& before,
+                                            const Params& params) {
+  std::vector<int32_t> was(labels.size(), 0);
+  for (size_t p = 0; p < before.size(); ++p) {
+    for (int32_t f : before[p].faces) was[static_cast<size_t>(f)] = static_cast<int32_t>(p);
+  }
+  std::vector<HeuristicPart> parts(static_cast<size_t>(count_labels(labels)));
+  for (size_t f = 0; f < labels.size(); ++f) {
+    HeuristicPart& p = parts[static_cast<size_t>(labels[f])];
+    p.faces.push_back(static_cast<int32_t>(f));
+    p.area += topo.face_areas[f];
+  }
+  parallel_for(parts.size(), 1, [&](size_t begin, size_t end) {
+    std::vector<int32_t> votes;
+    for (size_t i = begin; i < end; ++i) {
+      HeuristicPart& p = parts[i];
+      votes.assign(before.size(), 0);
+      for (int32_t f : p.faces) ++votes[static_cast<size_t>(was[static_cast<size_t>(f)])];
+      const auto origin = std::max_element(votes.begin(), votes.end());
+      const HeuristicPart& old = before[static_cast<size_t>(origin - votes.begin())];
+      p.depth = old.depth;
+      // Every face from one part, and as many: the same faces.
+      if (static_cast<size_t>(*origin) == p.faces.size() && old.faces.size() == p.faces.size()) {
+        p.convexity = old.convexity;
+        p.degenerate = old.degenerate;
+        continue;
+      }
+      const PartConvexity c = part_convexity(mesh, topo, p.faces, params.convexity);
+      p.convexity = c.convexity;
+      p.degenerate = c.degenerate;
+    }
+  });
   return parts;
 }
 
@@ -225,6 +266,12 @@ void merge(MeshState& s) {
   HeuristicLog log;
   s.labels = s.parts->finish(&log);
   s.parts.reset();
+  if (s.params.crease.enabled) {
+    check_cancel(s);
+    s.labels = split_at_creases(s.topo, s.labels, crease_regions(s.topo, s.params.crease),
+                                s.params.crease);
+    log.parts = cut_part_records(s.repaired.mesh, s.topo, s.labels, log.parts, s.params);
+  }
   s.premerge_labels = s.labels;
   s.premerge_parts = static_cast<int32_t>(log.parts.size());
   if (s.params.merge.enabled) {

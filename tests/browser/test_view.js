@@ -166,6 +166,7 @@ async function census(page) {
         }
       }
       out.push({
+        total: parts.length,
         visible: visible.length,
         colours: colours.length,
         found: colours.filter((e) => e.pixels >= 10).length,
@@ -215,7 +216,10 @@ async function drawsAndHovers(page, name, minColours) {
                 ' colours among them, ' + p.found + ' found in the pixels');
     check(p.visible > 0, name + ' panel ' + i + ': the canvas is not blank');
     check(p.found >= want, name + ' panel ' + i + ': every colour of the parts in sight is drawn (' + p.found + ' >= ' + want + ')');
-    check(p.colours >= Math.min(p.visible, 20), name + ' panel ' + i + ': parts in sight have distinct colours (' + p.colours + ' for ' + p.visible + ')');
+    // Up to the palette's 20 parts every part has its own colour; beyond, each colour is
+    // shared by at most ceil(total / 20) parts, so those in sight show at least that many.
+    const shared = Math.ceil(p.total / 20);
+    check(p.colours >= Math.ceil(p.visible / shared), name + ' panel ' + i + ': parts in sight have distinct colours, or evenly shared ones (' + p.colours + ' for ' + p.visible + ' of ' + p.total + ')');
     if (minColours) check(p.found >= minColours, name + ' panel ' + i + ': at least ' + minColours + ' part colours (' + p.found + ')');
     check(p.probes.length > 0, name + ' panel ' + i + ': a pixel to hover');
     if (p.probes.length === 0) continue;

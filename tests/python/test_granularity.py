@@ -106,9 +106,10 @@ def test_brainstem_max_parts(data):
 def test_min_parts_on_a_model_that_merges_to_few(data):
     V, F = cefm.read_mesh(data("psb/off/341.off"))
     plain = cefm.segment(V, F)
-    assert plain.parts < 5 <= plain.premerge_parts
-    s = cefm.segment(V, F, min_parts=5)
-    assert s.parts == 5
+    more = plain.parts + 2
+    assert more <= plain.premerge_parts
+    s = cefm.segment(V, F, min_parts=more)
+    assert s.parts == more
     assert nested(s.labels, plain.labels)
 
 

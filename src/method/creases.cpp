@@ -1,0 +1,170 @@
+// Cuts along closed concave creases (method/creases.h).
+#include "method/creases.h"
+
+#include <stdexcept>
+#include <unordered_map>
+
+#include "core/labels.h"
+#include "core/region_graph.h"
+
+namespace cefm {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool concave_by(const Topology& topo, size_t e, double degrees) {
+  return topo.edge_face_count[e] == 2 && topo.edge_kinds[e] == EdgeKind::kConcave &&
+         topo.edge_angles[e] > degrees * kPi / 180.0;
+}
+
+// Face components over manifold edges that are not crease edges, 0..n-1 by smallest face.
+std::vector<int32_t> components_between(const Topology& topo, const std::vector<uint8_t>& cut) {
+  const int32_t nf = topo.num_faces();
+  std::vector<int32_t> comp(static_cast<size_t>(nf), -1);
+  std::vector<int32_t> stack;
+  int32_t next = 0;
+  for (int32_t seed = 0; seed < nf; ++seed) {
+    if (comp[static_cast<size_t>(seed)] >= 0) continue;
+    comp[static_cast<size_t>(seed)] = next;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const size_t f = static_cast<size_t>(stack.back());
+      stack.pop_back();
+      for (int s = 0; s < 3; ++s) {
+        const int32_t g = topo.face_neighbors[f][static_cast<size_t>(s)];
+        const size_t e = static_cast<size_t>(topo.face_edges[f][static_cast<size_t>(s)]);
+        if (g < 0 || topo.edge_face_count[e] != 2 || cut[e]) continue;
+        if (comp[static_cast<size_t>(g)] >= 0) continue;
+        comp[static_cast<size_t>(g)] = next;
+        stack.push_back(g);
+      }
+    }
+    ++next;
+  }
+  return comp;
+}
+
+// Sizes and shared boundary lengths of the regions of `labels` (0..n-1); `weight(e)` gives
+// what a manifold edge between two regions adds to their boundary.
+template <typename Weight>
+RegionGraph<double> region_graph(const Topology& topo, const std::vector<int32_t>& labels,
+                                 int32_t n, std::vector<RegionSize>& sizes, Weight weight) {
+  sizes.assign(static_cast<size_t>(n), RegionSize{});
+  for (size_t f = 0; f < labels.size(); ++f) {
+    RegionSize& s = sizes[static_cast<size_t>(labels[f])];
+    ++s.faces;
+    s.area += topo.face_areas[f];
+  }
+  RegionGraph<double> graph(n);
+  for (size_t e = 0; e < static_cast<size_t>(topo.num_edges()); ++e) {
+    if (topo.edge_face_count[e] != 2) continue;
+    const int32_t a = labels[static_cast<size_t>(topo.edge_faces[e][0])];
+    const int32_t b = labels[static_cast<size_t>(topo.edge_faces[e][1])];
+    if (a != b) graph.add(a, b, weight(e));
+  }
+  return graph;
+}
+
+// `labels` after absorb_small_regions joined every region under `min_area`.
+std::vector<int32_t> absorbed(RegionGraph<double>& graph, std::vector<RegionSize>& sizes,
+                              std::vector<int32_t> labels, double min_area) {
+  absorb_small_regions(graph, sizes, [min_area](const RegionSize& s) { return s.area < min_area; });
+  for (int32_t& l : labels) l = graph.find(l);
+  return compact_labels(labels);
+}
+
+}  // namespace
+
+std::vector<uint8_t> crease_edges(const Topology& topo, const CreaseParams& params) {
+  const size_t ne = static_cast<size_t>(topo.num_edges());
+  std::vector<uint8_t> crease(ne, 0);
+  std::vector<int32_t> queue;
+  for (size_t e = 0; e < ne; ++e) {
+    if (concave_by(topo, e, params.angle_deg)) {
+      crease[e] = 1;
+      queue.push_back(static_cast<int32_t>(e));
+    }
+  }
+  if (!(params.weak_angle_deg < params.angle_deg)) return crease;
+  // Hysteresis: weakly concave edges that meet a crease edge at a vertex join it, and so on.
+  while (!queue.empty()) {
+    const size_t e = static_cast<size_t>(queue.back());
+    queue.pop_back();
+    for (int32_t v : topo.edge_vertices[e]) {
+      for (const int32_t* f = topo.vertex_faces.begin(v); f != topo.vertex_faces.end(v); ++f) {
+        for (int32_t g : topo.face_edges[static_cast<size_t>(*f)]) {
+          const size_t ug = static_cast<size_t>(g);
+          if (crease[ug] || !concave_by(topo, ug, params.weak_angle_deg)) continue;
+          const auto& ev = topo.edge_vertices[ug];
+          if (ev[0] != v && ev[1] != v) continue;
+          crease[ug] = 1;
+          queue.push_back(g);
+        }
+      }
+    }
+  }
+  return crease;
+}
+
+std::vector<int32_t> crease_regions(const Topology& topo, const CreaseParams& params) {
+  const std::vector<int32_t> comp = components_between(topo, crease_edges(topo, params));
+  int32_t n = 0;
+  for (int32_t c : comp) n = std::max(n, c + 1);
+  std::vector<RegionSize> sizes;
+  RegionGraph<double> graph =
+      region_graph(topo, comp, n, sizes, [&](size_t e) { return topo.edge_lengths[e]; });
+  return absorbed(graph, sizes, comp, params.min_region_fraction * topo.total_area);
+}
+
+std::vector<int32_t> split_at_creases(const Topology& topo, const std::vector<int32_t>& labels,
+                                      const std::vector<int32_t>& regions,
+                                      const CreaseParams& params) {
+  const size_t nf = static_cast<size_t>(topo.num_faces());
+  if (labels.size() != nf || regions.size() != nf) {
+    throw std::invalid_argument("split_at_creases: labels and regions need one value per face");
+  }
+  // One key per (part, region) pair, then its connected pieces.
+  std::unordered_map<int64_t, int32_t> key_of;
+  std::vector<int32_t> keyed(nf);
+  for (size_t f = 0; f < nf; ++f) {
+    if (labels[f] < 0 || regions[f] < 0) {
+      throw std::invalid_argument("split_at_creases: negative label");
+    }
+    const int64_t k = (static_cast<int64_t>(labels[f]) << 32) | regions[f];
+    keyed[f] = key_of.emplace(k, static_cast<int32_t>(key_of.size())).first->second;
+  }
+  std::vector<uint8_t> between(static_cast<size_t>(topo.num_edges()), 0);
+  for (size_t e = 0; e < between.size(); ++e) {
+    if (topo.edge_face_count[e] != 2) continue;
+    between[e] = keyed[static_cast<size_t>(topo.edge_faces[e][0])] !=
+                 keyed[static_cast<size_t>(topo.edge_faces[e][1])];
+  }
+  const std::vector<int32_t> pieces = components_between(topo, between);
+  int32_t n = 0;
+  std::vector<int32_t> region_of;
+  for (size_t f = 0; f < nf; ++f) {
+    if (pieces[f] == n) {
+      region_of.push_back(regions[f]);
+      ++n;
+    }
+  }
+  // A small piece joins the neighbour it shares the longest boundary with, any neighbour of
+  // its own region before any across a crease: lengths within a region are scaled so that
+  // the shortest edge outweighs all the mesh's edges together.
+  double total_length = 0.0, shortest = 0.0;
+  for (double l : topo.edge_lengths) {
+    total_length += l;
+    if (l > 0.0 && (shortest == 0.0 || l < shortest)) shortest = l;
+  }
+  const double scale = shortest > 0.0 ? total_length / shortest + 1.0 : 1.0;
+  std::vector<RegionSize> sizes;
+  RegionGraph<double> graph = region_graph(topo, pieces, n, sizes, [&](size_t e) {
+    const int32_t a = pieces[static_cast<size_t>(topo.edge_faces[e][0])];
+    const int32_t b = pieces[static_cast<size_t>(topo.edge_faces[e][1])];
+    const bool same = region_of[static_cast<size_t>(a)] == region_of[static_cast<size_t>(b)];
+    return topo.edge_lengths[e] * (same ? scale : 1.0);
+  });
+  return absorbed(graph, sizes, pieces, params.min_piece_fraction * topo.total_area);
+}
+
+}  // namespace cefm

@@ -1,0 +1,44 @@
+// Cuts along closed concave creases (cefm's own; not in the paper). The minima rule (Hoffman
+// and Richards 1984) says parts meet along concave creases. Where a sphere sits on a box, a
+// collar rings a shaft or a leg meets a table top, the surface has a sharp concave crease that
+// closes on itself, yet the SDF cut and the fast-marching splits put their boundaries beside
+// it, on the convex rims and on smooth surface, and the final merge, which sees no concave
+// boundary, can join everything into one part.
+//
+// A crease edge is a manifold edge concave by more than CreaseParams::angle_deg, or by more
+// than weak_angle_deg when it meets a crease edge at a vertex (hysteresis: a crease that
+// softens for an edge or two still closes). The crease regions are the faces' components
+// when crease edges are not crossed; a crease that does not close separates nothing, so faint
+// seams on organic shapes leave the regions whole. Regions under min_region_fraction of the
+// area join the neighbour they share the longest boundary with (an eye socket, a rivet).
+//
+// split_at_creases cuts every part by the regions: a part that crosses a closed crease
+// becomes one piece per side, so part boundaries that ran beside a crease now run on it and
+// the final merge, which never joins across a boundary made of concave edges, keeps them.
+// Pieces under min_piece_fraction of the area join a neighbouring piece, of their own
+// region where there is one.
+#pragma once
+
+#include <cefm/params.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "core/topology.h"
+
+namespace cefm {
+
+// Per edge: 1 on crease edges.
+std::vector<uint8_t> crease_edges(const Topology& topo, const CreaseParams& params);
+
+// Per face: its crease region, 0..n-1 in the order of each region's smallest face.
+std::vector<int32_t> crease_regions(const Topology& topo, const CreaseParams& params);
+
+// Per face: labels 0..m-1 (in the order of each part's smallest face) of the parts of
+// `labels` cut by `regions`, with small pieces joined as above. Throws std::invalid_argument
+// when the arrays do not match the topology or a label is negative.
+std::vector<int32_t> split_at_creases(const Topology& topo, const std::vector<int32_t>& labels,
+                                      const std::vector<int32_t>& regions,
+                                      const CreaseParams& params);
+
+}  // namespace cefm

@@ -1,0 +1,246 @@
+// Cuts along closed concave creases (method/creases.h), on surfaces of revolution whose parts
+// meet at known creases: a shaft with a collar, a pedestal table (foot, column, top), a
+// hemisphere on a disc, and a smooth dumbbell whose neck is no crease. Expected regions and
+// areas come from the profiles: a lathe quad is a planar isosceles trapezoid.
+#include "method/creases.h"
+
+#include <cefm/cefm.h>
+
+#include "core/topology.h"
+#include "testing/shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <tuple>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+#include <vector>
+
+namespace cefm {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kSegments = 48;
+using P = Eigen::Vector2d;
+
+// Shaft of radius 0.3 from z = 0 to 2.3 with a collar of radius 0.6 over z in [1, 1.3]: the
+// shaft meets the collar's two annuli at concave 90-degree rings.
+const std::vector<P> kCollar{{0.3, 0.0}, {0.3, 1.0}, {0.6, 1.0}, {0.6, 1.3}, {0.3, 1.3},
+                             {0.3, 2.3}};
+// Foot (radius 0.5, z in [0, 0.1]), column (radius 0.08, up to z = 1), top (radius 1, z in
+// [1, 1.1]): concave rings where the column meets the foot and the top.
+const std::vector<P> kTable{{0.5, 0.0}, {0.5, 0.1}, {0.08, 0.1}, {0.08, 1.0},
+                            {1.0, 1.0}, {1.0, 1.1}, {0.0, 1.1}};
+
+// A disc of radius 1, z in [0, 0.5], and a hemisphere of radius 0.5 on its top face.
+std::vector<P> dome_profile() {
+  std::vector<P> p{{1.0, 0.0}, {1.0, 0.5}, {0.5, 0.5}};
+  for (int i = 1; i <= 16; ++i) {
+    const double a = 0.5 * kPi * i / 16.0;
+    p.emplace_back(i == 16 ? 0.0 : 0.5 * std::cos(a), 0.5 + 0.5 * std::sin(a));
+  }
+  return p;
+}
+
+// Radius 0.45 + 0.2 cos(pi z) over z in [0, 2]: two bulges and a smooth neck.
+std::vector<P> dumbbell_profile() {
+  std::vector<P> p;
+  for (int i = 0; i <= 40; ++i) {
+    const double z = 2.0 * i / 40.0;
+    p.emplace_back(0.45 + 0.2 * std::cos(kPi * z), z);
+  }
+  return p;
+}
+
+TriMesh lathe_of(const std::vector<P>& profile) { return lathe(profile, kSegments, 0.05); }
+
+// Area of the lathe surface between profile points a and b (kSegments trapezoids), or of a
+// flat cap when one radius is 0.
+double band_area(const P& a, const P& b) {
+  const double half = kPi / kSegments;
+  const double chords = std::sin(half) * (a.x() + b.x());  // (c_a + c_b) / 2
+  const double height = std::hypot(b.y() - a.y(), (b.x() - a.x()) * std::cos(half));
+  return kSegments * chords * height;
+}
+double cap_area(double r) { return 0.5 * kSegments * r * r * std::sin(2 * kPi / kSegments); }
+
+Vec3 centroid(const TriMesh& m, int32_t f) {
+  const Tri& t = m.triangle(f);
+  return (m.position(t[0]) + m.position(t[1]) + m.position(t[2])) / 3.0;
+}
+
+// Faces grouped by `side` of their centroid; the groups' areas.
+std::map<int, double> areas_by(const TriMesh& m, const Topology& topo,
+                               const std::function<int(const Vec3&)>& side) {
+  std::map<int, double> out;
+  for (int32_t f = 0; f < m.num_faces(); ++f) out[side(centroid(m, f))] += topo.face_areas[f];
+  return out;
+}
+
+// True when faces of one label all have the same `side` and faces of different sides never
+// share a label: labels refine the partition by `side`, or equal it with `exact`.
+bool labels_follow(const TriMesh& m, const std::vector<int32_t>& labels,
+                   const std::function<int(const Vec3&)>& side, bool exact) {
+  std::map<int32_t, int> side_of_label;
+  std::map<int, std::set<int32_t>> labels_of_side;
+  for (int32_t f = 0; f < m.num_faces(); ++f) {
+    const int s = side(centroid(m, f));
+    const auto [it, inserted] = side_of_label.emplace(labels[static_cast<size_t>(f)], s);
+    if (!inserted && it->second != s) return false;
+    labels_of_side[s].insert(labels[static_cast<size_t>(f)]);
+  }
+  if (!exact) return true;
+  for (const auto& [s, ls] : labels_of_side)
+    if (ls.size() != 1) return false;
+  return true;
+}
+
+int collar_side(const Vec3& c) {
+  if (c.z() < 1.0 - 1e-9 || (c.z() < 1.0 + 1e-9 && std::hypot(c.x(), c.y()) < 0.3)) return 0;
+  if (c.z() > 1.3 + 1e-9 || (c.z() > 1.3 - 1e-9 && std::hypot(c.x(), c.y()) < 0.3)) return 2;
+  return 1;
+}
+int table_side(const Vec3& c) {
+  const double r = std::hypot(c.x(), c.y());
+  if (c.z() < 0.1 - 1e-9 || (c.z() < 0.1 + 1e-9 && r > 0.08)) return 0;
+  if (c.z() < 1.0 - 1e-9) return 1;
+  return 2;
+}
+int dome_side(const Vec3& c) {
+  return c.z() > 0.5 + 1e-9 ? 1 : 0;  // the annulus at z = 0.5 belongs to the disc
+}
+
+TEST(Creases, CreaseEdgesAreTheConcaveRings) {
+  const TriMesh m = lathe_of(kCollar);
+  const Topology topo = build_topology(m);
+  const std::vector<uint8_t> crease = crease_edges(topo, CreaseParams{});
+  int count = 0;
+  for (int32_t e = 0; e < topo.num_edges(); ++e) {
+    if (!crease[static_cast<size_t>(e)]) continue;
+    ++count;
+    for (int32_t v : topo.edge_vertices[static_cast<size_t>(e)]) {
+      const Vec3& p = m.position(v);
+      EXPECT_NEAR(std::hypot(p.x(), p.y()), 0.3, 1e-12);
+      EXPECT_TRUE(std::abs(p.z() - 1.0) < 1e-12 || std::abs(p.z() - 1.3) < 1e-12) << p.z();
+    }
+  }
+  EXPECT_EQ(count, 2 * kSegments);
+}
+
+TEST(Creases, CollarRegionsHaveTheProfilesAreas) {
+  const TriMesh m = lathe_of(kCollar);
+  const Topology topo = build_topology(m);
+  const std::vector<int32_t> regions = crease_regions(topo, CreaseParams{});
+  EXPECT_EQ(*std::max_element(regions.begin(), regions.end()), 2);
+  EXPECT_TRUE(labels_follow(m, regions, collar_side, true));
+  const std::map<int, double> area = areas_by(m, topo, collar_side);
+  const P& a = kCollar[0];
+  EXPECT_NEAR(area.at(0), cap_area(0.3) + band_area(a, kCollar[1]), 1e-9);
+  EXPECT_NEAR(area.at(1),
+              band_area(kCollar[1], kCollar[2]) + band_area(kCollar[2], kCollar[3]) +
+                  band_area(kCollar[3], kCollar[4]),
+              1e-9);
+  EXPECT_NEAR(area.at(2), band_area(kCollar[4], kCollar[5]) + cap_area(0.3), 1e-9);
+}
+
+TEST(Creases, TableAndDomeRegions) {
+  for (const auto& [profile, side, count] :
+       {std::make_tuple(kTable, &table_side, 3), std::make_tuple(dome_profile(), &dome_side, 2)}) {
+    const TriMesh m = lathe_of(profile);
+    const std::vector<int32_t> regions = crease_regions(build_topology(m), CreaseParams{});
+    EXPECT_EQ(*std::max_element(regions.begin(), regions.end()) + 1, count);
+    EXPECT_TRUE(labels_follow(m, regions, side, true));
+  }
+}
+
+TEST(Creases, SmoothNeckAndOpenCreasesCutNothing) {
+  // The dumbbell's neck bends each edge by about 6 degrees: concave, never a crease.
+  const TriMesh dumbbell = lathe_of(dumbbell_profile());
+  const std::vector<int32_t> r = crease_regions(build_topology(dumbbell), CreaseParams{});
+  EXPECT_EQ(*std::max_element(r.begin(), r.end()), 0);
+  // An L-shaped prism's concave edge runs from one cap to the other: it does not close.
+  const std::vector<int32_t> l = crease_regions(build_topology(l_solid(4)), CreaseParams{});
+  EXPECT_EQ(*std::max_element(l.begin(), l.end()), 0);
+}
+
+TEST(Creases, HysteresisClosesASoftenedCrease) {
+  // The collar's lower ring with one edge's angle softened to 20 degrees: the strong test
+  // alone leaves a gap, the weak test next to the ring closes it.
+  std::vector<P> profile = kCollar;
+  TriMesh m = lathe_of(profile);
+  std::vector<Vec3> p = m.positions();
+  // Lift one vertex of the lower annulus's inner ring off the crease plane a little, so that
+  // the ring edges around it bend less than the strong angle.
+  for (Vec3& v : p) {
+    if (std::abs(v.z() - 1.0) < 1e-12 && std::abs(std::hypot(v.x(), v.y()) - 0.3) < 1e-12 &&
+        v.y() == 0.0 && v.x() > 0) {
+      v.z() = 1.0 - 0.05;
+      v.x() = 0.3 + 0.03;
+    }
+  }
+  m = TriMesh(std::move(p), m.triangles());
+  const Topology topo = build_topology(m);
+  CreaseParams strong_only;
+  strong_only.weak_angle_deg = strong_only.angle_deg;
+  strong_only.angle_deg = 60.0;
+  strong_only.weak_angle_deg = 60.0;
+  CreaseParams hysteresis = strong_only;
+  hysteresis.weak_angle_deg = 5.0;
+  const std::vector<int32_t> a = crease_regions(topo, strong_only);
+  const std::vector<int32_t> b = crease_regions(topo, hysteresis);
+  EXPECT_EQ(*std::max_element(a.begin(), a.end()) + 1, 2);  // the lower ring leaks
+  EXPECT_EQ(*std::max_element(b.begin(), b.end()) + 1, 3);
+}
+
+TEST(Creases, BoundariesBesideACreaseMoveOntoIt) {
+  const TriMesh m = lathe_of(kCollar);
+  const Topology topo = build_topology(m);
+  CreaseParams params;
+  params.min_piece_fraction = 0.03;
+  // Two parts split at z = 0.9: a band of shaft below the collar's crease is on the collar's
+  // side, and the collar and the upper shaft are one part.
+  std::vector<int32_t> labels(static_cast<size_t>(m.num_faces()));
+  for (int32_t f = 0; f < m.num_faces(); ++f) labels[f] = centroid(m, f).z() < 0.9 ? 0 : 1;
+  const std::vector<int32_t> out =
+      split_at_creases(topo, labels, crease_regions(topo, params), params);
+  // The 0.1-high band (2.6% of the area) is below min_piece_fraction: it joins the lower
+  // shaft's piece of its own region, not the collar across the crease.
+  EXPECT_TRUE(labels_follow(m, out, collar_side, true));
+  EXPECT_EQ(*std::max_element(out.begin(), out.end()), 2);
+  // With slivers kept, the cut only refines the labels and the regions.
+  params.min_piece_fraction = 0.0;
+  const std::vector<int32_t> kept =
+      split_at_creases(topo, labels, crease_regions(topo, params), params);
+  EXPECT_EQ(*std::max_element(kept.begin(), kept.end()), 3);
+  EXPECT_TRUE(labels_follow(m, kept, collar_side, false));
+  EXPECT_THROW(split_at_creases(topo, std::vector<int32_t>(3, 0), labels, params),
+               std::invalid_argument);
+}
+
+// The whole method: the parts people see are parts, and no part crosses a crease.
+TEST(Creases, SegmentSeparatesPartsMeetingAtCreases) {
+  struct Case {
+    const char* name;
+    std::vector<P> profile;
+    int (*side)(const Vec3&);
+  };
+  for (const Case& c : {Case{"collar", kCollar, collar_side}, Case{"table", kTable, table_side},
+                        Case{"dome", dome_profile(), dome_side}}) {
+    const TriMesh m = lathe_of(c.profile);
+    std::vector<std::array<double, 3>> v;
+    for (const Vec3& q : m.positions()) v.push_back({q.x(), q.y(), q.z()});
+    std::vector<std::array<int32_t, 3>> t(m.triangles().begin(), m.triangles().end());
+    const Segmentation s = segment(Mesh(v, t, c.name));
+    EXPECT_TRUE(labels_follow(m, s.labels, c.side, false)) << c.name;
+    std::set<int> sides;
+    for (int32_t f = 0; f < m.num_faces(); ++f) sides.insert(c.side(centroid(m, f)));
+    EXPECT_GE(s.num_parts, static_cast<int32_t>(sides.size())) << c.name;
+  }
+}
+
+}  // namespace
+}  // namespace cefm
