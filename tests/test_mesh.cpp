@@ -1,11 +1,17 @@
 // Mesh validation, repairs and topology on analytic meshes with known answers.
 #include "core/tri_mesh.h"
+
+#include <cefm/cefm.h>
 #include "testing/shapes.h"
 #include "core/topology.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
 #include <numeric>
 
 namespace cefm {
@@ -210,6 +216,76 @@ TEST(Topology, RigidMotionKeepsAnglesAndAreas) {
     EXPECT_EQ(a.edge_kinds[e], b.edge_kinds[e]);
   }
   EXPECT_NEAR(a.total_area, b.total_area, 1e-9);
+}
+
+// Each triangle of `mesh` whose index satisfies `pick` runs the other way round.
+TriMesh with_flipped(const TriMesh& mesh, const std::function<bool(size_t)>& pick) {
+  std::vector<Tri> t = mesh.triangles();
+  for (size_t f = 0; f < t.size(); ++f)
+    if (pick(f)) std::swap(t[f][1], t[f][2]);
+  return TriMesh(mesh.positions(), std::move(t));
+}
+
+TEST(Orient, ScatteredFlipsAndAnInsideOutMeshComeBackOutward) {
+  const TriMesh sphere = icosphere(3);
+  ASSERT_GT(signed_volume(sphere), 0.0);
+  const TriMesh scattered = with_flipped(sphere, [](size_t f) { return f % 3 == 1; });
+  Repaired r = orient_faces(scattered);
+  EXPECT_EQ(r.mesh.triangles(), sphere.triangles());
+  EXPECT_EQ(r.changed, (sphere.num_faces() + 1) / 3);
+  // Most faces inward: the walk takes the majority, the closed volume turns it outward.
+  const TriMesh inverted = with_flipped(sphere, [](size_t f) { return f % 4 != 0; });
+  r = orient_faces(inverted);
+  EXPECT_EQ(r.mesh.triangles(), sphere.triangles());
+  EXPECT_EQ(orient_faces(with_flipped(sphere, [](size_t) { return true; })).mesh.triangles(),
+            sphere.triangles());
+  EXPECT_EQ(orient_faces(sphere).changed, 0);
+  std::vector<int32_t> identity(static_cast<size_t>(sphere.num_faces()));
+  std::iota(identity.begin(), identity.end(), 0);
+  EXPECT_EQ(r.face_origin, identity);
+}
+
+TEST(Orient, CavitiesKeepInwardNormalsAndOpenSheetsTheirMajority) {
+  // A hollow ball: the inner shell faces into the cavity, and stays so.
+  const TriMesh inner = with_flipped(icosphere(2, 0.5), [](size_t) { return true; });
+  const TriMesh hollow = concatenate({icosphere(2, 1.0), inner});
+  EXPECT_EQ(orient_faces(hollow).changed, 0);
+  // An open sheet, a third of it flipped: back to +z, the way most of its area faces.
+  const TriMesh sheet = grid(1.0, 1.0, 6, 6);
+  const Repaired r = orient_faces(with_flipped(sheet, [](size_t f) { return f % 3 == 0; }));
+  EXPECT_EQ(r.mesh.triangles(), sheet.triangles());
+}
+
+TEST(Orient, RepairFlipsAndSaysSo) {
+  RepairLog log;
+  const Repaired r =
+      repair_for_segmentation(with_flipped(box(1, 1, 1, 2), [](size_t) { return true; }), &log);
+  EXPECT_EQ(log.flipped_faces, 48);
+  EXPECT_NEAR(signed_volume(r.mesh), 1.0, 1e-12);
+  const std::vector<std::string> m = log.messages();
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0], "flipped 48 faces to one outward orientation");
+}
+
+// The whole method on a shaft with a collar, and on the same mesh inside out: one answer,
+// and a warning for the flipped one.
+TEST(Orient, InsideOutMeshSegmentsLikeTheOriginal) {
+  const TriMesh shaft = lathe({{0.3, 0.0}, {0.3, 1.0}, {0.6, 1.0}, {0.6, 1.3}, {0.3, 1.3},
+                               {0.3, 2.3}},
+                              48, 0.05);
+  auto as_mesh = [](const TriMesh& m) {
+    std::vector<std::array<double, 3>> v;
+    for (const Vec3& q : m.positions()) v.push_back({q.x(), q.y(), q.z()});
+    return Mesh(v, std::vector<std::array<int32_t, 3>>(m.triangles().begin(), m.triangles().end()));
+  };
+  const Segmentation plain = segment(as_mesh(shaft));
+  const Segmentation flipped =
+      segment(as_mesh(with_flipped(shaft, [](size_t) { return true; })));
+  EXPECT_GE(plain.num_parts, 3);
+  EXPECT_EQ(flipped.labels, plain.labels);
+  EXPECT_TRUE(plain.warnings.empty());
+  ASSERT_EQ(flipped.warnings.size(), 1u);
+  EXPECT_NE(flipped.warnings[0].find("flipped"), std::string::npos) << flipped.warnings[0];
 }
 
 }  // namespace

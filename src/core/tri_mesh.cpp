@@ -1,9 +1,11 @@
 #include "core/tri_mesh.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <string>
+#include <tuple>
 #include <unordered_map>
 
 namespace cefm {
@@ -401,7 +403,140 @@ std::vector<std::string> RepairLog::messages() const {
                                   " non-manifold vertices");
   if (dropped_unreferenced) m.push_back("dropped " + std::to_string(dropped_unreferenced) +
                                         " unreferenced vertices");
+  if (flipped_faces) m.push_back("flipped " + std::to_string(flipped_faces) +
+                                 " faces to one outward orientation");
   return m;
+}
+
+namespace {
+
+// One side of an edge: the face, and whether it runs the edge from its smaller vertex.
+struct EdgeSide {
+  uint64_t key;  // smaller vertex << 32 | larger
+  int32_t face;
+  bool forward;
+};
+
+// Per face, the faces across its edges shared by exactly two faces, and whether the two run
+// the edge the same way (then one of them must flip); `closed` per face: none of its edges
+// is a boundary or shared by more than two faces.
+struct EdgeAdjacency {
+  std::vector<std::array<int32_t, 3>> across;  // -1: none
+  std::vector<std::array<uint8_t, 3>> same;
+  std::vector<uint8_t> closed;
+};
+
+EdgeAdjacency edge_adjacency(const TriMesh& mesh) {
+  const size_t nf = static_cast<size_t>(mesh.num_faces());
+  std::vector<EdgeSide> sides;
+  sides.reserve(3 * nf);
+  for (size_t f = 0; f < nf; ++f) {
+    const Tri& t = mesh.triangles()[f];
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t a = static_cast<uint32_t>(t[i]), b = static_cast<uint32_t>(t[(i + 1) % 3]);
+      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+      sides.push_back({key, static_cast<int32_t>(f), a < b});
+    }
+  }
+  std::sort(sides.begin(), sides.end(), [](const EdgeSide& x, const EdgeSide& y) {
+    return std::tie(x.key, x.face) < std::tie(y.key, y.face);
+  });
+  EdgeAdjacency adj;
+  adj.across.assign(nf, {-1, -1, -1});
+  adj.same.assign(nf, {0, 0, 0});
+  adj.closed.assign(nf, 1);
+  auto link = [&adj](int32_t f, int32_t g, bool same) {
+    const size_t uf = static_cast<size_t>(f);
+    for (size_t k = 0; k < 3; ++k) {
+      if (adj.across[uf][k] >= 0) continue;
+      adj.across[uf][k] = g;
+      adj.same[uf][k] = same;
+      return;
+    }
+  };
+  for (size_t i = 0; i < sides.size();) {
+    size_t j = i;
+    while (j < sides.size() && sides[j].key == sides[i].key) ++j;
+    if (j - i == 2) {
+      const EdgeSide &x = sides[i], &y = sides[i + 1];
+      const bool same = x.forward == y.forward;
+      link(x.face, y.face, same);
+      link(y.face, x.face, same);
+    } else {
+      for (size_t k = i; k < j; ++k) adj.closed[static_cast<size_t>(sides[k].face)] = 0;
+    }
+    i = j;
+  }
+  return adj;
+}
+
+// Six times the signed volume of the cone from the origin over the triangle.
+double cone_volume6(const TriMesh& mesh, const Tri& t) {
+  return mesh.position(t[0]).dot(mesh.position(t[1]).cross(mesh.position(t[2])));
+}
+
+}  // namespace
+
+Repaired orient_faces(const TriMesh& mesh) {
+  const size_t nf = static_cast<size_t>(mesh.num_faces());
+  const EdgeAdjacency adj = edge_adjacency(mesh);
+  std::vector<int8_t> flip(nf, -1);  // -1 unvisited, else 0 or 1
+  std::vector<int32_t> component, stack;
+  double closed_volume6 = 0.0, closed_magnitude6 = 0.0;
+  for (size_t seed = 0; seed < nf; ++seed) {
+    if (flip[seed] >= 0) continue;
+    flip[seed] = 0;
+    component.assign(1, static_cast<int32_t>(seed));
+    stack.assign(1, static_cast<int32_t>(seed));
+    while (!stack.empty()) {
+      const size_t f = static_cast<size_t>(stack.back());
+      stack.pop_back();
+      for (size_t k = 0; k < 3; ++k) {
+        const int32_t g = adj.across[f][k];
+        if (g < 0 || flip[static_cast<size_t>(g)] >= 0) continue;
+        flip[static_cast<size_t>(g)] = static_cast<int8_t>(flip[f] ^ adj.same[f][k]);
+        component.push_back(g);
+        stack.push_back(g);
+      }
+    }
+    // The orientation most of the component's area has.
+    double flipped_area = 0.0, area = 0.0, volume6 = 0.0, magnitude6 = 0.0;
+    bool closed = true;
+    for (int32_t f : component) {
+      const Tri& t = mesh.triangles()[static_cast<size_t>(f)];
+      const double a =
+          (mesh.position(t[1]) - mesh.position(t[0])).cross(mesh.position(t[2]) - mesh.position(t[0])).norm();
+      area += a;
+      if (flip[static_cast<size_t>(f)]) flipped_area += a;
+      const double cone = cone_volume6(mesh, t);
+      volume6 += flip[static_cast<size_t>(f)] ? -cone : cone;
+      magnitude6 += std::abs(cone);
+      closed = closed && adj.closed[static_cast<size_t>(f)];
+    }
+    const bool invert = 2.0 * flipped_area > area;
+    if (invert) {
+      for (int32_t f : component) flip[static_cast<size_t>(f)] ^= 1;
+      volume6 = -volume6;
+    }
+    if (closed) {
+      closed_volume6 += volume6;
+      closed_magnitude6 += magnitude6;
+    }
+  }
+  // Flat closed shells (both sides of a sheet) enclose no volume: their sign is rounding.
+  const bool inside_out = closed_volume6 < -1e-9 * closed_magnitude6;
+  std::vector<Tri> tris = mesh.triangles();
+  Repaired out;
+  for (size_t f = 0; f < nf; ++f) {
+    if ((flip[f] != 0) != inside_out) {
+      std::swap(tris[f][1], tris[f][2]);
+      ++out.changed;
+    }
+  }
+  out.face_origin.resize(nf);
+  std::iota(out.face_origin.begin(), out.face_origin.end(), 0);
+  out.mesh = out.changed ? TriMesh(mesh.positions(), std::move(tris)) : mesh;
+  return out;
 }
 
 Repaired repair_for_segmentation(const TriMesh& mesh, RepairLog* log) {
@@ -424,6 +559,7 @@ Repaired repair_for_segmentation(const TriMesh& mesh, RepairLog* log) {
     apply(split_non_manifold_vertices(cur.mesh), local.split_vertices);
   }
   apply(drop_unreferenced_vertices(cur.mesh), local.dropped_unreferenced);
+  apply(orient_faces(cur.mesh), local.flipped_faces);
   if (log) *log = local;
   return cur;
 }

@@ -99,6 +99,14 @@ Repaired drop_duplicate_faces(const TriMesh& mesh);
 Repaired split_non_manifold_vertices(const TriMesh& mesh);
 // Drops vertices no face uses (face order and count unchanged).
 Repaired drop_unreferenced_vertices(const TriMesh& mesh);
+// Orients faces consistently (face order and count unchanged; `changed` = faces flipped):
+// within each component over edges shared by exactly two faces, faces take one orientation,
+// the one most of the component's area already has (ties: its first face's); then, when the
+// closed components (every edge shared by two faces) enclose a negative signed volume in
+// all, every face is flipped: the mesh was inside out. A closed shell inside another with
+// inward normals (a cavity) keeps them; a non-orientable component keeps its faces' own
+// orientation where the walk meets a contradiction.
+Repaired orient_faces(const TriMesh& mesh);
 
 // What `repair_for_segmentation` did, step by step, for warnings.
 struct RepairLog {
@@ -107,11 +115,13 @@ struct RepairLog {
   int64_t dropped_duplicate = 0;
   int64_t split_vertices = 0;
   int64_t dropped_unreferenced = 0;
+  int64_t flipped_faces = 0;
   std::vector<std::string> messages() const;
 };
 
 // Applies, in order, the repairs segmentation needs (weld, drop degenerate and duplicate
-// faces, split non-manifold vertices, drop unreferenced vertices) and composes their face maps.
+// faces, split non-manifold vertices, drop unreferenced vertices, orient faces) and composes
+// their face maps.
 Repaired repair_for_segmentation(const TriMesh& mesh, RepairLog* log = nullptr);
 
 // Carries per-face labels of a repaired mesh back to every input face. An input face that
