@@ -103,7 +103,8 @@ inline double point_source_update(double tp, double tq, double pp, double pq, do
 
 }  // namespace
 
-FastMarching::FastMarching(const TriMesh& mesh, const Topology& topo, Update update)
+FastMarching::FastMarching(const TriMesh& mesh, const Topology& topo, Update update,
+                           Start start)
     : mesh_(mesh), topo_(topo), update_(update) {
   if (topo.num_faces() != mesh.num_faces() || topo.num_vertices() != mesh.num_vertices()) {
     throw std::invalid_argument("FastMarching: topology does not match the mesh");
@@ -116,7 +117,8 @@ FastMarching::FastMarching(const TriMesh& mesh, const Topology& topo, Update upd
   upwind_.assign(nv, -1);
   source_.assign(nv, -1);
   order_.reserve(nv);
-  set_whole_mesh();
+  update_offsets_.assign(1, 0);
+  if (start == Start::kWholeMesh) set_whole_mesh();
 }
 
 void FastMarching::set_whole_mesh() {
@@ -125,16 +127,18 @@ void FastMarching::set_whole_mesh() {
 }
 
 void FastMarching::set_region(const std::vector<int32_t>& faces) {
-  std::fill(face_in_.begin(), face_in_.end(), uint8_t{0});
   const int32_t nf = mesh_.num_faces();
   for (int32_t f : faces) {
     if (f < 0 || f >= nf) {
       throw std::invalid_argument("FastMarching::set_region: face index " + std::to_string(f) +
                                   " out of range");
     }
-    face_in_[static_cast<size_t>(f)] = 1;
   }
-  finish_region();
+  // face_in_ is 1 exactly on the last region's faces.
+  for (int32_t f : region_faces_) face_in_[static_cast<size_t>(f)] = 0;
+  clear_region();
+  collect_listed_region(faces);
+  build_region_tables();
 }
 
 void FastMarching::set_region_mask(const std::vector<uint8_t>& face_mask) {
@@ -150,6 +154,11 @@ void FastMarching::set_region_mask(const std::vector<uint8_t>& face_mask) {
 void FastMarching::finish_region() {
   clear_region();
   collect_region();
+  build_region_tables();
+}
+
+// The obtuse corners, the update lists' offsets, then their entries and geometry.
+void FastMarching::build_region_tables() {
   // The obtuse corners first, so that the geometry table is allocated once at its final size.
   std::vector<ObtuseCorner> obtuse;
   const int32_t num_virtual = find_obtuse_corners(obtuse);
@@ -199,6 +208,37 @@ void FastMarching::collect_region() {
     if (local_[static_cast<size_t>(v)] < 0) continue;
     local_[static_cast<size_t>(v)] = static_cast<int32_t>(region_vertices_.size());
     region_vertices_.push_back(v);
+  }
+}
+
+// As collect_region, for a region given by its faces (any order, duplicates, face_in_ all 0):
+// a large one by a pass over the mesh, a small one by sorting its own faces and vertices.
+void FastMarching::collect_listed_region(const std::vector<int32_t>& faces) {
+  if (faces.size() * 8 >= face_in_.size()) {
+    for (int32_t f : faces) face_in_[static_cast<size_t>(f)] = 1;
+    collect_region();
+    return;
+  }
+  region_faces_.assign(faces.begin(), faces.end());
+  std::sort(region_faces_.begin(), region_faces_.end());
+  region_faces_.erase(std::unique(region_faces_.begin(), region_faces_.end()),
+                      region_faces_.end());
+  size_t kept = 0;
+  for (int32_t f : region_faces_) {
+    const Tri& t = mesh_.triangle(f);
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;  // no distance across it
+    region_faces_[kept++] = f;
+    face_in_[static_cast<size_t>(f)] = 1;
+    for (int32_t v : t) {
+      if (local_[static_cast<size_t>(v)] >= 0) continue;
+      local_[static_cast<size_t>(v)] = 0;
+      region_vertices_.push_back(v);
+    }
+  }
+  region_faces_.resize(kept);
+  std::sort(region_vertices_.begin(), region_vertices_.end());
+  for (size_t i = 0; i < region_vertices_.size(); ++i) {
+    local_[static_cast<size_t>(region_vertices_[i])] = static_cast<int32_t>(i);
   }
 }
 

@@ -50,7 +50,11 @@ class FastMarching {
   // The front through the two supporting vertices of a triangle update: a plane wave
   // (Kimmel-Sethian) or a circle around a virtual point source (Novotni-Klein).
   enum class Update { kPlaneWave, kPointSource };
-  FastMarching(const TriMesh& mesh, const Topology& topo, Update update = Update::kPlaneWave);
+  // The region a new solver starts on: the whole mesh, or none (every run throws until a
+  // region is set), which saves building the whole mesh's tables when all runs are on parts.
+  enum class Start { kWholeMesh, kEmptyRegion };
+  FastMarching(const TriMesh& mesh, const Topology& topo, Update update = Update::kPlaneWave,
+               Start start = Start::kWholeMesh);
 
   // The local solver used by later runs.
   void set_update(Update update) { update_ = update; }
@@ -58,7 +62,8 @@ class FastMarching {
 
   // Restricts later runs to these faces (any order, duplicates ignored; a face with a
   // repeated vertex index carries no distance and is left out). Throws
-  // std::invalid_argument on an index out of range.
+  // std::invalid_argument on an index out of range (the region is then unchanged). Takes
+  // time in the sizes of this region and the last one, not the mesh's, when both are small.
   void set_region(const std::vector<int32_t>& faces);
   // Same, from a per-face mask (#F, nonzero = in the region).
   void set_region_mask(const std::vector<uint8_t>& face_mask);
@@ -87,6 +92,8 @@ class FastMarching {
   const std::vector<int32_t>& region_vertices() const { return region_vertices_; }  // ascending
   bool face_in_region(int32_t f) const { return face_in_[static_cast<size_t>(f)] != 0; }
   bool vertex_in_region(int32_t v) const { return local_[static_cast<size_t>(v)] >= 0; }
+  // Position of mesh vertex v in region_vertices(); -1 outside the region.
+  int32_t region_index(int32_t v) const { return local_[static_cast<size_t>(v)]; }
 
   const TriMesh& mesh() const { return mesh_; }
   const Topology& topology() const { return topo_; }
@@ -150,6 +157,8 @@ class FastMarching {
   void finish_region();
   void clear_region();
   void collect_region();
+  void collect_listed_region(const std::vector<int32_t>& faces);
+  void build_region_tables();
   Corner corner_geometry(const Tri& t, int i) const;
   int32_t find_obtuse_corners(std::vector<ObtuseCorner>& obtuse) const;
   void count_updates(const std::vector<ObtuseCorner>& obtuse);
@@ -170,7 +179,7 @@ class FastMarching {
   const Topology& topo_;
   Update update_;
   std::function<void()> interrupt_;
-  std::vector<uint8_t> face_in_;
+  std::vector<uint8_t> face_in_;  // 1 exactly on region_faces_ once a region is built
   std::vector<int32_t> local_;  // #V: index into region_vertices_, -1 outside the region
   std::vector<int32_t> region_faces_;
   std::vector<int32_t> region_vertices_;

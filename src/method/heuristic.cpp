@@ -239,7 +239,8 @@ std::vector<PartTask> PartLoop::split(const PartTask& task) {
     }
   }
   if (!fm) {
-    fm = std::make_unique<FastMarching>(mesh_, topo_);
+    fm = std::make_unique<FastMarching>(mesh_, topo_, FastMarching::Update::kPlaneWave,
+                                        FastMarching::Start::kEmptyRegion);
     fm->set_interrupt(interrupt_);
   }
   std::vector<std::vector<int32_t>> pieces =

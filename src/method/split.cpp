@@ -27,14 +27,15 @@ FastMarching::Update solver_update(SplitParams::GeodesicUpdate update) {
   return FastMarching::Update::kPlaneWave;
 }
 
-// The region vertex with the largest finite value in `d`, ties to the lower index; -1 when
-// none is larger than `floor`.
+// The region vertex with the largest finite value, ties to the lower index; -1 when none is
+// larger than `floor`. `d` is indexed by mesh vertex, or by region index when `local`.
 int32_t argmax_finite(const std::vector<int32_t>& verts, const std::vector<double>& d,
-                      double floor) {
+                      double floor, bool local = false) {
   int32_t best = -1;
   double best_d = floor;
-  for (int32_t v : verts) {
-    const double x = d[static_cast<size_t>(v)];
+  for (size_t k = 0; k < verts.size(); ++k) {
+    const int32_t v = verts[k];
+    const double x = d[local ? k : static_cast<size_t>(v)];
     if (std::isfinite(x) && x > best_d) {
       best_d = x;
       best = v;
@@ -43,16 +44,17 @@ int32_t argmax_finite(const std::vector<int32_t>& verts, const std::vector<doubl
   return best;
 }
 
-// S(v) = LD'(v) + S(upwind(v)) over the last run's accept order; +inf where unreached.
+// S(v) = LD'(v) + S(upwind(v)) over the last run's accept order, per region vertex (in
+// region_vertices() order); +inf where unreached.
 void pathway_sums(const FastMarching& fm, const std::vector<double>& ld, bool clamp,
-                  std::vector<double>& sums) {
-  for (int32_t v : fm.region_vertices()) sums[static_cast<size_t>(v)] = kInf;
+                  double* sums) {
+  std::fill(sums, sums + fm.region_vertices().size(), kInf);
   const std::vector<int32_t>& up = fm.upwind();
   for (int32_t v : fm.accepted_order()) {
     const size_t vs = static_cast<size_t>(v);
     const double depth = clamp ? std::max(ld[vs], 0.0) : ld[vs];
     const int32_t u = up[vs];
-    sums[vs] = depth + (u < 0 ? 0.0 : sums[static_cast<size_t>(u)]);
+    sums[fm.region_index(v)] = depth + (u < 0 ? 0.0 : sums[fm.region_index(u)]);
   }
 }
 
@@ -83,12 +85,14 @@ std::vector<int32_t> checked_part_faces(const TriMesh& mesh, const std::vector<i
 
 // Step 1's output: the samples in the order chosen, GD(i, j) for i < j at gd[i * stride + j]
 // (stride = params.samples), and each sample's pathway sums per region vertex (in
-// region_vertices() order).
+// region_vertices() order), sample i's at sums[i * region ...].
 struct Sampling {
   std::vector<int32_t> samples;
   size_t stride = 0;
   std::vector<double> gd;
-  std::vector<std::vector<double>> sums;
+  size_t region = 0;
+  std::vector<double> sums;
+  const double* sums_of(size_t i) const { return sums.data() + i * region; }
 };
 
 // Step 1: farthest-point sampling on the solver's region. Each sample's run gives its column
@@ -96,34 +100,30 @@ struct Sampling {
 Sampling farthest_point_samples(FastMarching& fm, const std::vector<double>& local_depth,
                                 const SplitParams& params) {
   const std::vector<int32_t>& verts = fm.region_vertices();
-  const size_t nv = static_cast<size_t>(fm.mesh().num_vertices());
+  const size_t m = verts.size();
   Sampling out;
   const size_t max_samples = static_cast<size_t>(params.samples);
   out.stride = max_samples;
+  out.region = m;
   std::vector<int32_t>& samples = out.samples;
   const int32_t first = argmax_finite(verts, fm.run({verts.front()}), 0.0);
   if (first < 0) return out;
   samples.push_back(first);
-  std::vector<double> nearest(nv, kInf);  // min over samples' runs
+  std::vector<double> nearest(m, kInf);  // min over samples' runs, per region vertex
   out.gd.assign(max_samples * max_samples, kInf);
-  std::vector<double> sums_scratch(nv, kInf);
-  out.sums.reserve(max_samples);
+  out.sums.reserve(max_samples * m);
   for (size_t i = 0; i < samples.size(); ++i) {
     const std::vector<double>& d = fm.run({samples[i]});
     for (size_t j = 0; j < i; ++j) {
       out.gd[j * max_samples + i] = d[static_cast<size_t>(samples[j])];
     }
-    pathway_sums(fm, local_depth, params.clamp_negative_depth, sums_scratch);
-    std::vector<double>& kept = out.sums.emplace_back(verts.size());
-    for (size_t k = 0; k < verts.size(); ++k) {
-      kept[k] = sums_scratch[static_cast<size_t>(verts[k])];
-    }
+    out.sums.resize((i + 1) * m);
+    pathway_sums(fm, local_depth, params.clamp_negative_depth, out.sums.data() + i * m);
     if (samples.size() == max_samples) break;
-    for (int32_t v : verts) {
-      const size_t vs = static_cast<size_t>(v);
-      nearest[vs] = std::min(nearest[vs], d[vs]);
+    for (size_t k = 0; k < m; ++k) {
+      nearest[k] = std::min(nearest[k], d[static_cast<size_t>(verts[k])]);
     }
-    const int32_t next = argmax_finite(verts, nearest, 0.0);
+    const int32_t next = argmax_finite(verts, nearest, 0.0, /*local=*/true);
     if (next >= 0) samples.push_back(next);
   }
   return out;
@@ -167,19 +167,6 @@ SeedPair choose_seed_pair(const TriMesh& mesh, const Sampling& sampling, int top
   return SeedPair{true, pairs[best].i, pairs[best].j, pairs[best].gd, pairs[best].ratio};
 }
 
-// Step 3: each seed's local-depth sums along its upwind pathways, per mesh vertex (+inf off
-// the region), from the run it had as a sample.
-std::array<std::vector<double>, 2> seed_sums(const Sampling& sampling, const SeedPair& seeds,
-                                             const std::vector<int32_t>& verts, size_t nv) {
-  std::array<std::vector<double>, 2> sums;
-  for (int k = 0; k < 2; ++k) {
-    const std::vector<double>& kept = sampling.sums[k == 0 ? seeds.i : seeds.j];
-    sums[k].assign(nv, kInf);
-    for (size_t q = 0; q < verts.size(); ++q) sums[k][static_cast<size_t>(verts[q])] = kept[q];
-  }
-  return sums;
-}
-
 // Step 4's output, per part face (ascending): the majority of its vertex labels, the mean of
 // each seed's sums over its corners, and the range of the finite means.
 struct FaceSums {
@@ -188,10 +175,11 @@ struct FaceSums {
   double lo = kInf, hi = -kInf;
 };
 
-// Step 4: a vertex takes the seed with the smaller sum (ties to seed 0), a face the majority
-// of its three vertices.
-FaceSums face_labels(const TriMesh& mesh, const std::vector<int32_t>& faces,
-                     const std::array<std::vector<double>, 2>& sums) {
+// Steps 3 and 4: each seed's local-depth sums along its upwind pathways, from the run it had
+// as a sample (`sums`, per region vertex; +inf off the region); a vertex takes the seed with
+// the smaller sum (ties to seed 0), a face the majority of its three vertices.
+FaceSums face_labels(const TriMesh& mesh, const FastMarching& fm,
+                     const std::vector<int32_t>& faces, const std::array<const double*, 2>& sums) {
   const size_t m = faces.size();
   FaceSums out;
   out.initial.assign(m, 0);
@@ -202,7 +190,8 @@ FaceSums face_labels(const TriMesh& mesh, const std::vector<int32_t>& faces,
     int votes = 0;
     double s0 = 0.0, s1 = 0.0;
     for (int32_t v : t) {
-      const double a = sums[0][static_cast<size_t>(v)], b = sums[1][static_cast<size_t>(v)];
+      const int32_t q = fm.region_index(v);
+      const double a = q < 0 ? kInf : sums[0][q], b = q < 0 ? kInf : sums[1][q];
       votes += b < a ? 1 : 0;
       s0 += a;
       s1 += b;
@@ -315,8 +304,8 @@ SplitResult split_part(const TriMesh& mesh, const Topology& topo,
   result.seed_geodesic = seeds.gd;
   result.seed_ratio = seeds.ratio;
 
-  const size_t nv = static_cast<size_t>(mesh.num_vertices());
-  const FaceSums fs = face_labels(mesh, faces, seed_sums(sampling, seeds, verts, nv));
+  const FaceSums fs =
+      face_labels(mesh, scratch, faces, {sampling.sums_of(seeds.i), sampling.sums_of(seeds.j)});
   const std::vector<int32_t> labels = smooth_labels(topo, faces, fs, nsdf, params);
   assign_sides(part_faces, faces, fs.initial, labels, result);
   return result;
