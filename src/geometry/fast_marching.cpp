@@ -220,7 +220,9 @@ void FastMarching::collect_listed_region(const std::vector<int32_t>& faces) {
     return;
   }
   region_faces_.assign(faces.begin(), faces.end());
-  std::sort(region_faces_.begin(), region_faces_.end());
+  if (!std::is_sorted(region_faces_.begin(), region_faces_.end())) {
+    std::sort(region_faces_.begin(), region_faces_.end());
+  }
   region_faces_.erase(std::unique(region_faces_.begin(), region_faces_.end()),
                       region_faces_.end());
   size_t kept = 0;

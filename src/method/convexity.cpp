@@ -129,18 +129,30 @@ PartConvexity convexity_of_sorted(const TriMesh& mesh, const std::vector<int32_t
     out.degenerate = true;
     return out;
   }
-  // Part-local vertex numbering, ascending by mesh index. `slot` maps a mesh vertex to its
-  // local number; entries of other parts' vertices are stale but never read here.
-  std::vector<int32_t> verts;
-  verts.reserve(faces.size() * 3);
-  for (int32_t f : faces)
-    for (int32_t v : mesh.triangle(f)) verts.push_back(v);
-  std::sort(verts.begin(), verts.end());
-  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  // Part-local vertex numbering, ascending by mesh index: each vertex once (`seen` holds,
+  // per mesh vertex, the number of the last call that met it), then sorted. `slot` maps a
+  // mesh vertex to its local number; entries of other parts' vertices are stale but never
+  // read here.
+  thread_local std::vector<uint32_t> seen;
+  thread_local uint32_t call = 0;
   thread_local std::vector<int32_t> slot;
-  if (slot.size() < static_cast<size_t>(mesh.num_vertices())) {
-    slot.assign(static_cast<size_t>(mesh.num_vertices()), -1);
+  const size_t mesh_vertices = static_cast<size_t>(mesh.num_vertices());
+  if (++call == 0) {
+    std::fill(seen.begin(), seen.end(), 0u);
+    call = 1;
   }
+  if (seen.size() < mesh_vertices) seen.resize(mesh_vertices, 0u);
+  if (slot.size() < mesh_vertices) slot.assign(mesh_vertices, -1);
+  std::vector<int32_t> verts;
+  verts.reserve(faces.size() + 2);
+  for (int32_t f : faces) {
+    for (int32_t v : mesh.triangle(f)) {
+      if (seen[static_cast<size_t>(v)] == call) continue;
+      seen[static_cast<size_t>(v)] = call;
+      verts.push_back(v);
+    }
+  }
+  std::sort(verts.begin(), verts.end());
   for (size_t i = 0; i < verts.size(); ++i) {
     slot[static_cast<size_t>(verts[i])] = static_cast<int32_t>(i);
   }
@@ -227,7 +239,7 @@ PartConvexity part_convexity(const TriMesh& mesh, const Topology& topo,
     if (f < 0 || f >= mesh.num_faces())
       throw std::invalid_argument("part_convexity: face index " + std::to_string(f) +
                                   " out of range");
-  std::sort(faces.begin(), faces.end());
+  if (!std::is_sorted(faces.begin(), faces.end())) std::sort(faces.begin(), faces.end());
   faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
   return convexity_of_sorted(mesh, faces, params);
 }

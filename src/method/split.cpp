@@ -78,7 +78,7 @@ std::vector<int32_t> checked_part_faces(const TriMesh& mesh, const std::vector<i
   for (int32_t f : faces) {
     if (f < 0 || f >= nf) throw std::invalid_argument("split_part: face index out of range");
   }
-  std::sort(faces.begin(), faces.end());
+  if (!std::is_sorted(faces.begin(), faces.end())) std::sort(faces.begin(), faces.end());
   faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
   return faces;
 }
