@@ -105,6 +105,17 @@ void build_edges(const TriMesh& mesh, double flat_angle, Topology& t) {
   const std::vector<Side> sides = sorted_sides(mesh);
   t.face_edges.assign(nf, {-1, -1, -1});
   t.face_neighbors.assign(nf, {-1, -1, -1});
+  // The edge arrays at their final size at once (not grown side by side, copy after copy).
+  size_t edges = 0;
+  for (size_t i = 0; i < sides.size(); ++i) {
+    if (i == 0 || sides[i].key != sides[i - 1].key) ++edges;
+  }
+  t.edge_vertices.reserve(edges);
+  t.edge_lengths.reserve(edges);
+  t.edge_face_count.reserve(edges);
+  t.edge_faces.reserve(edges);
+  t.edge_angles.reserve(edges);
+  t.edge_kinds.reserve(edges);
   for (size_t i = 0; i < sides.size();) {
     size_t j = i;
     while (j < sides.size() && sides[j].key == sides[i].key) ++j;
