@@ -103,8 +103,7 @@ inline double point_source_update(double tp, double tq, double pp, double pq, do
 
 }  // namespace
 
-FastMarching::FastMarching(const TriMesh& mesh, const Topology& topo, Update update,
-                           Start start)
+FastMarching::FastMarching(const TriMesh& mesh, const Topology& topo, Update update, Start start)
     : mesh_(mesh), topo_(topo), update_(update) {
   if (topo.num_faces() != mesh.num_faces() || topo.num_vertices() != mesh.num_vertices()) {
     throw std::invalid_argument("FastMarching: topology does not match the mesh");
@@ -223,8 +222,7 @@ void FastMarching::collect_listed_region(const std::vector<int32_t>& faces) {
   if (!std::is_sorted(region_faces_.begin(), region_faces_.end())) {
     std::sort(region_faces_.begin(), region_faces_.end());
   }
-  region_faces_.erase(std::unique(region_faces_.begin(), region_faces_.end()),
-                      region_faces_.end());
+  region_faces_.erase(std::unique(region_faces_.begin(), region_faces_.end()), region_faces_.end());
   size_t kept = 0;
   for (int32_t f : region_faces_) {
     const Tri& t = mesh_.triangle(f);

@@ -29,8 +29,8 @@ FastMarching::Update solver_update(SplitParams::GeodesicUpdate update) {
 
 // The region vertex with the largest finite value, ties to the lower index; -1 when none is
 // larger than `floor`. `d` is indexed by mesh vertex, or by region index when `local`.
-int32_t argmax_finite(const std::vector<int32_t>& verts, const std::vector<double>& d,
-                      double floor, bool local = false) {
+int32_t argmax_finite(const std::vector<int32_t>& verts, const std::vector<double>& d, double floor,
+                      bool local = false) {
   int32_t best = -1;
   double best_d = floor;
   for (size_t k = 0; k < verts.size(); ++k) {
@@ -46,8 +46,7 @@ int32_t argmax_finite(const std::vector<int32_t>& verts, const std::vector<doubl
 
 // S(v) = LD'(v) + S(upwind(v)) over the last run's accept order, per region vertex (in
 // region_vertices() order); +inf where unreached.
-void pathway_sums(const FastMarching& fm, const std::vector<double>& ld, bool clamp,
-                  double* sums) {
+void pathway_sums(const FastMarching& fm, const std::vector<double>& ld, bool clamp, double* sums) {
   std::fill(sums, sums + fm.region_vertices().size(), kInf);
   const std::vector<int32_t>& up = fm.upwind();
   for (int32_t v : fm.accepted_order()) {
@@ -178,8 +177,8 @@ struct FaceSums {
 // Steps 3 and 4: each seed's local-depth sums along its upwind pathways, from the run it had
 // as a sample (`sums`, per region vertex; +inf off the region); a vertex takes the seed with
 // the smaller sum (ties to seed 0), a face the majority of its three vertices.
-FaceSums face_labels(const TriMesh& mesh, const FastMarching& fm,
-                     const std::vector<int32_t>& faces, const std::array<const double*, 2>& sums) {
+FaceSums face_labels(const TriMesh& mesh, const FastMarching& fm, const std::vector<int32_t>& faces,
+                     const std::array<const double*, 2>& sums) {
   const size_t m = faces.size();
   FaceSums out;
   out.initial.assign(m, 0);
