@@ -6,13 +6,13 @@
 
 #include <cefm/cefm.h>
 
+#include "api/mesh_data.h"
 #include "core/topology.h"
 #include "testing/shapes.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <array>
 #include <tuple>
 #include <cmath>
 #include <functional>
@@ -231,10 +231,7 @@ TEST(Creases, SegmentSeparatesPartsMeetingAtCreases) {
   for (const Case& c : {Case{"collar", kCollar, collar_side}, Case{"table", kTable, table_side},
                         Case{"dome", dome_profile(), dome_side}}) {
     const TriMesh m = lathe_of(c.profile);
-    std::vector<std::array<double, 3>> v;
-    for (const Vec3& q : m.positions()) v.push_back({q.x(), q.y(), q.z()});
-    std::vector<std::array<int32_t, 3>> t(m.triangles().begin(), m.triangles().end());
-    const Segmentation s = segment(Mesh(v, t, c.name));
+    const Segmentation s = segment(detail::to_mesh(m, c.name));
     EXPECT_TRUE(labels_follow(m, s.labels, c.side, false)) << c.name;
     std::set<int> sides;
     for (int32_t f = 0; f < m.num_faces(); ++f) sides.insert(c.side(centroid(m, f)));

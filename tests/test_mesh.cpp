@@ -1,5 +1,6 @@
 // Mesh validation, repairs and topology on analytic meshes with known answers.
 #include "core/tri_mesh.h"
+#include "api/mesh_data.h"
 
 #include <cefm/cefm.h>
 #include "testing/shapes.h"
@@ -7,7 +8,6 @@
 
 #include <gtest/gtest.h>
 
-#include <array>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -273,14 +273,9 @@ TEST(Orient, InsideOutMeshSegmentsLikeTheOriginal) {
   const TriMesh shaft = lathe({{0.3, 0.0}, {0.3, 1.0}, {0.6, 1.0}, {0.6, 1.3}, {0.3, 1.3},
                                {0.3, 2.3}},
                               48, 0.05);
-  auto as_mesh = [](const TriMesh& m) {
-    std::vector<std::array<double, 3>> v;
-    for (const Vec3& q : m.positions()) v.push_back({q.x(), q.y(), q.z()});
-    return Mesh(v, std::vector<std::array<int32_t, 3>>(m.triangles().begin(), m.triangles().end()));
-  };
-  const Segmentation plain = segment(as_mesh(shaft));
+  const Segmentation plain = segment(detail::to_mesh(shaft));
   const Segmentation flipped =
-      segment(as_mesh(with_flipped(shaft, [](size_t) { return true; })));
+      segment(detail::to_mesh(with_flipped(shaft, [](size_t) { return true; })));
   EXPECT_GE(plain.num_parts, 3);
   EXPECT_EQ(flipped.labels, plain.labels);
   EXPECT_TRUE(plain.warnings.empty());

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <numeric>
 #include <string>
-#include <tuple>
 #include <unordered_map>
 
 namespace cefm {
@@ -410,13 +409,6 @@ std::vector<std::string> RepairLog::messages() const {
 
 namespace {
 
-// One side of an edge: the face, and whether it runs the edge from its smaller vertex.
-struct EdgeSide {
-  uint64_t key;  // smaller vertex << 32 | larger
-  int32_t face;
-  bool forward;
-};
-
 // Per face, the faces across its edges shared by exactly two faces, and whether the two run
 // the edge the same way (then one of them must flip); `closed` per face: none of its edges
 // is a boundary or shared by more than two faces.
@@ -428,19 +420,12 @@ struct EdgeAdjacency {
 
 EdgeAdjacency edge_adjacency(const TriMesh& mesh) {
   const size_t nf = static_cast<size_t>(mesh.num_faces());
-  std::vector<EdgeSide> sides;
-  sides.reserve(3 * nf);
-  for (size_t f = 0; f < nf; ++f) {
-    const Tri& t = mesh.triangles()[f];
-    for (int i = 0; i < 3; ++i) {
-      const uint32_t a = static_cast<uint32_t>(t[i]), b = static_cast<uint32_t>(t[(i + 1) % 3]);
-      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-      sides.push_back({key, static_cast<int32_t>(f), a < b});
-    }
-  }
-  std::sort(sides.begin(), sides.end(), [](const EdgeSide& x, const EdgeSide& y) {
-    return std::tie(x.key, x.face) < std::tie(y.key, y.face);
-  });
+  const std::vector<Side> sides = sorted_sides(mesh.triangles());
+  // Whether the side of `corner` runs its edge from the smaller vertex.
+  auto forward = [&mesh](int32_t corner) {
+    const Tri& t = mesh.triangles()[static_cast<size_t>(corner / 3)];
+    return t[corner % 3] < t[(corner % 3 + 1) % 3];
+  };
   EdgeAdjacency adj;
   adj.across.assign(nf, {-1, -1, -1});
   adj.same.assign(nf, {0, 0, 0});
@@ -458,12 +443,12 @@ EdgeAdjacency edge_adjacency(const TriMesh& mesh) {
     size_t j = i;
     while (j < sides.size() && sides[j].key == sides[i].key) ++j;
     if (j - i == 2) {
-      const EdgeSide &x = sides[i], &y = sides[i + 1];
-      const bool same = x.forward == y.forward;
-      link(x.face, y.face, same);
-      link(y.face, x.face, same);
+      const int32_t x = sides[i].corner, y = sides[i + 1].corner;
+      const bool same = forward(x) == forward(y);
+      link(x / 3, y / 3, same);
+      link(y / 3, x / 3, same);
     } else {
-      for (size_t k = i; k < j; ++k) adj.closed[static_cast<size_t>(sides[k].face)] = 0;
+      for (size_t k = i; k < j; ++k) adj.closed[static_cast<size_t>(sides[k].corner / 3)] = 0;
     }
     i = j;
   }

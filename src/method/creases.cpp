@@ -6,6 +6,7 @@
 
 #include "core/labels.h"
 #include "core/region_graph.h"
+#include "method/parts.h"
 
 namespace cefm {
 namespace {
@@ -107,13 +108,10 @@ std::vector<uint8_t> crease_edges(const Topology& topo, const CreaseParams& para
 }
 
 std::vector<int32_t> crease_regions(const Topology& topo, const CreaseParams& params) {
-  const std::vector<int32_t> comp = components_between(topo, crease_edges(topo, params));
-  int32_t n = 0;
-  for (int32_t c : comp) n = std::max(n, c + 1);
-  std::vector<RegionSize> sizes;
-  RegionGraph<double> graph =
-      region_graph(topo, comp, n, sizes, [&](size_t e) { return topo.edge_lengths[e]; });
-  return absorbed(graph, sizes, comp, params.min_region_fraction * topo.total_area);
+  PartsParams small;
+  small.min_faces = 0;
+  small.min_area_fraction = params.min_region_fraction;
+  return merge_small_parts(topo, components_between(topo, crease_edges(topo, params)), small);
 }
 
 std::vector<int32_t> split_at_creases(const Topology& topo, const std::vector<int32_t>& labels,
@@ -133,13 +131,7 @@ std::vector<int32_t> split_at_creases(const Topology& topo, const std::vector<in
     const int64_t k = (static_cast<int64_t>(labels[f]) << 32) | regions[f];
     keyed[f] = key_of.emplace(k, static_cast<int32_t>(key_of.size())).first->second;
   }
-  std::vector<uint8_t> between(static_cast<size_t>(topo.num_edges()), 0);
-  for (size_t e = 0; e < between.size(); ++e) {
-    if (topo.edge_face_count[e] != 2) continue;
-    between[e] = keyed[static_cast<size_t>(topo.edge_faces[e][0])] !=
-                 keyed[static_cast<size_t>(topo.edge_faces[e][1])];
-  }
-  const std::vector<int32_t> pieces = components_between(topo, between);
+  const std::vector<int32_t> pieces = connected_parts(topo, keyed);
   int32_t n = 0;
   std::vector<int32_t> region_of;
   for (size_t f = 0; f < nf; ++f) {
