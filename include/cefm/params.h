@@ -150,27 +150,6 @@ struct IterationParams {
 // 0.1325, B 0.1464 / 0.1441 / 0.1426 / 0.1400 / 0.1404 / 0.1411 / 0.1539 (4 and 3 worsen B's
 // HD, 0 adds 4 parts per model); min_region_fraction 0.005 / 0.01 / 0.02: A 0.1229 / 0.1227 /
 // 0.1239; min_piece_fraction 0.005 / 0.01: A 0.1227 / 0.1224, B 0.1400 / 0.1397.
-// Cuts along closed concave creases before the final merge (cefm's own; not in the paper):
-// src/method/creases.h. Dev-set 1-RI / HD / CD, halves A and B (docs/METHOD.md): off 0.140 /
-// 0.142 / 0.201 and 0.147 / 0.150 / 0.199; these defaults 0.122 / 0.133 / 0.163 and 0.140 /
-// 0.148 / 0.194. Chosen on A; every value below was measured on both halves:
-// angle_deg 25 / 30 / 40 (weak 5, region 0.01): A 0.1225 / 0.1227 / 0.1233; weak_angle_deg
-// 30 (off) / 15 / 7 / 5 / 4 / 3 / 0: A 0.1277 / 0.1270 / 0.1243 / 0.1227 / 0.1166 / 0.1165 /
-// 0.1325, B 0.1464 / 0.1441 / 0.1426 / 0.1400 / 0.1404 / 0.1411 / 0.1539 (4 and 3 worsen B's
-// HD, 0 adds 4 parts per model); min_region_fraction 0.005 / 0.01 / 0.02: A 0.1229 / 0.1227 /
-// 0.1239; min_piece_fraction 0.005 / 0.01: A 0.1227 / 0.1224, B 0.1400 / 0.1397.
-// Boundary refinement onto concave creases before the crease cut (cefm's own; not in the
-// paper): every part boundary moves, within a band of faces, to the cheapest cut when concave
-// edges are cheap to cut (Katz and Tal 2003's min cut in a fuzzy region). src/method/refine.h.
-struct RefineParams {
-  bool enabled = false;
-  int band_rings = 4;              // faces within this many face rings of a boundary may move
-  double convex_eta = 0.1;         // weight of convex and flat edges' angles (Katz and Tal: 0.1)
-  int max_cycles = 5;              // alpha-expansion sweeps at most
-  double min_piece_area_fraction = 0.002;  // smaller pieces the cut leaves join a neighbour
-  bool after_crease = false;
-};
-
 struct CreaseParams {
   bool enabled = true;
   double angle_deg = 30.0;      // a crease edge is concave by more than this (dihedral angle)
