@@ -73,6 +73,10 @@ set_tests_properties(require_rules PROPERTIES LABELS unit TIMEOUT 120)
 add_test(NAME quality_baseline_script
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/test_update_quality_baseline.py)
 set_tests_properties(quality_baseline_script PROPERTIES LABELS unit TIMEOUT 120)
+# scripts/quality-halves.py: the dev set's two halves and the mean over ray phases.
+add_test(NAME quality_halves_script
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/test_quality_halves.py)
+set_tests_properties(quality_halves_script PROPERTIES LABELS unit TIMEOUT 120)
 # The ThreadSanitizer lane's self-check (scripts/tsan.sh): a clean and a racy parallel loop.
 if(CEFM_TSAN)
   add_executable(tsan_canary tsan_canary.cpp)

@@ -44,6 +44,7 @@ const std::vector<Bound>& bounds() {
       real("sdf.cone_angle_deg", 0, 180, true, true),
       choice("sdf.cone_spacing", 2),
       choice("sdf.cone_frame", 2),
+      real("sdf.cone_phase_deg", 0, 360),
       choice("sdf.outliers", 3),
       real("sdf.outlier_mad", 0, 1e6),
       real("sdf.outlier_stddev", 0, 1e6),

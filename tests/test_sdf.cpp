@@ -108,6 +108,29 @@ TEST(SdfPattern, ConeAnglesAndWeights) {
   for (const auto& s : sdf_cone_pattern(p)) EXPECT_EQ(s.weight, 1.0);
 }
 
+// The phase turns every ray about the axis and nothing else: azimuth i is i golden angles
+// (pi (3 - sqrt 5)) plus the phase, modulo a full turn, whatever the phase.
+TEST(SdfPattern, PhaseTurnsTheAzimuthsOnly) {
+  SdfParams p;
+  const auto base = sdf_cone_pattern(p);
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (double phase_deg : {0.0, 72.0, 200.0, 360.0}) {
+    p.cone_phase_deg = phase_deg;
+    const auto turned = sdf_cone_pattern(p);
+    ASSERT_EQ(turned.size(), base.size());
+    for (size_t i = 0; i < turned.size(); ++i) {
+      EXPECT_EQ(turned[i].angle, base[i].angle);
+      EXPECT_EQ(turned[i].weight, base[i].weight);
+      const double expected = golden * static_cast<double>(i) + phase_deg * M_PI / 180.0;
+      // Compare on the circle: the difference is a whole number of turns.
+      const double turns = (turned[i].azimuth - expected) / (2.0 * M_PI);
+      EXPECT_NEAR(turns, std::round(turns), 1e-12) << "ray " << i << ", phase " << phase_deg;
+      EXPECT_GE(turned[i].azimuth, 0.0);
+      EXPECT_LT(turned[i].azimuth, 2.0 * M_PI);
+    }
+  }
+}
+
 TEST(Sdf, IcosphereMatchesAnalyticChordMean) {
   const double radius = 1.0;
   const TriMesh mesh = icosphere(4, radius);
@@ -129,6 +152,15 @@ TEST(Sdf, IcosphereMatchesAnalyticChordMean) {
   SdfParams world = p;
   world.cone_frame = SdfParams::ConeFrame::kWorldAxes;
   for (double v : compute_sdf(mesh, topo, world).raw) {
+    ASSERT_GE(v, 0.99 * e_lo);
+    ASSERT_LE(v, 1.01 * e_hi);
+  }
+  // So does the phase: on a sphere the chords do not depend on it.
+  SdfParams turned = p;
+  turned.cone_phase_deg = 100.0;
+  const SdfResult t = compute_sdf(mesh, topo, turned);
+  EXPECT_NE(t.raw, r.raw);  // other rays, so other facets hit
+  for (double v : t.raw) {
     ASSERT_GE(v, 0.99 * e_lo);
     ASSERT_LE(v, 1.01 * e_hi);
   }

@@ -17,7 +17,10 @@ namespace cefm {
 
 // Shape diameter function (paper Sec. 3.1; Shapira, Shamir, Cohen-Or 2008).
 struct SdfParams {
-  int rays = 25;                    // rays per face (Shapira: 30; CGAL: 25)
+  // Rays per face (Shapira: 30; CGAL: 25). 25 by the quality protocol (docs/METHOD.md, mean
+  // 1-RI over five ray phases): A / B 0.118 / 0.145; 20 rays 0.122 / 0.152, 16 rays 0.130 /
+  // 0.153, 12 rays 0.132 / 0.144, although 12 take 21% of the instructions off PSB 224.
+  int rays = 25;
   double cone_angle_deg = 120.0;    // apex angle of the ray cone (Shapira 2008, Sec. 3)
   // How ray i of n sits in the cone (half-angle h): kUniformAngle, angle h (i + 1/2) / n;
   // kTangentDisk, angle atan(tan(h) (i + 1/2) / n), CGAL's Vogel disk radii i / n shifted
@@ -34,6 +37,10 @@ struct SdfParams {
   // PSB score and invariance: world axes give 0.347 / 0.232 / 0.229 (CD / HD / 1-RI).
   enum class ConeFrame { kFaceVertex, kWorldAxes };
   ConeFrame cone_frame = ConeFrame::kFaceVertex;
+  // Turns every face's pattern about its axis by this many degrees (0 = as above), as listing
+  // a face's corners from another vertex turns it; varying it measures how much a score owes
+  // to the pattern's phase (cefm's own; docs/METHOD.md, "Quality protocol").
+  double cone_phase_deg = 0.0;
   enum class Outliers { kMedianAbsDeviation, kStdDev, kNone };
   Outliers outliers = Outliers::kMedianAbsDeviation;  // CGAL's rejection rule
   double outlier_mad = 1.5;         // keep |len - median| <= 1.5 MAD (CGAL)
@@ -42,7 +49,9 @@ struct SdfParams {
   double weight_angle_floor_deg = 30.0;  // weights 1 / max(angle, this) (cefm's own, by CGAL r)
   double normalize_alpha = 4.0;     // nsdf = log(x * alpha + 1) / log(alpha + 1) (Shapira 2008)
   // Bilateral smoothing of the raw SDF over k face rings (Shapira 2008; 0 = off). 1 by PSB
-  // score: dev-set 1-RI 0.229 with the defaults below vs 0.248 with none of them.
+  // score: dev-set 1-RI 0.229 with the defaults below vs 0.248 with none of them. 2 rings by
+  // the quality protocol (docs/METHOD.md): A / B 1-RI 0.117 / 0.140 against 0.118 / 0.145,
+  // but B's CD 0.203 against 0.202, more one-part cups and 9% more instructions.
   int smoothing_rings = 1;
   double smoothing_range_sigma = 0.1;  // bilateral range sigma, relative to the SDF range
   double smoothing_spatial_sigma = 0.5;  // x rings x mean edge length (cefm's own)

@@ -60,6 +60,7 @@ void visit_params(Params& p, Visitor&& v) {
              "0 (uniform in angle), 1 (tangent disk, CGAL-like)");
   visit_enum(v, "sdf", "cone_frame", p.sdf.cone_frame, 2,
              "0 (the face's first vertex), 1 (world axes, CGAL)");
+  v("sdf", "cone_phase_deg", p.sdf.cone_phase_deg, closed(0.0, 360.0));
   visit_enum(v, "sdf", "outliers", p.sdf.outliers, 3,
              "0 (median absolute deviation), 1 (standard deviation), 2 (none)");
   v("sdf", "outlier_mad", p.sdf.outlier_mad, closed(0.0, 1e6));

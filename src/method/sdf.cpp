@@ -273,6 +273,7 @@ std::vector<ConeSample> sdf_cone_pattern(const SdfParams& params) {
   const double half = 0.5 * params.cone_angle_deg * kPi / 180.0;
   const double tan_half = std::tan(half);
   const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
+  const double phase = params.cone_phase_deg * kPi / 180.0;
   const double n = static_cast<double>(params.rays);
   const double floor = std::max(params.weight_angle_floor_deg, 0.0) * kPi / 180.0;
   std::vector<ConeSample> out(static_cast<size_t>(params.rays));
@@ -280,7 +281,7 @@ std::vector<ConeSample> sdf_cone_pattern(const SdfParams& params) {
     ConeSample& s = out[static_cast<size_t>(i)];
     const double x = (i + 0.5) / n;
     s.angle = tangent ? std::atan(tan_half * x) : half * x;
-    s.azimuth = std::fmod(golden_angle * i, 2.0 * kPi);
+    s.azimuth = std::fmod(golden_angle * i + phase, 2.0 * kPi);
     s.weight = params.inverse_angle_weights ? 1.0 / std::max(s.angle, floor) : 1.0;
   }
   return out;
