@@ -5,6 +5,7 @@
 #include <cefm/cefm.h>
 #include "testing/shapes.h"
 #include "core/topology.h"
+#include "core/sort_sides.h"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,8 @@
 #include <string>
 #include <vector>
 #include <numeric>
+#include <random>
+#include <algorithm>
 
 namespace cefm {
 namespace {
@@ -224,6 +227,44 @@ TriMesh with_flipped(const TriMesh& mesh, const std::function<bool(size_t)>& pic
   for (size_t f = 0; f < t.size(); ++f)
     if (pick(f)) std::swap(t[f][1], t[f][2]);
   return TriMesh(mesh.positions(), std::move(t));
+}
+
+TEST(SortSides, MatchesAFullSortWithFewAndManySidesPerVertex) {
+  struct Side {
+    uint64_t key;
+    int32_t corner;
+  };
+  auto key = [](uint32_t a, uint32_t b) {
+    return (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+  };
+  // Vertex 0 is a hub with 200 sides (sorted by std::sort), the others have a few (by
+  // insertion); repeated keys, corners given out of order, vertex 3 without sides.
+  std::mt19937 rng(7);
+  std::vector<Side> sides;
+  for (int32_t i = 0; i < 200; ++i) sides.push_back({key(0, 1 + rng() % 50), 0});
+  for (int32_t i = 0; i < 600; ++i) {
+    const uint32_t a = 4 + rng() % 100, b = 4 + rng() % 100;
+    if (a != b) sides.push_back({key(a, b), 0});
+  }
+  std::vector<int32_t> corners(sides.size());
+  std::iota(corners.begin(), corners.end(), 0);
+  std::shuffle(corners.begin(), corners.end(), rng);
+  for (size_t i = 0; i < sides.size(); ++i) sides[i].corner = corners[i];
+  std::vector<Side> expected = sides;
+  std::sort(expected.begin(), expected.end(), [](const Side& x, const Side& y) {
+    return x.key != y.key ? x.key < y.key : x.corner < y.corner;
+  });
+  detail::sort_sides(sides);
+  ASSERT_EQ(sides.size(), expected.size());
+  for (size_t i = 0; i < sides.size(); ++i) {
+    EXPECT_EQ(sides[i].key, expected[i].key) << i;
+    EXPECT_EQ(sides[i].corner, expected[i].corner) << i;
+  }
+  std::vector<Side> one = {{key(2, 5), 3}}, none;
+  detail::sort_sides(one);
+  detail::sort_sides(none);
+  EXPECT_EQ(one[0].corner, 3);
+  EXPECT_TRUE(none.empty());
 }
 
 TEST(Orient, ScatteredFlipsAndAnInsideOutMeshComeBackOutward) {

@@ -1,4 +1,5 @@
 #include "core/topology.h"
+#include "core/sort_sides.h"
 
 #include <algorithm>
 #include <cmath>
@@ -69,9 +70,7 @@ std::vector<Side> sorted_sides(const TriMesh& mesh) {
       if (a != b) sides.push_back({edge_key(a, b), 3 * f + k});
     }
   }
-  std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) {
-    return x.key != y.key ? x.key < y.key : x.corner < y.corner;
-  });
+  detail::sort_sides(sides);
   return sides;
 }
 

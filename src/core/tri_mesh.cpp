@@ -1,4 +1,5 @@
 #include "core/tri_mesh.h"
+#include "core/sort_sides.h"
 
 #include <algorithm>
 #include <array>
@@ -49,9 +50,7 @@ std::vector<Side> sorted_sides(const std::vector<Tri>& tris) {
       sides.push_back({edge_key(t[i], t[(i + 1) % 3]), static_cast<int32_t>(3 * f + i)});
     }
   }
-  std::sort(sides.begin(), sides.end(), [](const Side& a, const Side& b) {
-    return a.key != b.key ? a.key < b.key : a.corner < b.corner;
-  });
+  detail::sort_sides(sides);
   return sides;
 }
 
