@@ -94,7 +94,16 @@ double convex_hull_volume(const std::vector<Vec3>& points) {
     const int first = static_cast<int>(std::min_element(face.begin(), face.end()) - face.begin());
     std::rotate(face.begin(), face.begin() + first, face.end());
   }
-  std::sort(faces.begin(), faces.end());
+  // Lexicographic on the nine coordinates: Face's operator<, without its nested calls.
+  std::sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) {
+    for (size_t i = 0; i < 3; ++i) {
+      for (size_t k = 0; k < 3; ++k) {
+        if (a[i][k] < b[i][k]) return true;
+        if (b[i][k] < a[i][k]) return false;
+      }
+    }
+    return false;
+  });
   const std::array<double, 3> o = faces.front()[0];
   double sum = 0.0, compensation = 0.0;
   for (const Face& face : faces) {
