@@ -189,7 +189,9 @@ double expectation(const Gmm& gmm, const std::vector<double>& x, const std::vect
     double s = 0.0;
     for (size_t j = 0; j < k; ++j) {
       if (gmm.weights[j] > 0.0) {
-        r[j] = std::exp(r[j] - top);
+        // The largest term is exp(0) = 1 exactly: no call for it.
+        const double e = r[j] - top;
+        r[j] = e == 0.0 ? 1.0 : std::exp(e);
         s += r[j];
       } else {
         r[j] = 0.0;
