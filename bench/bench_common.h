@@ -25,6 +25,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -277,7 +278,9 @@ inline std::string check_labels(const std::vector<int32_t>& labels, int32_t num_
 
 inline std::string check_segmentation_once(const BenchMesh& m, Stage stage, const Params& params,
                                            int runs = 2) {
-  static std::map<std::pair<const BenchMesh*, Stage>, std::vector<int32_t>> reference;
+  // One reference per mesh, stage and parameter set: the other thread count must match it.
+  static std::map<std::tuple<const BenchMesh*, Stage, std::string>, std::vector<int32_t>>
+      reference;
   std::vector<int32_t> first;
   for (int r = 0; r < runs; ++r) {
     const Segmentation s = segment(m.input, params, stage_options(stage));
@@ -289,7 +292,7 @@ inline std::string check_segmentation_once(const BenchMesh& m, Stage stage, cons
       return "labels differ between two runs";
     }
   }
-  auto [it, inserted] = reference.try_emplace({&m, stage}, first);
+  auto [it, inserted] = reference.try_emplace({&m, stage, params_to_json(params, -1)}, first);
   if (!inserted && it->second != first) return "labels differ between thread counts";
   return {};
 }
