@@ -2,7 +2,8 @@
 // (the generated revolution shape of bench_common.h), and a PSB mesh of about 10K faces
 // subdivided 1-to-4 up to three times (the same surface, 4x faces a level). Counters give the
 // time per face (ns_per_face) and each stage's time; n log n growth keeps ns_per_face at 1M
-// within a small factor of that at 10K.
+// within a small factor of that at 10K. BM_SharedRays compares the SDF's shared ray sets with
+// every face casting on the same mesh, in one run.
 //
 // With CEFM_BENCH_WRITE_OFF=path set, the binary also registers BM_WriteOff, which writes the
 // revolution shape with CEFM_BENCH_WRITE_FACES faces (default 1,000,000) to that path as OFF,
@@ -22,13 +23,12 @@ namespace {
 using namespace cefm;
 using namespace cefm::bench;
 
-void run_scaling(benchmark::State& state, const BenchMesh& m) {
+void run_scaling(benchmark::State& state, const BenchMesh& m, const Params& params = Params{}) {
   if (!m.error.empty()) {
     state.SkipWithError(m.error.c_str());
     return;
   }
   auto control = thread_limit(state.range(1));
-  const Params params;
   // One checked run for big meshes (each costs seconds); still compared across thread counts.
   const int runs = m.mesh.num_faces() > 50000 ? 1 : 2;
   const std::string error = check_segmentation_once(m, Stage::kFull, params, runs);
@@ -80,6 +80,20 @@ void BM_ScalingPsb(benchmark::State& state) {
 BENCHMARK(BM_ScalingPsb)
     ->ArgNames({"levels", "threads"})
     ->ArgsProduct({{0, 1, 2, 3}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Shared ray sets (SdfParams::max_casting_faces) against every face casting, on the PSB mesh
+// nearest 10,000 faces subdivided twice (161,888 faces). Args: levels, threads, the budget
+// (0: every face casts).
+void BM_SharedRays(benchmark::State& state) {
+  Params params;
+  params.sdf.max_casting_faces = static_cast<int>(state.range(2));
+  run_scaling(state, psb_subdivided(10000, static_cast<int>(state.range(0))), params);
+}
+BENCHMARK(BM_SharedRays)
+    ->ArgNames({"levels", "threads", "casting"})
+    ->ArgsProduct({{2}, {1, 2}, {0, 10000, 40000}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -54,6 +54,7 @@ const std::vector<Bound>& bounds() {
       integer("sdf.smoothing_rings", 0, 10),
       real("sdf.smoothing_range_sigma", 0, 1e6, true),
       real("sdf.smoothing_spatial_sigma", 0, 1e6, true),
+      integer("sdf.max_casting_faces", 0, kIntMax),
       boolean("sdf.morton_order"),
       real("sdf.self_hit_offset", 0, 0.01),
       integer("gmm.clusters", 0, 16),

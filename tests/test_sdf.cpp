@@ -309,27 +309,132 @@ TEST(Sdf, ThreadCountDoesNotChangeResults) {
   p.morton_order = false;
   const SdfResult unordered = compute_sdf(mesh, topo, p);
   for (size_t f = 0; f < one.raw.size(); ++f) ASSERT_EQ(one.raw[f], unordered.raw[f]);
+  // Shared ray sets choose and assign casting faces the same way at any thread count.
+  p.morton_order = true;
+  p.max_casting_faces = mesh.num_faces() / 3;
+  SdfResult shared_one, shared_two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    shared_one = compute_sdf(mesh, topo, p);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    shared_two = compute_sdf(mesh, topo, p);
+  }
+  EXPECT_EQ(shared_one.raw, shared_two.raw);
+  EXPECT_LT(shared_one.rays, one.rays);
+}
+
+TEST(Sdf, SharedRaySetsCastForTheBudgetOnly) {
+  const double radius = 1.0;
+  const TriMesh mesh = icosphere(4, radius);  // 5120 faces
+  const Topology topo = build_topology(mesh);
+  SdfParams p = unsmoothed();
+  p.max_casting_faces = 1000;
+  const SdfResult r = compute_sdf(mesh, topo, p);
+  expect_finite(r);
+  EXPECT_EQ(r.faces_without_hits, 0);
+  // One casting face per run of 5120 / 1000 faces along the curve: every face has a cone.
+  EXPECT_EQ(r.rays, 25 * 1000);
+  std::vector<double> distinct = r.raw;
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  EXPECT_LE(distinct.size(), 1000u);
+  EXPECT_GT(distinct.size(), 100u);  // not one value copied everywhere
+  // Every face holds some casting face's own value, so the sphere's bounds hold everywhere.
+  const auto [e_lo, e_hi] = sphere_expectation(p, 2.0 * radius, 0.05);
+  for (size_t f = 0; f < r.raw.size(); ++f) {
+    ASSERT_GE(r.raw[f], 0.99 * e_lo) << "face " << f;
+    ASSERT_LE(r.raw[f], 1.01 * e_hi) << "face " << f;
+  }
+  // A budget of at least the face count casts from every face, as 0 does.
+  p.max_casting_faces = mesh.num_faces();
+  SdfParams all = p;
+  all.max_casting_faces = 0;
+  EXPECT_EQ(compute_sdf(mesh, topo, p).raw, compute_sdf(mesh, topo, all).raw);
+}
+
+TEST(Sdf, SharedRaySetsGiveEveryPieceItsOwnValues) {
+  // Two spheres far apart, and a budget of one face: the piece the one run's face misses gets
+  // a casting face of its own instead of the other sphere's value or a fill.
+  const TriMesh mesh = concatenate({icosphere(3, 1.0), icosphere(3, 2.0, Vec3(10.0, 0.0, 0.0))});
+  const Topology topo = build_topology(mesh);
+  SdfParams p = unsmoothed();
+  p.max_casting_faces = 1;
+  const SdfResult r = compute_sdf(mesh, topo, p);
+  expect_finite(r);
+  EXPECT_EQ(r.rays, 2 * 25);
+  EXPECT_EQ(r.faces_without_hits, 0);
+  const auto [small_lo, small_hi] = sphere_expectation(p, 2.0, 0.05);
+  const auto [big_lo, big_hi] = sphere_expectation(p, 4.0, 0.05);
+  for (int32_t f = 0; f < mesh.num_faces(); ++f) {
+    const bool big = topo.face_centroids[f].x() > 5.0;
+    ASSERT_GE(r.raw[f], 0.99 * (big ? big_lo : small_lo)) << "face " << f;
+    ASSERT_LE(r.raw[f], 1.01 * (big ? big_hi : small_hi)) << "face " << f;
+  }
+}
+
+TEST(Sdf, SharedRaySetsFollowTheShape) {
+  // A thick and a thin cylinder joined end to end along z (radius 2 for z < 20, 1 above):
+  // with a quarter of the faces casting, each face away from the step keeps its own
+  // cylinder's value within 2% of what casting from every face gives.
+  const std::vector<Eigen::Vector2d> profile = {
+      {0.0, 0.0}, {2.0, 0.0}, {2.0, 20.0}, {1.0, 20.0}, {1.0, 40.0}, {0.0, 40.0}};
+  const TriMesh mesh = lathe(profile, 48, 0.5);
+  const Topology topo = build_topology(mesh);
+  SdfParams p;
+  p.max_casting_faces = 0;
+  const SdfResult full = compute_sdf(mesh, topo, p);
+  p.max_casting_faces = mesh.num_faces() / 4;
+  const SdfResult shared = compute_sdf(mesh, topo, p);
+  expect_finite(shared);
+  EXPECT_LE(shared.rays, 25 * static_cast<int64_t>(p.max_casting_faces));
+  int checked = 0;
+  for (int32_t f = 0; f < mesh.num_faces(); ++f) {
+    const Vec3& c = topo.face_centroids[f];
+    if (std::abs(topo.face_normals[f].z()) > 1e-6) continue;  // the flat ends and the step
+    const double z = c.z();
+    if (!((z > 6.0 && z < 14.0) || (z > 26.0 && z < 34.0))) continue;
+    ASSERT_NEAR(shared.raw[f], full.raw[f], 0.02 * full.raw[f]) << "face " << f << ", z " << z;
+    ++checked;
+  }
+  EXPECT_GT(checked, mesh.num_faces() / 4);
+  // The thick part's values are about twice the thin part's, as the radii are.
+  double thick = 0.0, thin = 0.0;
+  int n_thick = 0, n_thin = 0;
+  for (int32_t f = 0; f < mesh.num_faces(); ++f) {
+    if (std::abs(topo.face_normals[f].z()) > 1e-6) continue;
+    const double z = topo.face_centroids[f].z();
+    if (z > 6.0 && z < 14.0) thick += shared.raw[f], ++n_thick;
+    if (z > 26.0 && z < 34.0) thin += shared.raw[f], ++n_thin;
+  }
+  EXPECT_NEAR((thick / n_thick) / (thin / n_thin), 2.0, 0.06);
 }
 
 TEST(Sdf, SmoothingKeepsRangeAndReducesNoise) {
   const TriMesh mesh = torus(1.0, 0.3, 48, 24);
   const Topology topo = build_topology(mesh);
-  SdfParams p = unsmoothed();
-  const SdfResult raw = compute_sdf(mesh, topo, p);
-  p.smoothing_rings = 2;
-  const SdfResult smooth = compute_sdf(mesh, topo, p);
-  expect_finite(smooth);
-  const auto [lo, hi] = std::minmax_element(raw.raw.begin(), raw.raw.end());
-  double rough_raw = 0.0, rough_smooth = 0.0;
-  for (int32_t f = 0; f < mesh.num_faces(); ++f) {
-    EXPECT_GE(smooth.raw[f], *lo - 1e-12);
-    EXPECT_LE(smooth.raw[f], *hi + 1e-12);
-    for (int32_t g : topo.face_neighbors[f]) {
-      rough_raw += std::abs(raw.raw[f] - raw.raw[g]);
-      rough_smooth += std::abs(smooth.raw[f] - smooth.raw[g]);
+  // Over the faces, and with shared ray sets over the casting faces.
+  for (int budget : {0, mesh.num_faces() / 3}) {
+    SdfParams p = unsmoothed();
+    p.max_casting_faces = budget;
+    const SdfResult raw = compute_sdf(mesh, topo, p);
+    p.smoothing_rings = 2;
+    const SdfResult smooth = compute_sdf(mesh, topo, p);
+    expect_finite(smooth);
+    EXPECT_EQ(smooth.rays, raw.rays);
+    const auto [lo, hi] = std::minmax_element(raw.raw.begin(), raw.raw.end());
+    double rough_raw = 0.0, rough_smooth = 0.0;
+    for (int32_t f = 0; f < mesh.num_faces(); ++f) {
+      EXPECT_GE(smooth.raw[f], *lo - 1e-12);
+      EXPECT_LE(smooth.raw[f], *hi + 1e-12);
+      for (int32_t g : topo.face_neighbors[f]) {
+        rough_raw += std::abs(raw.raw[f] - raw.raw[g]);
+        rough_smooth += std::abs(smooth.raw[f] - smooth.raw[g]);
+      }
     }
+    EXPECT_LT(rough_smooth, rough_raw) << "budget " << budget;
   }
-  EXPECT_LT(rough_smooth, rough_raw);
 }
 
 TEST(Sdf, NormalizeMapsToUnitInterval) {
@@ -357,6 +462,9 @@ TEST(Sdf, RejectsBadParameters) {
   EXPECT_THROW(compute_sdf(mesh, topo, p), std::invalid_argument);
   p = SdfParams{};
   p.cone_frame = static_cast<SdfParams::ConeFrame>(7);
+  EXPECT_THROW(compute_sdf(mesh, topo, p), std::invalid_argument);
+  p = SdfParams{};
+  p.max_casting_faces = -1;
   EXPECT_THROW(compute_sdf(mesh, topo, p), std::invalid_argument);
   const Topology other = build_topology(icosphere(1));
   EXPECT_THROW(compute_sdf(mesh, other, SdfParams{}), std::invalid_argument);

@@ -55,6 +55,17 @@ struct SdfParams {
   int smoothing_rings = 1;
   double smoothing_range_sigma = 0.1;  // bilateral range sigma, relative to the SDF range
   double smoothing_spatial_sigma = 0.5;  // x rings x mean edge length (cefm's own)
+  // Shared ray sets (cefm's own): on a mesh with more faces than this, only this many cast
+  // rays, spread evenly along the Morton curve; every other face takes the value of the
+  // casting face nearest it along the surface, and the smoothing runs over the casting faces
+  // (neighbours: casting faces whose faces touch). 0 = every face casts. By the quality
+  // protocol (docs/METHOD.md), mean A / B 1-RI: every face casting 0.1179 / 0.1445; 40000
+  // 0.1181 / 0.1447; 20000 0.1184 / 0.1433; 10000 0.1181 / 0.1444; 7500 0.1251 / 0.1458; 5000
+  // 0.1298 / 0.1503. 10000 and 20000 keep the halves but make the 30K-face cups collapse more
+  // often (Cup 1-RI +0.022 at both), so the default stays above the development set's models
+  // of 30K faces and shares rays on larger meshes only: on a 1M-face mesh the SDF takes 1 s
+  // instead of 6 s (two threads). Lower it for speed on large meshes of simple parts.
+  int max_casting_faces = 40000;
   bool morton_order = true;         // cast faces in Morton order (speed only; output unchanged)
   // How a ray skips the face it starts on (cefm's own): 0, exactly, by an Embree filter
   // callback per candidate hit (CGAL skips its own face the same way); > 0, by starting the

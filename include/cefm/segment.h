@@ -153,7 +153,7 @@ Segmentation segment(const Mesh& mesh, const Params& params, const SegmentOption
 struct SdfValues {
   std::vector<double> raw;         // mesh units
   std::vector<double> normalized;  // [0, 1]
-  int64_t faces_without_hits = 0;  // repaired triangles whose own rays all missed (filled in)
+  int64_t faces_without_hits = 0;  // repaired triangles without a value from rays (filled in)
   std::vector<std::string> warnings;
 };
 SdfValues sdf(const Mesh& mesh, const Params& params = {}, const SegmentOptions& options = {});

@@ -336,7 +336,9 @@ class SdfValues(tuple):
     Attributes:
         raw: float64 array (m,), in mesh units (0 where the repair dropped a triangle).
         normalized: float64 array (m,), in [0, 1].
-        faces_without_hits: triangles whose own rays all missed (their values filled in).
+        faces_without_hits: triangles whose rays (their own, or on meshes over
+            sdf.max_casting_faces those of the nearest casting triangle) all missed (their
+            values filled in).
         warnings: list of str.
     """
 

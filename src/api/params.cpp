@@ -72,6 +72,7 @@ void visit_params(Params& p, Visitor&& v) {
   v("sdf", "smoothing_rings", p.sdf.smoothing_rings, closed(0, 10));
   v("sdf", "smoothing_range_sigma", p.sdf.smoothing_range_sigma, above(0.0, 1e6));
   v("sdf", "smoothing_spatial_sigma", p.sdf.smoothing_spatial_sigma, above(0.0, 1e6));
+  v("sdf", "max_casting_faces", p.sdf.max_casting_faces, closed(0, kIntMax));
   v("sdf", "morton_order", p.sdf.morton_order, kBool);
   // A start beyond 1% of the diagonal loses real hits on thin parts.
   v("sdf", "self_hit_offset", p.sdf.self_hit_offset, closed(0.0, 0.01));

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <queue>
 #include <stdexcept>
 #include <utility>
 
@@ -27,6 +28,9 @@ void validate(const TriMesh& mesh, const Topology& topo, const SdfParams& p) {
   }
   if (!(p.normalize_alpha > 0.0)) {
     throw std::invalid_argument("compute_sdf: normalize_alpha must be > 0");
+  }
+  if (p.max_casting_faces < 0) {
+    throw std::invalid_argument("compute_sdf: max_casting_faces must be >= 0");
   }
   if (p.smoothing_rings < 0) {
     throw std::invalid_argument("compute_sdf: smoothing_rings must be >= 0");
@@ -215,21 +219,85 @@ void fill_missing(const Topology& topo, std::vector<double>& value, std::vector<
   }
 }
 
-// Bilateral filter over the faces within `rings` edge-steps of each face.
-std::vector<double> bilateral_smooth(const Topology& topo, const std::vector<double>& raw,
-                                     const SdfParams& p) {
-  const int32_t n = topo.num_faces();
+// Shared ray sets (SdfParams::max_casting_faces): `casting`, at most about `budget` faces
+// spread evenly along `order` (the first face with a cone in each of `budget` equal runs of
+// it), and for every face the casting face nearest it along the surface (Dijkstra over edge
+// neighbours, steps of centroid distance), whose value it takes; -1 where none is reached. A
+// piece of the mesh that no run's face reaches gets its own casting face, so every piece with
+// a cone keeps its own values.
+struct RaySources {
+  std::vector<int32_t> casting;
+  std::vector<int32_t> source;
+};
+
+RaySources shared_ray_sources(const Topology& topo, const std::vector<int32_t>& order,
+                              int32_t budget) {
+  const size_t n = order.size();
+  auto has_cone = [&](int32_t f) { return topo.face_normals[f].squaredNorm() > 0.5; };
+  RaySources out;
+  out.source.assign(n, -1);
+  int64_t taken = -1;
+  for (size_t k = 0; k < n; ++k) {
+    const int64_t run = static_cast<int64_t>(k) * budget / static_cast<int64_t>(n);
+    if (run == taken || !has_cone(order[k])) continue;
+    taken = run;
+    out.casting.push_back(order[k]);
+  }
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  auto flood = [&]() {
+    while (!heap.empty()) {
+      const auto [d, f] = heap.top();
+      heap.pop();
+      if (d > dist[f]) continue;
+      for (int32_t g : topo.face_neighbors[f]) {
+        if (g < 0) continue;
+        const double dg = d + (topo.face_centroids[g] - topo.face_centroids[f]).norm();
+        if (dg < dist[g]) {
+          dist[g] = dg;
+          out.source[g] = out.source[f];
+          heap.emplace(dg, g);
+        }
+      }
+    }
+  };
+  auto seed = [&](int32_t f) {
+    dist[f] = 0.0;
+    out.source[f] = f;
+    heap.emplace(0.0, f);
+  };
+  for (int32_t f : out.casting) seed(f);
+  flood();
+  for (int32_t f : order) {
+    if (out.source[f] >= 0 || !has_cone(f)) continue;
+    out.casting.push_back(f);
+    seed(f);
+    flood();
+  }
+  return out;
+}
+
+// Bilateral filter over a graph: node i (at `at[i]`) takes the weighted mean of the values of
+// the nodes within `rings` steps of it (`each_neighbour(i, fn)` calls fn on i's neighbours;
+// -1 is no neighbour), weights exp(-d^2 / 2 sigma_s^2 - dv^2 / 2 sigma_r^2) with sigma_s =
+// smoothing_spatial_sigma x rings x `spacing` and sigma_r = smoothing_range_sigma x the range.
+template <typename EachNeighbour>
+std::vector<double> bilateral_smooth(const std::vector<Vec3>& at, const std::vector<double>& raw,
+                                     double spacing, const SdfParams& p,
+                                     EachNeighbour&& each_neighbour) {
+  const size_t n = raw.size();
   if (n == 0) return raw;
   const auto [lo, hi] = std::minmax_element(raw.begin(), raw.end());
   const double range = *hi - *lo;
   if (!(range > 0.0)) return raw;
   const double sigma_r = p.smoothing_range_sigma * range;
   const double sigma_s = p.smoothing_spatial_sigma * p.smoothing_rings *
-                         std::max(topo.mean_edge_length, std::numeric_limits<double>::min());
+                         std::max(spacing, std::numeric_limits<double>::min());
   const double inv_r = 1.0 / (2.0 * sigma_r * sigma_r);
   const double inv_s = 1.0 / (2.0 * sigma_s * sigma_s);
   std::vector<double> out(raw.size());
-  parallel_for(static_cast<size_t>(n), 256, [&](size_t begin, size_t end) {
+  parallel_for(n, 256, [&](size_t begin, size_t end) {
     std::vector<int32_t> ring, next, seen;
     for (size_t fi = begin; fi < end; ++fi) {
       const int32_t f = static_cast<int32_t>(fi);
@@ -238,18 +306,18 @@ std::vector<double> bilateral_smooth(const Topology& topo, const std::vector<dou
       for (int r = 0; r < p.smoothing_rings; ++r) {
         next.clear();
         for (int32_t a : ring) {
-          for (int32_t b : topo.face_neighbors[a]) {
-            if (b < 0 || std::find(seen.begin(), seen.end(), b) != seen.end()) continue;
+          each_neighbour(a, [&](int32_t b) {
+            if (b < 0 || std::find(seen.begin(), seen.end(), b) != seen.end()) return;
             seen.push_back(b);
             next.push_back(b);
-          }
+          });
         }
         ring.swap(next);
       }
       std::sort(seen.begin(), seen.end());  // a fixed summation order
       double sum = 0.0, weights = 0.0;
       for (int32_t g : seen) {
-        const double d2 = (topo.face_centroids[g] - topo.face_centroids[f]).squaredNorm();
+        const double d2 = (at[g] - at[f]).squaredNorm();
         const double dv = raw[g] - raw[f];
         const double w = std::exp(-d2 * inv_s - dv * dv * inv_r);
         sum += w * raw[g];
@@ -259,6 +327,55 @@ std::vector<double> bilateral_smooth(const Topology& topo, const std::vector<dou
     }
   });
   return out;
+}
+
+// Bilateral filter over the faces within `rings` edge-steps of each face.
+std::vector<double> smooth_faces(const Topology& topo, const std::vector<double>& raw,
+                                 const SdfParams& p) {
+  return bilateral_smooth(topo.face_centroids, raw, topo.mean_edge_length, p,
+                          [&](int32_t f, auto&& fn) {
+                            for (int32_t g : topo.face_neighbors[f]) fn(g);
+                          });
+}
+
+// With shared ray sets, the same filter over the casting faces, two of them neighbours when
+// faces they give values to share an edge, with the mean distance between neighbours as the
+// spacing: the smoothing a mesh with only the casting faces would get. Returns the casting
+// faces' values (indexed like `sources.casting`).
+std::vector<double> smooth_casting(const Topology& topo, const RaySources& sources,
+                                   const std::vector<double>& raw, const SdfParams& p) {
+  const size_t m = sources.casting.size();
+  std::vector<int32_t> index(sources.source.size(), -1);
+  std::vector<Vec3> at(m);
+  std::vector<double> value(m);
+  for (size_t i = 0; i < m; ++i) {
+    const int32_t c = sources.casting[i];
+    index[c] = static_cast<int32_t>(i);
+    at[i] = topo.face_centroids[c];
+    value[i] = raw[c];
+  }
+  std::vector<std::pair<int32_t, int32_t>> pairs;
+  for (size_t f = 0; f < sources.source.size(); ++f) {
+    const int32_t a = sources.source[f];
+    if (a < 0) continue;
+    for (int32_t g : topo.face_neighbors[f]) {
+      const int32_t b = g < 0 ? -1 : sources.source[g];
+      if (b >= 0 && b != a) pairs.emplace_back(index[a], index[b]);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::vector<size_t> offsets(m + 1, 0);
+  double spacing = 0.0;
+  for (const auto& [a, b] : pairs) {
+    ++offsets[static_cast<size_t>(a) + 1];
+    spacing += (at[a] - at[b]).norm();
+  }
+  if (!pairs.empty()) spacing /= static_cast<double>(pairs.size());
+  for (size_t i = 0; i < m; ++i) offsets[i + 1] += offsets[i];
+  return bilateral_smooth(at, value, spacing, p, [&](int32_t a, auto&& fn) {
+    for (size_t k = offsets[a]; k < offsets[a + 1]; ++k) fn(pairs[k].second);
+  });
 }
 
 }  // namespace
@@ -326,19 +443,27 @@ SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams
     std::iota(order.begin(), order.end(), 0);
   }
 
+  RaySources shared;
+  const bool sharing = params.max_casting_faces > 0 && n > params.max_casting_faces;
+  if (sharing) {
+    if (!params.morton_order) order = morton_order(topo);
+    shared = shared_ray_sources(topo, order, params.max_casting_faces);
+  }
+  const std::vector<int32_t>& casting = sharing ? shared.casting : order;
+
   SdfResult result;
   result.raw.assign(static_cast<size_t>(n), 0.0);
   std::vector<char> has(static_cast<size_t>(n), 0);
   std::vector<char> cast_any(static_cast<size_t>(n), 0);
 
-  parallel_for(static_cast<size_t>(n), 64, [&](size_t begin, size_t end) {
+  parallel_for(casting.size(), 64, [&](size_t begin, size_t end) {
     std::vector<CasterRay> batch(rays);
     std::vector<CasterHit> hits(rays);
     std::vector<std::pair<double, double>> samples;
     std::vector<double> scratch;
     samples.reserve(rays);
     for (size_t k = begin; k < end; ++k) {
-      const int32_t f = order[k];
+      const int32_t f = casting[k];
       const Vec3& normal = topo.face_normals[f];
       if (!(normal.squaredNorm() > 0.5)) continue;  // zero-area face: no cone, no value
       cast_any[f] = 1;
@@ -376,12 +501,28 @@ SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams
     }
   });
 
+  // Every face takes its casting face's value (a fill below where that has none).
+  for (int32_t f = 0; sharing && f < n; ++f) {
+    const int32_t s = shared.source[f];
+    if (s < 0 || s == f) continue;
+    result.raw[f] = result.raw[s];
+    has[f] = has[s];
+  }
   for (int32_t f = 0; f < n; ++f) {
     if (cast_any[f]) result.rays += static_cast<int64_t>(rays);
     if (!has[f]) ++result.faces_without_hits;
   }
   fill_missing(topo, result.raw, has);
-  if (params.smoothing_rings > 0) result.raw = bilateral_smooth(topo, result.raw, params);
+  if (params.smoothing_rings > 0 && sharing) {
+    const std::vector<double> smoothed = smooth_casting(topo, shared, result.raw, params);
+    std::vector<double> of_casting(static_cast<size_t>(n), 0.0);
+    for (size_t i = 0; i < smoothed.size(); ++i) of_casting[shared.casting[i]] = smoothed[i];
+    for (int32_t f = 0; f < n; ++f) {
+      if (shared.source[f] >= 0) result.raw[f] = of_casting[shared.source[f]];
+    }
+  } else if (params.smoothing_rings > 0) {
+    result.raw = smooth_faces(topo, result.raw, params);
+  }
   result.normalized = normalize_sdf(result.raw, params.normalize_alpha);
   return result;
 }

@@ -7,6 +7,10 @@
 // #F raw values (mesh units) and #F values normalised to [0,1] (Shapira's log map). A face
 // whose rays all miss takes the mean of its valued neighbours (repeatedly), else the
 // minimum raw value of the mesh, else 0; no value is ever NaN.
+//
+// Shared ray sets: on a mesh of more than `SdfParams::max_casting_faces` faces only that many
+// cast (evenly along the Morton curve), every face takes the value of the casting face nearest
+// it along the surface, and the bilateral smoothing runs over the casting faces.
 #pragma once
 
 #include "core/tri_mesh.h"
@@ -24,7 +28,7 @@ namespace cefm {
 struct SdfResult {
   std::vector<double> raw;         // per face, mesh units, after filling (and smoothing)
   std::vector<double> normalized;  // per face, in [0,1]: normalize_sdf(raw, alpha)
-  int64_t faces_without_hits = 0;  // faces whose own rays gave no value (filled)
+  int64_t faces_without_hits = 0;  // faces without a value from rays (own or shared; filled)
   int64_t rays = 0;                // rays cast
 };
 
