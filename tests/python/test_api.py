@@ -109,6 +109,23 @@ def test_sdf_of_spheres():
     assert "sdf" in steps
 
 
+def test_sdf_shared_ray_sets():
+    """With a budget of casting faces, unsmoothed values come from at most that many faces,
+    and two spheres of radii 1 and 2 keep their own values (the ratio of their diameters)."""
+    small, faces = shapes.icosphere(3)
+    V = np.vstack([small, 2.0 * small + [10.0, 0.0, 0.0]])
+    F = np.vstack([faces, faces + len(small)])
+    params = {"sdf.max_casting_faces": 50, "sdf.smoothing_rings": 0}
+    raw = cefm.sdf(V, F, params=params).raw
+    assert len(np.unique(raw)) <= 50
+    half = len(faces)
+    ratio = raw[half:].mean() / raw[:half].mean()
+    assert ratio == pytest.approx(2.0, rel=0.02)
+    every = cefm.sdf(V, F, params={"sdf.max_casting_faces": 0, "sdf.smoothing_rings": 0}).raw
+    assert len(np.unique(every)) > 50
+    np.testing.assert_allclose(raw.mean(), every.mean(), rtol=0.02)
+
+
 def test_evaluate_identities(dumbbell, dumbbell_segmentation):
     V, F = dumbbell
     s = dumbbell_segmentation
