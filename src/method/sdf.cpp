@@ -221,10 +221,10 @@ void fill_missing(const Topology& topo, std::vector<double>& value, std::vector<
 
 // Shared ray sets (SdfParams::max_casting_faces): `casting`, at most about `budget` faces
 // spread evenly along `order` (the first face with a cone in each of `budget` equal runs of
-// it), and for every face the casting face nearest it along the surface (Dijkstra over edge
-// neighbours, steps of centroid distance), whose value it takes; -1 where none is reached. A
-// piece of the mesh that no run's face reaches gets its own casting face, so every piece with
-// a cone keeps its own values.
+// it), and for every face the index into `casting` of the casting face nearest it along the
+// surface (Dijkstra over edge neighbours, steps of centroid distance), whose value it takes;
+// -1 where none is reached. A piece of the mesh that no run's face reaches gets its own
+// casting face, so every piece with a cone keeps its own values.
 struct RaySources {
   std::vector<int32_t> casting;
   std::vector<int32_t> source;
@@ -262,17 +262,17 @@ RaySources shared_ray_sources(const Topology& topo, const std::vector<int32_t>& 
       }
     }
   };
-  auto seed = [&](int32_t f) {
+  auto seed = [&](int32_t f, size_t i) {
     dist[f] = 0.0;
-    out.source[f] = f;
+    out.source[f] = static_cast<int32_t>(i);
     heap.emplace(0.0, f);
   };
-  for (int32_t f : out.casting) seed(f);
+  for (size_t i = 0; i < out.casting.size(); ++i) seed(out.casting[i], i);
   flood();
   for (int32_t f : order) {
     if (out.source[f] >= 0 || !has_cone(f)) continue;
     out.casting.push_back(f);
-    seed(f);
+    seed(f, out.casting.size() - 1);
     flood();
   }
   return out;
@@ -345,14 +345,11 @@ std::vector<double> smooth_faces(const Topology& topo, const std::vector<double>
 std::vector<double> smooth_casting(const Topology& topo, const RaySources& sources,
                                    const std::vector<double>& raw, const SdfParams& p) {
   const size_t m = sources.casting.size();
-  std::vector<int32_t> index(sources.source.size(), -1);
   std::vector<Vec3> at(m);
   std::vector<double> value(m);
   for (size_t i = 0; i < m; ++i) {
-    const int32_t c = sources.casting[i];
-    index[c] = static_cast<int32_t>(i);
-    at[i] = topo.face_centroids[c];
-    value[i] = raw[c];
+    at[i] = topo.face_centroids[sources.casting[i]];
+    value[i] = raw[sources.casting[i]];
   }
   std::vector<std::pair<int32_t, int32_t>> pairs;
   for (size_t f = 0; f < sources.source.size(); ++f) {
@@ -360,7 +357,7 @@ std::vector<double> smooth_casting(const Topology& topo, const RaySources& sourc
     if (a < 0) continue;
     for (int32_t g : topo.face_neighbors[f]) {
       const int32_t b = g < 0 ? -1 : sources.source[g];
-      if (b >= 0 && b != a) pairs.emplace_back(index[a], index[b]);
+      if (b >= 0 && b != a) pairs.emplace_back(a, b);
     }
   }
   std::sort(pairs.begin(), pairs.end());
@@ -503,7 +500,7 @@ SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams
 
   // Every face takes its casting face's value (a fill below where that has none).
   for (int32_t f = 0; sharing && f < n; ++f) {
-    const int32_t s = shared.source[f];
+    const int32_t s = shared.source[f] < 0 ? -1 : shared.casting[shared.source[f]];
     if (s < 0 || s == f) continue;
     result.raw[f] = result.raw[s];
     has[f] = has[s];
@@ -515,10 +512,8 @@ SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams
   fill_missing(topo, result.raw, has);
   if (params.smoothing_rings > 0 && sharing) {
     const std::vector<double> smoothed = smooth_casting(topo, shared, result.raw, params);
-    std::vector<double> of_casting(static_cast<size_t>(n), 0.0);
-    for (size_t i = 0; i < smoothed.size(); ++i) of_casting[shared.casting[i]] = smoothed[i];
     for (int32_t f = 0; f < n; ++f) {
-      if (shared.source[f] >= 0) result.raw[f] = of_casting[shared.source[f]];
+      if (shared.source[f] >= 0) result.raw[f] = smoothed[shared.source[f]];
     }
   } else if (params.smoothing_rings > 0) {
     result.raw = smooth_faces(topo, result.raw, params);
