@@ -9,6 +9,8 @@
 #include <cefm/params.h>
 #include "method/sdf.h"
 #include "method/parts.h"
+#include "method/convexity.h"
+#include <cefm/segment.h>
 #include "core/topology.h"
 
 #include <benchmark/benchmark.h>
@@ -150,5 +152,56 @@ void BM_ConnectedParts(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * in.topo.num_faces());
 }
 BENCHMARK(BM_ConnectedParts)->Arg(61)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The convexity test's workload (Eq. 5, one hull per part): the parts of a PSB mesh as the
+// heuristic stage first judges them (args: PSB id, 0 = the initial segmentation's connected
+// parts) and as it leaves them (1 = the parts before the final merge). Checked once: every
+// part's hull holds at least its volume, and a repeated call gives identical values.
+void BM_PartConvexity(benchmark::State& state) {
+  const int id = static_cast<int>(state.range(0));
+  const bench::BenchMesh& psb = bench::psb_mesh(id);
+  if (!psb.error.empty()) {
+    state.SkipWithError(psb.error.c_str());
+    return;
+  }
+  const TriMesh& mesh = psb.mesh;
+  const Topology topo = build_topology(mesh);
+  const Params params;
+  const Segmentation s = segment(psb.input, params,
+                                 bench::stage_options(state.range(1) == 0 ? Stage::kInitial
+                                                                          : Stage::kFull));
+  std::vector<int32_t> labels =
+      state.range(1) == 0 ? connected_parts(topo, s.triangle_labels) : s.premerge_triangle_labels;
+  if (labels.size() != static_cast<size_t>(mesh.num_faces())) {
+    state.SkipWithError("labels do not match the repaired mesh");
+    return;
+  }
+  const int32_t parts = count_labels(labels);
+  const std::vector<PartConvexity> first =
+      parts_convexity(mesh, topo, labels, parts, params.convexity);
+  const std::vector<PartConvexity> again =
+      parts_convexity(mesh, topo, labels, parts, params.convexity);
+  for (size_t p = 0; p < first.size(); ++p) {
+    const PartConvexity& c = first[p];
+    if (c.hull_volume != again[p].hull_volume || c.convexity != again[p].convexity) {
+      state.SkipWithError("hull volumes differ between two calls");
+      return;
+    }
+    if (!c.degenerate && !(c.hull_volume >= c.volume * (1.0 - 1e-9))) {
+      state.SkipWithError("a part's hull is smaller than the part");
+      return;
+    }
+  }
+  const auto threads = bench::thread_limit(1);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(parts_convexity(mesh, topo, labels, parts, params.convexity).data());
+  }
+  state.counters["parts"] = parts;
+  state.SetItemsProcessed(state.iterations() * mesh.num_vertices());
+}
+BENCHMARK(BM_PartConvexity)
+    ->ArgsProduct({{224, 2}, {0, 1}})
+    ->ArgNames({"psb", "premerge"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

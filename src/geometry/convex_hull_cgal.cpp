@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace cefm {
 namespace {
@@ -29,28 +30,71 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Triangulation = CGAL::Triangulation_3<Kernel>;
 using Face = std::array<std::array<double, 3>, 3>;
 
+// The points extreme along 13 directions (the axes, the face and the body diagonals of a
+// cube), both ways: each a hull vertex, and together a polytope close to the hull. Each
+// extreme is the first point of `pts` reaching it; returned ascending, without repeats.
+std::vector<size_t> extreme_points(const std::vector<Kernel::Point_3>& pts) {
+  static constexpr double kDirections[13][3] = {
+      {1, 0, 0}, {0, 1, 0}, {0, 0, 1},  {1, 1, 0},  {1, -1, 0},  {1, 0, 1},  {1, 0, -1},
+      {0, 1, 1}, {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {1, -1, -1}};
+  std::array<size_t, 26> best{};
+  std::array<double, 26> value{};
+  value.fill(-std::numeric_limits<double>::infinity());
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const Kernel::Point_3& p = pts[i];
+    for (size_t d = 0; d < 13; ++d) {
+      const double s = kDirections[d][0] * p.x() + kDirections[d][1] * p.y() +
+                       kDirections[d][2] * p.z();
+      if (s > value[2 * d]) {
+        value[2 * d] = s;
+        best[2 * d] = i;
+      }
+      if (-s > value[2 * d + 1]) {
+        value[2 * d + 1] = -s;
+        best[2 * d + 1] = i;
+      }
+    }
+  }
+  std::vector<size_t> out(best.begin(), best.end());
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 // The hull's boundary triangles, outward-oriented, from a triangulation of the points' hull.
-// Points go in along a Hilbert curve (so each point location starts next to the last one)
-// and a point that falls inside the triangulation built so far is not inserted: it cannot
-// be a hull vertex, and the triangulation stays no larger than the hull needs. Unlike
-// quickhull, which treats points coplanar with a hull facet as seeing it and so rebuilds the
-// whole facet for each of them (quadratic on a disk of many rim points), the triangulation
-// handles coplanar points in the time of a point location. Empty when the hull is flat.
+// The extreme points go in first, then the others along a Hilbert curve (so each point
+// location starts next to the last one), and a point that falls inside the triangulation
+// built so far is not inserted: it cannot be a hull vertex, and the triangulation stays no
+// larger than the hull needs. Starting from the extremes, most points of a part that is not
+// convex already lie inside and cost one point location. Unlike quickhull, which treats
+// points coplanar with a hull facet as seeing it and so rebuilds the whole facet for each of
+// them (quadratic on a disk of many rim points), the triangulation handles coplanar points in
+// the time of a point location. Empty when the hull is flat.
 std::vector<Face> hull_faces(std::vector<Kernel::Point_3> pts) {
   CGAL::hilbert_sort(pts.begin(), pts.end());
   Triangulation t;
   Triangulation::Cell_handle hint;
-  for (const Kernel::Point_3& p : pts) {
+  auto add = [&](const Kernel::Point_3& p) {
     if (t.dimension() < 3) {
       hint = t.insert(p, hint)->cell();
-      continue;
+      return;
     }
     Triangulation::Locate_type type;
     int li = 0, lj = 0;
     const Triangulation::Cell_handle c = t.locate(p, type, li, lj, hint);
     hint = c;
-    if (type != Triangulation::OUTSIDE_CONVEX_HULL) continue;
+    if (type != Triangulation::OUTSIDE_CONVEX_HULL) return;
     hint = t.insert(p, type, c, li, lj)->cell();
+  };
+  const std::vector<size_t> extremes = extreme_points(pts);
+  for (size_t i : extremes) add(pts[i]);
+  size_t next_extreme = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (next_extreme < extremes.size() && extremes[next_extreme] == i) {
+      ++next_extreme;
+      continue;
+    }
+    add(pts[i]);
   }
   std::vector<Face> faces;
   if (t.dimension() < 3) return faces;
