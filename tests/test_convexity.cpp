@@ -9,8 +9,10 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <algorithm>
 #include <functional>
 #include <numeric>
+#include <random>
 #include <vector>
 
 namespace cefm {
@@ -237,4 +239,45 @@ TEST(Convexity, BatchEqualsSingle) {
 }
 
 }  // namespace
+TEST(ConvexHull, CubeFullOfPointsHasTheCubesVolume) {
+  // The 8 corners of a 2 x 1 x 0.5 box, 4000 points inside it and 1000 on its faces (many
+  // ties for the extremes along the axes and diagonals): the hull is the box, volume 1.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Vec3 size(2.0, 1.0, 0.5);
+  std::vector<Vec3> points;
+  for (int c = 0; c < 8; ++c) {
+    points.emplace_back(c & 1 ? size.x() : 0.0, c & 2 ? size.y() : 0.0, c & 4 ? size.z() : 0.0);
+  }
+  for (int i = 0; i < 5000; ++i) {
+    Vec3 p(unit(rng) * size.x(), unit(rng) * size.y(), unit(rng) * size.z());
+    if (i % 5 == 0) p[i % 3] = (i / 5) % 2 == 0 ? 0.0 : size[i % 3];  // on a face
+    points.push_back(p);
+  }
+  EXPECT_NEAR(convex_hull_volume(points), 1.0, 1e-12);
+  // The hull does not depend on the order the points come in.
+  std::vector<Vec3> reversed(points.rbegin(), points.rend());
+  std::shuffle(points.begin(), points.end(), rng);
+  EXPECT_EQ(convex_hull_volume(points), convex_hull_volume(reversed));
+}
+
+TEST(ConvexHull, PointsOnASphereAndInsideIt) {
+  // Every vertex of an icosphere is a hull vertex; points strictly inside add nothing. The
+  // hull of the vertices is a polytope inscribed in the unit sphere, so its volume lies
+  // between that of the inscribed icosphere mesh (the same polytope: the mesh is convex) and
+  // the ball's.
+  const TriMesh s = icosphere(3, 1.0);
+  std::vector<Vec3> points(s.positions().begin(), s.positions().end());
+  const double mesh_volume = signed_volume(s);
+  EXPECT_NEAR(convex_hull_volume(points), mesh_volume, 1e-9);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 d(normal(rng), normal(rng), normal(rng));
+    points.push_back(0.9 * std::cbrt(static_cast<double>(i % 97) / 97.0) * d.normalized());
+  }
+  EXPECT_NEAR(convex_hull_volume(points), mesh_volume, 1e-9);
+  EXPECT_LT(mesh_volume, 4.0 / 3.0 * kPi);
+}
+
 }  // namespace cefm

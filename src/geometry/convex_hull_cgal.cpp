@@ -31,7 +31,7 @@ using Triangulation = CGAL::Triangulation_3<Kernel>;
 using Face = std::array<std::array<double, 3>, 3>;
 
 // The points extreme along 13 directions (the axes, the face and the body diagonals of a
-// cube), both ways: each a hull vertex, and together a polytope close to the hull. Each
+// cube), both ways: each on the hull, and together a polytope close to it. Each
 // extreme is the first point of `pts` reaching it; returned ascending, without repeats.
 std::vector<size_t> extreme_points(const std::vector<Kernel::Point_3>& pts) {
   static constexpr double kDirections[13][3] = {
