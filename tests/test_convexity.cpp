@@ -8,8 +8,8 @@
 
 #include <Eigen/Geometry>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <numeric>
 #include <random>
@@ -238,7 +238,6 @@ TEST(Convexity, BatchEqualsSingle) {
   EXPECT_THROW(parts_convexity(m, topo, labels, parts), std::invalid_argument);
 }
 
-}  // namespace
 TEST(ConvexHull, CubeFullOfPointsHasTheCubesVolume) {
   // The 8 corners of a 2 x 1 x 0.5 box, 4000 points inside it and 1000 on its faces (many
   // ties for the extremes along the axes and diagonals): the hull is the box, volume 1.
@@ -262,10 +261,8 @@ TEST(ConvexHull, CubeFullOfPointsHasTheCubesVolume) {
 }
 
 TEST(ConvexHull, PointsOnASphereAndInsideIt) {
-  // Every vertex of an icosphere is a hull vertex; points strictly inside add nothing. The
-  // hull of the vertices is a polytope inscribed in the unit sphere, so its volume lies
-  // between that of the inscribed icosphere mesh (the same polytope: the mesh is convex) and
-  // the ball's.
+  // An icosphere is convex, so the hull of its vertices is the icosphere itself (inscribed
+  // in the unit ball, so smaller than it), and points well inside it add nothing.
   const TriMesh s = icosphere(3, 1.0);
   std::vector<Vec3> points(s.positions().begin(), s.positions().end());
   const double mesh_volume = signed_volume(s);
@@ -280,4 +277,5 @@ TEST(ConvexHull, PointsOnASphereAndInsideIt) {
   EXPECT_LT(mesh_volume, 4.0 / 3.0 * kPi);
 }
 
+}  // namespace
 }  // namespace cefm
