@@ -3,6 +3,7 @@
 // hemisphere on a disc, and a smooth dumbbell whose neck is no crease. Expected regions and
 // areas come from the profiles: a lathe quad is a planar isosceles trapezoid.
 #include "method/creases.h"
+#include "method/refine.h"
 
 #include <cefm/cefm.h>
 
@@ -221,21 +222,78 @@ TEST(Creases, BoundariesBesideACreaseMoveOntoIt) {
                std::invalid_argument);
 }
 
-// The whole method: the parts people see are parts, and no part crosses a crease.
+// Boundary refinement (method/refine.h): a boundary a few rows below the collar's crease
+// moves onto it, since cutting the concave ring costs about a hundredth of cutting the
+// shaft's flat rows; every face away from the band keeps its part.
+TEST(Refine, BoundaryBesideACreaseMovesOntoIt) {
+  const TriMesh m = lathe_of(kCollar);
+  const Topology topo = build_topology(m);
+  std::vector<int32_t> labels(static_cast<size_t>(m.num_faces()));
+  for (int32_t f = 0; f < m.num_faces(); ++f) labels[f] = centroid(m, f).z() < 0.9 ? 0 : 1;
+  RefineParams params;
+  params.band_rings = 8;
+  const std::vector<int32_t> out = refine_boundaries(m, topo, labels, params);
+  EXPECT_TRUE(labels_follow(m, out, [](const Vec3& c) { return collar_side(c) == 0 ? 0 : 1; },
+                            true));
+  EXPECT_EQ(*std::max_element(out.begin(), out.end()), 1);
+  // Two rings of band cannot reach the crease four rings away: the labels stay.
+  params.band_rings = 2;
+  EXPECT_EQ(refine_boundaries(m, topo, labels, params), labels);
+  EXPECT_THROW(refine_boundaries(m, topo, std::vector<int32_t>(3, 0), params),
+               std::invalid_argument);
+  params.band_rings = 0;
+  EXPECT_THROW(refine_boundaries(m, topo, labels, params), std::invalid_argument);
+}
+
+// Without a crease the cut follows the shortest and most concave loop: a boundary on the
+// dumbbell's flank, three rows from the neck (z = 0.85, radius 0.272), moves to one ring of
+// the lathe at the neck (z = 1, radius 0.25) or beside it (z = 0.95 bends its rows as much to
+// within 2% and is 1% longer: a near tie).
+TEST(Refine, BoundaryOnASmoothFlankMovesToTheNeck) {
+  const TriMesh m = lathe_of(dumbbell_profile());
+  const Topology topo = build_topology(m);
+  std::vector<int32_t> labels(static_cast<size_t>(m.num_faces()));
+  for (int32_t f = 0; f < m.num_faces(); ++f) labels[f] = centroid(m, f).z() < 0.85 ? 0 : 1;
+  RefineParams params;
+  params.band_rings = 8;
+  const std::vector<int32_t> out = refine_boundaries(m, topo, labels, params);
+  EXPECT_EQ(*std::max_element(out.begin(), out.end()), 1);
+  std::set<double> rows;
+  int cut = 0;
+  for (int32_t e = 0; e < topo.num_edges(); ++e) {
+    const auto& ef = topo.edge_faces[static_cast<size_t>(e)];
+    if (ef[1] < 0 || out[static_cast<size_t>(ef[0])] == out[static_cast<size_t>(ef[1])]) continue;
+    ++cut;
+    for (int32_t v : topo.edge_vertices[static_cast<size_t>(e)]) rows.insert(m.position(v).z());
+  }
+  EXPECT_EQ(cut, kSegments);  // one ring of the lathe's horizontal edges
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_LE(std::abs(*rows.begin() - 1.0), 0.05 + 1e-9);
+}
+
+// The whole method: the parts people see are parts, and no part crosses a crease; with the
+// defaults, and with the refinement and the merge threshold it is used with.
 TEST(Creases, SegmentSeparatesPartsMeetingAtCreases) {
   struct Case {
     const char* name;
     std::vector<P> profile;
     int (*side)(const Vec3&);
   };
-  for (const Case& c : {Case{"collar", kCollar, collar_side}, Case{"table", kTable, table_side},
-                        Case{"dome", dome_profile(), dome_side}}) {
-    const TriMesh m = lathe_of(c.profile);
-    const Segmentation s = segment(detail::to_mesh(m, c.name));
-    EXPECT_TRUE(labels_follow(m, s.labels, c.side, false)) << c.name;
-    std::set<int> sides;
-    for (int32_t f = 0; f < m.num_faces(); ++f) sides.insert(c.side(centroid(m, f)));
-    EXPECT_GE(s.num_parts, static_cast<int32_t>(sides.size())) << c.name;
+  Params refined;
+  refined.refine.enabled = true;
+  refined.refine.band_rings = 8;
+  refined.merge.max_concave_fraction = 0.36;
+  for (const Params& params : {Params{}, refined}) {
+    for (const Case& c : {Case{"collar", kCollar, collar_side}, Case{"table", kTable, table_side},
+                          Case{"dome", dome_profile(), dome_side}}) {
+      const TriMesh m = lathe_of(c.profile);
+      const Segmentation s = segment(detail::to_mesh(m, c.name), params);
+      const bool refine = params.refine.enabled;
+      EXPECT_TRUE(labels_follow(m, s.labels, c.side, false)) << c.name << " refine " << refine;
+      std::set<int> sides;
+      for (int32_t f = 0; f < m.num_faces(); ++f) sides.insert(c.side(centroid(m, f)));
+      EXPECT_GE(s.num_parts, static_cast<int32_t>(sides.size())) << c.name << " " << refine;
+    }
   }
 }
 

@@ -178,6 +178,19 @@ struct CreaseParams {
   double min_piece_fraction = 0.01;   // smaller pieces of a cut part join a neighbour
 };
 
+// Boundary refinement onto concave creases before the final merge (cefm's own; not in the
+// paper): within a band of face rings around every part boundary, faces take the labels of
+// the cheapest cut when concave edges are cheap to cut (the min cut in a fuzzy region of Katz
+// and Tal 2003, Sec. 4.3; the minima rule of Hoffman and Richards 1984). src/method/refine.h.
+// Runs only when the merge does.
+struct RefineParams {
+  bool enabled = false;
+  int band_rings = 8;                     // faces within this many rings of a boundary move
+  double convex_eta = 0.1;                // convex and flat edges' angle weight (Katz and Tal)
+  int max_cycles = 5;                     // alpha-expansion sweeps at most
+  double min_piece_area_fraction = 0.01;  // smaller parts after the cut join a neighbour
+};
+
 // A final merge of adjacent parts whose shared boundary is not a concave crease (cefm's own;
 // not in the paper: the minima rule of Hoffman and Richards 1984, parts meet along concave
 // creases). Pairs merge greedily, the least concave boundary first (src/method/merge.h). Every
@@ -246,6 +259,7 @@ struct Params {
   SplitParams split;
   IterationParams iteration;
   CreaseParams crease;
+  RefineParams refine;
   MergeParams merge;
   RepairParams repair;
 };

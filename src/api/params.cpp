@@ -116,6 +116,11 @@ void visit_params(Params& p, Visitor&& v) {
   v("crease", "weak_angle_deg", p.crease.weak_angle_deg, closed(0.0, 180.0));
   v("crease", "min_region_fraction", p.crease.min_region_fraction, closed(0.0, 1.0));
   v("crease", "min_piece_fraction", p.crease.min_piece_fraction, closed(0.0, 1.0));
+  v("refine", "enabled", p.refine.enabled, kBool);
+  v("refine", "band_rings", p.refine.band_rings, closed(1, 64));
+  v("refine", "convex_eta", p.refine.convex_eta, closed(0.0, 1e6));
+  v("refine", "max_cycles", p.refine.max_cycles, closed(1, 10000));
+  v("refine", "min_piece_area_fraction", p.refine.min_piece_area_fraction, closed(0.0, 1.0));
   v("merge", "enabled", p.merge.enabled, kBool);
   visit_enum(v, "merge", "criterion", p.merge.criterion, 3,
              "0 (concave fraction), 1 (local depth), 2 (signed angle)");

@@ -12,6 +12,7 @@
 #include "method/gmm.h"
 #include "method/local_depth.h"
 #include "method/parts.h"
+#include "method/refine.h"
 
 namespace cefm::steps {
 namespace {
@@ -270,6 +271,11 @@ void merge(MeshState& s) {
     check_cancel(s);
     s.labels = split_at_creases(s.topo, s.labels, crease_regions(s.topo, s.params.crease),
                                 s.params.crease);
+    log.parts = cut_part_records(s.repaired.mesh, s.topo, s.labels, log.parts, s.params);
+  }
+  if (s.params.refine.enabled && s.params.merge.enabled) {
+    check_cancel(s);
+    s.labels = refine_boundaries(s.repaired.mesh, s.topo, s.labels, s.params.refine);
     log.parts = cut_part_records(s.repaired.mesh, s.topo, s.labels, log.parts, s.params);
   }
   s.premerge_labels = s.labels;

@@ -1,0 +1,287 @@
+// Boundary refinement onto concave creases (method/refine.h).
+#include "method/refine.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/labels.h"
+#include "core/parallel.h"
+#include "geometry/graph_cut.h"
+#include "method/parts.h"
+
+namespace cefm {
+namespace {
+
+// A unary cost no cut can pay: keeps a face off a label that is not near it.
+constexpr double kForbidden = 1e9;
+
+bool manifold(const Topology& topo, int32_t f, int s) {
+  return topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)] >= 0 &&
+         topo.edge_face_count[static_cast<size_t>(
+             topo.face_edges[static_cast<size_t>(f)][static_cast<size_t>(s)])] == 2;
+}
+
+// Face rings from the part boundaries: 0 on faces with a neighbour of another label, up to
+// `rings`; -1 beyond.
+std::vector<int32_t> band_distance(const Topology& topo, const std::vector<int32_t>& labels,
+                                   int rings) {
+  const int32_t nf = topo.num_faces();
+  std::vector<int32_t> dist(static_cast<size_t>(nf), -1);
+  std::vector<int32_t> frontier, next;
+  for (int32_t f = 0; f < nf; ++f) {
+    for (int s = 0; s < 3; ++s) {
+      if (!manifold(topo, f, s)) continue;
+      const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
+      if (labels[static_cast<size_t>(g)] != labels[static_cast<size_t>(f)]) {
+        dist[static_cast<size_t>(f)] = 0;
+        frontier.push_back(f);
+        break;
+      }
+    }
+  }
+  for (int r = 1; r <= rings && !frontier.empty(); ++r) {
+    next.clear();
+    for (int32_t f : frontier) {
+      for (int s = 0; s < 3; ++s) {
+        if (!manifold(topo, f, s)) continue;
+        const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
+        if (dist[static_cast<size_t>(g)] < 0) {
+          dist[static_cast<size_t>(g)] = r;
+          next.push_back(g);
+        }
+      }
+    }
+    frontier.swap(next);
+  }
+  return dist;
+}
+
+// A part the band covers whole keeps its core: its faces at least half its deepest ring
+// from a boundary leave the band (dist -1), so that the cut, which has no cost for a label,
+// cannot remove the part to save its boundaries, and may move them at most halfway in.
+void keep_cores(const std::vector<int32_t>& labels, int rings, std::vector<int32_t>& dist) {
+  const int32_t n = labels.empty() ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
+  std::vector<int32_t> deepest(static_cast<size_t>(n), 0);
+  for (size_t f = 0; f < labels.size(); ++f) {
+    int32_t& d = deepest[static_cast<size_t>(labels[f])];
+    d = std::max(d, dist[f] < 0 ? rings + 1 : dist[f]);
+  }
+  for (size_t f = 0; f < labels.size(); ++f) {
+    const int32_t d = deepest[static_cast<size_t>(labels[f])];
+    if (d <= rings && dist[f] >= (d + 1) / 2) dist[f] = -1;
+  }
+}
+
+// The band's connected pieces (over manifold edges between band faces), each ascending.
+std::vector<std::vector<int32_t>> band_components(const Topology& topo,
+                                                  const std::vector<int32_t>& dist) {
+  const int32_t nf = topo.num_faces();
+  std::vector<uint8_t> seen(static_cast<size_t>(nf), 0);
+  std::vector<std::vector<int32_t>> out;
+  std::vector<int32_t> stack;
+  for (int32_t seed = 0; seed < nf; ++seed) {
+    if (dist[static_cast<size_t>(seed)] < 0 || seen[static_cast<size_t>(seed)]) continue;
+    out.emplace_back();
+    seen[static_cast<size_t>(seed)] = 1;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const int32_t f = stack.back();
+      stack.pop_back();
+      out.back().push_back(f);
+      for (int s = 0; s < 3; ++s) {
+        if (!manifold(topo, f, s)) continue;
+        const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
+        if (dist[static_cast<size_t>(g)] >= 0 && !seen[static_cast<size_t>(g)]) {
+          seen[static_cast<size_t>(g)] = 1;
+          stack.push_back(g);
+        }
+      }
+    }
+    std::sort(out.back().begin(), out.back().end());
+  }
+  return out;
+}
+
+// Per band face (dist >= 0), ascending: the labels of the faces within `rings` face rings of
+// it, its own included; empty elsewhere. One breadth-first walk per label, from its faces
+// that border another label and through faces of other labels only: the nearest face of a
+// label is reached first on such a path.
+std::vector<std::vector<int32_t>> nearby_labels(const Topology& topo,
+                                                const std::vector<int32_t>& labels,
+                                                const std::vector<int32_t>& dist, int rings) {
+  const int32_t nf = topo.num_faces();
+  const int32_t n = nf == 0 ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
+  std::vector<std::vector<int32_t>> seeds(static_cast<size_t>(n));
+  for (int32_t f = 0; f < nf; ++f) {
+    for (int s = 0; s < 3; ++s) {
+      if (!manifold(topo, f, s)) continue;
+      const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
+      if (labels[static_cast<size_t>(g)] != labels[static_cast<size_t>(f)]) {
+        seeds[static_cast<size_t>(labels[static_cast<size_t>(f)])].push_back(f);
+        break;
+      }
+    }
+  }
+  std::vector<std::vector<int32_t>> out(static_cast<size_t>(nf));
+  for (int32_t f = 0; f < nf; ++f) {
+    if (dist[static_cast<size_t>(f)] >= 0) {
+      out[static_cast<size_t>(f)].push_back(labels[static_cast<size_t>(f)]);
+    }
+  }
+  std::vector<int32_t> mark(static_cast<size_t>(nf), -1), frontier, next;
+  for (int32_t l = 0; l < n; ++l) {
+    frontier = seeds[static_cast<size_t>(l)];
+    for (int r = 0; r < rings && !frontier.empty(); ++r) {
+      next.clear();
+      for (int32_t h : frontier) {
+        for (int s = 0; s < 3; ++s) {
+          if (!manifold(topo, h, s)) continue;
+          const int32_t g = topo.face_neighbors[static_cast<size_t>(h)][static_cast<size_t>(s)];
+          if (labels[static_cast<size_t>(g)] == l || mark[static_cast<size_t>(g)] == l) continue;
+          mark[static_cast<size_t>(g)] = l;
+          next.push_back(g);
+          if (dist[static_cast<size_t>(g)] >= 0) out[static_cast<size_t>(g)].push_back(l);
+        }
+      }
+      frontier.swap(next);
+    }
+  }
+  for (std::vector<int32_t>& found : out) std::sort(found.begin(), found.end());
+  return out;
+}
+
+// One band piece's multi-label cut: its faces' new labels, in the order of `faces`; `nearby`
+// as nearby_labels gives it.
+std::vector<int32_t> refine_component(const Topology& topo, const std::vector<int32_t>& labels,
+                                      const std::vector<int32_t>& dist,
+                                      const std::vector<int32_t>& faces,
+                                      const std::vector<double>& cost,
+                                      const std::vector<std::vector<int32_t>>& nearby,
+                                      const RefineParams& params) {
+  // The labels the piece may take; each face may take those near it.
+  std::vector<int32_t> label_set;
+  for (int32_t f : faces) {
+    const std::vector<int32_t>& near = nearby[static_cast<size_t>(f)];
+    label_set.insert(label_set.end(), near.begin(), near.end());
+  }
+  std::sort(label_set.begin(), label_set.end());
+  label_set.erase(std::unique(label_set.begin(), label_set.end()), label_set.end());
+  const int32_t k = static_cast<int32_t>(label_set.size());
+  if (k < 2) return std::vector<int32_t>(faces.size(), label_set.empty() ? 0 : label_set[0]);
+  auto local_label = [&](int32_t l) {
+    return static_cast<int32_t>(std::lower_bound(label_set.begin(), label_set.end(), l) -
+                                label_set.begin());
+  };
+  auto node_of = [&](int32_t f) {
+    const auto it = std::lower_bound(faces.begin(), faces.end(), f);
+    return it != faces.end() && *it == f ? static_cast<int32_t>(it - faces.begin()) : -1;
+  };
+  LabelingProblem problem;
+  problem.num_nodes = static_cast<int32_t>(faces.size());
+  problem.num_labels = k;
+  problem.unary.assign(faces.size() * static_cast<size_t>(k), kForbidden);
+  std::vector<int32_t> initial(faces.size());
+  for (size_t i = 0; i < faces.size(); ++i) {
+    double* u = problem.unary.data() + i * static_cast<size_t>(k);
+    for (int32_t l : nearby[static_cast<size_t>(faces[i])]) u[local_label(l)] = 0.0;
+    initial[i] = local_label(labels[static_cast<size_t>(faces[i])]);
+  }
+  // Edges inside the piece are pairwise terms; an edge to a face outside it (which keeps its
+  // label) is a unary term: cutting it costs the edge's cost.
+  for (size_t i = 0; i < faces.size(); ++i) {
+    const int32_t f = faces[i];
+    for (int s = 0; s < 3; ++s) {
+      if (!manifold(topo, f, s)) continue;
+      const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
+      const double w = cost[static_cast<size_t>(
+          topo.face_edges[static_cast<size_t>(f)][static_cast<size_t>(s)])];
+      const int32_t j = node_of(g);
+      if (j >= 0) {
+        if (j > static_cast<int32_t>(i)) {
+          problem.edges.push_back({static_cast<int32_t>(i), j});
+          problem.edge_weights.push_back(w);
+        }
+        continue;
+      }
+      if (dist[static_cast<size_t>(g)] >= 0) continue;  // another band piece: not adjacent
+      const int32_t fixed = local_label(labels[static_cast<size_t>(g)]);
+      double* u = problem.unary.data() + i * static_cast<size_t>(k);
+      for (int32_t l = 0; l < k; ++l) {
+        if (l != fixed && u[l] < kForbidden) u[l] += w;
+      }
+    }
+  }
+  const std::vector<int32_t> cut = alpha_expansion(problem, initial, params.max_cycles);
+  std::vector<int32_t> out(faces.size());
+  for (size_t i = 0; i < faces.size(); ++i) out[i] = label_set[static_cast<size_t>(cut[i])];
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> crease_cut_costs(const Topology& topo, const RefineParams& params) {
+  const int32_t ne = topo.num_edges();
+  std::vector<double> d(static_cast<size_t>(ne), 0.0), cost(static_cast<size_t>(ne), 0.0);
+  double sum_l = 0.0, sum_d = 0.0;
+  int64_t count = 0;
+  for (int32_t e = 0; e < ne; ++e) {
+    if (topo.edge_face_count[static_cast<size_t>(e)] != 2) continue;
+    const double eta =
+        topo.edge_kinds[static_cast<size_t>(e)] == EdgeKind::kConcave ? 1.0 : params.convex_eta;
+    d[static_cast<size_t>(e)] = eta * (1.0 - std::cos(topo.edge_angles[static_cast<size_t>(e)]));
+    sum_l += topo.edge_lengths[static_cast<size_t>(e)];
+    sum_d += d[static_cast<size_t>(e)];
+    ++count;
+  }
+  if (count == 0) return cost;
+  const double mean_l = sum_l / static_cast<double>(count);
+  const double mean_d = sum_d / static_cast<double>(count);
+  for (int32_t e = 0; e < ne; ++e) {
+    if (topo.edge_face_count[static_cast<size_t>(e)] != 2) continue;
+    const double relative = mean_d > 0.0 ? d[static_cast<size_t>(e)] / mean_d : 0.0;
+    cost[static_cast<size_t>(e)] =
+        (topo.edge_lengths[static_cast<size_t>(e)] / mean_l) / (1.0 + relative);
+  }
+  return cost;
+}
+
+std::vector<int32_t> refine_boundaries(const TriMesh& mesh, const Topology& topo,
+                                       const std::vector<int32_t>& labels,
+                                       const RefineParams& params) {
+  if (topo.num_faces() != mesh.num_faces() ||
+      labels.size() != static_cast<size_t>(mesh.num_faces())) {
+    throw std::invalid_argument("refine_boundaries: labels or topology do not match the mesh");
+  }
+  for (int32_t l : labels) {
+    if (l < 0) throw std::invalid_argument("refine_boundaries: negative label");
+  }
+  if (params.band_rings < 1 || params.max_cycles < 1 || !(params.convex_eta >= 0.0)) {
+    throw std::invalid_argument("refine_boundaries: need band_rings, max_cycles >= 1, eta >= 0");
+  }
+  std::vector<int32_t> dist = band_distance(topo, labels, params.band_rings);
+  keep_cores(labels, params.band_rings, dist);
+  const std::vector<std::vector<int32_t>> pieces = band_components(topo, dist);
+  const std::vector<double> cost = crease_cut_costs(topo, params);
+  const std::vector<std::vector<int32_t>> nearby =
+      nearby_labels(topo, labels, dist, params.band_rings);
+  std::vector<std::vector<int32_t>> refined(pieces.size());
+  parallel_for(pieces.size(), 1, [&](size_t begin, size_t end) {
+    for (size_t p = begin; p < end; ++p) {
+      refined[p] = refine_component(topo, labels, dist, pieces[p], cost, nearby, params);
+    }
+  });
+  std::vector<int32_t> out = labels;
+  for (size_t p = 0; p < pieces.size(); ++p) {
+    for (size_t i = 0; i < pieces[p].size(); ++i) {
+      out[static_cast<size_t>(pieces[p][i])] = refined[p][i];
+    }
+  }
+  // A part the cut left in pieces: each piece is a part of its own; slivers join a neighbour.
+  PartsParams slivers;
+  slivers.min_faces = 0;
+  slivers.min_area_fraction = params.min_piece_area_fraction;
+  return merge_small_parts(topo, connected_parts(topo, out), slivers);
+}
+
+}  // namespace cefm
