@@ -272,18 +272,17 @@ TEST(Refine, BoundaryOnASmoothFlankMovesToTheNeck) {
 }
 
 // The whole method: the parts people see are parts, and no part crosses a crease; with the
-// defaults, and with the refinement and the merge threshold it is used with.
+// defaults, and without the boundary refinement at the merge threshold used without it.
 TEST(Creases, SegmentSeparatesPartsMeetingAtCreases) {
   struct Case {
     const char* name;
     std::vector<P> profile;
     int (*side)(const Vec3&);
   };
-  Params refined;
-  refined.refine.enabled = true;
-  refined.refine.band_rings = 8;
-  refined.merge.max_concave_fraction = 0.36;
-  for (const Params& params : {Params{}, refined}) {
+  Params unrefined;
+  unrefined.refine.enabled = false;
+  unrefined.merge.max_concave_fraction = 0.18;
+  for (const Params& params : {Params{}, unrefined}) {
     for (const Case& c : {Case{"collar", kCollar, collar_side}, Case{"table", kTable, table_side},
                           Case{"dome", dome_profile(), dome_side}}) {
       const TriMesh m = lathe_of(c.profile);

@@ -182,9 +182,15 @@ struct CreaseParams {
 // paper): within a band of face rings around every part boundary, faces take the labels of
 // the cheapest cut when concave edges are cheap to cut (the min cut in a fuzzy region of Katz
 // and Tal 2003, Sec. 4.3; the minima rule of Hoffman and Richards 1984). src/method/refine.h.
-// Runs only when the merge does.
+// Runs only when the merge does. Chosen with merge.max_concave_fraction by the five-phase
+// protocol (docs/METHOD.md), halves A / B, 1-RI: off (threshold 0.18) 0.1181 / 0.1447; these
+// defaults 0.1088 / 0.1292, HD 0.131 / 0.150 -> 0.123 / 0.131, CD 0.162 / 0.202 -> 0.160 /
+// 0.210, one-part collapses 1.4 a run -> 0. band_rings 6 ties on A (0.1089 / 0.1299) but
+// its phase-0 Fish is 0.036 over the quality gate's record; min_piece_area_fraction 0.002
+// keeps crease-bound slivers (phase-0 CD 0.198 against 0.182). Every setting measured is in
+// docs/METHOD.md.
 struct RefineParams {
-  bool enabled = false;
+  bool enabled = true;
   int band_rings = 8;                     // faces within this many rings of a boundary move
   double convex_eta = 0.1;                // convex and flat edges' angle weight (Katz and Tal)
   int max_cycles = 5;                     // alpha-expansion sweeps at most
@@ -212,7 +218,11 @@ struct MergeParams {
   // (5, 0.18) 0.143, (5, 0.22) 0.149, (6, 0.16) 0.146, (4, 0.16) 0.149, (10, 0.05) 0.161,
   // (20, 0.1) 0.314.
   double concave_angle_deg = 5.0;
-  double max_concave_fraction = 0.18;
+  // With the boundary refinement (RefineParams), boundaries on creases are more concave, so
+  // the threshold rises: five-phase 1-RI, A / B, at 0.42 / 0.48: 0.1088 / 0.1292, 0.1086 /
+  // 0.1315 (B's CD 0.210 / 0.217); band 6 at 0.36 / 0.42: 0.1117 / 0.1289, 0.1089 / 0.1299.
+  // Without the refinement 0.18 is best (0.16 / 0.20 lose).
+  double max_concave_fraction = 0.42;
   // Which edges count as concave for kConcaveFraction. kAngle: dihedral angle above
   // concave_angle_deg (dev set 0.143 / 0.143 / 0.197 with 0.18); refining a smooth concave
   // seam shrinks every edge's angle, so a finely meshed smooth model merges into one part
