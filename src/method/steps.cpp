@@ -2,6 +2,8 @@
 #include "method/steps.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <utility>
 
 #include "core/labels.h"
@@ -75,13 +77,13 @@ std::vector<PartInfo> summarize_parts(const Topology& topo, const std::vector<in
   return parts;
 }
 
-// The part records after split_at_creases cut parts along creases: a part whose faces are
-// those of a part before keeps its record; any other is judged again (Eq. 5), its depth that
-// of the part most of its faces came from.
-std::vector<HeuristicPart> cut_part_records(const TriMesh& mesh, const Topology& topo,
+// The part records after split_at_creases or refine_boundaries moved faces between parts: a
+// part whose faces are those of a part before keeps its record; any other takes the depth of
+// the part most of its faces came from and is left to be judged (convexity NaN), since the
+// final merge judges the parts it joins itself; judge_unjudged judges the rest.
+std::vector<HeuristicPart> cut_part_records(const Topology& topo,
                                             const std::vector<int32_t>& labels,
-                                            const std::vector<HeuristicPart>& before,
-                                            const Params& params) {
+                                            const std::vector<HeuristicPart>& before) {
   std::vector<int32_t> was(labels.size(), 0);
   for (size_t p = 0; p < before.size(); ++p) {
     for (int32_t f : before[p].faces) was[static_cast<size_t>(f)] = static_cast<int32_t>(p);
@@ -92,27 +94,34 @@ std::vector<HeuristicPart> cut_part_records(const TriMesh& mesh, const Topology&
     p.faces.push_back(static_cast<int32_t>(f));
     p.area += topo.face_areas[f];
   }
+  std::vector<int32_t> votes;
+  for (HeuristicPart& p : parts) {
+    votes.assign(before.size(), 0);
+    for (int32_t f : p.faces) ++votes[static_cast<size_t>(was[static_cast<size_t>(f)])];
+    const auto origin = std::max_element(votes.begin(), votes.end());
+    const HeuristicPart& old = before[static_cast<size_t>(origin - votes.begin())];
+    p.depth = old.depth;
+    // Every face from one part, and as many: the same faces.
+    const bool same =
+        static_cast<size_t>(*origin) == p.faces.size() && old.faces.size() == p.faces.size();
+    p.convexity = same ? old.convexity : std::numeric_limits<double>::quiet_NaN();
+    p.degenerate = same && old.degenerate;
+  }
+  return parts;
+}
+
+// Judges (Eq. 5) every record cut_part_records left unjudged.
+void judge_unjudged(const TriMesh& mesh, const Topology& topo, const Params& params,
+                    std::vector<HeuristicPart>& parts) {
   parallel_for(parts.size(), 1, [&](size_t begin, size_t end) {
-    std::vector<int32_t> votes;
     for (size_t i = begin; i < end; ++i) {
       HeuristicPart& p = parts[i];
-      votes.assign(before.size(), 0);
-      for (int32_t f : p.faces) ++votes[static_cast<size_t>(was[static_cast<size_t>(f)])];
-      const auto origin = std::max_element(votes.begin(), votes.end());
-      const HeuristicPart& old = before[static_cast<size_t>(origin - votes.begin())];
-      p.depth = old.depth;
-      // Every face from one part, and as many: the same faces.
-      if (static_cast<size_t>(*origin) == p.faces.size() && old.faces.size() == p.faces.size()) {
-        p.convexity = old.convexity;
-        p.degenerate = old.degenerate;
-        continue;
-      }
+      if (!std::isnan(p.convexity)) continue;
       const PartConvexity c = part_convexity(mesh, topo, p.faces, params.convexity);
       p.convexity = c.convexity;
       p.degenerate = c.degenerate;
     }
   });
-  return parts;
 }
 
 // RepairParams' tolerance weld (faces stay 1:1), then the repairs segmentation needs; the
@@ -271,12 +280,12 @@ void merge(MeshState& s) {
     check_cancel(s);
     s.labels = split_at_creases(s.topo, s.labels, crease_regions(s.topo, s.params.crease),
                                 s.params.crease);
-    log.parts = cut_part_records(s.repaired.mesh, s.topo, s.labels, log.parts, s.params);
+    log.parts = cut_part_records(s.topo, s.labels, log.parts);
   }
   if (s.params.refine.enabled && s.params.merge.enabled) {
     check_cancel(s);
     s.labels = refine_boundaries(s.repaired.mesh, s.topo, s.labels, s.params.refine);
-    log.parts = cut_part_records(s.repaired.mesh, s.topo, s.labels, log.parts, s.params);
+    log.parts = cut_part_records(s.topo, s.labels, log.parts);
   }
   s.premerge_labels = s.labels;
   s.premerge_parts = static_cast<int32_t>(log.parts.size());
@@ -291,6 +300,7 @@ void merge(MeshState& s) {
     s.threshold_merges = merged.default_merges;
     for (std::string& w : merged.warnings) s.warnings.push_back(std::move(w));
   }
+  judge_unjudged(s.repaired.mesh, s.topo, s.params, log.parts);
   s.part_info.reserve(log.parts.size());
   for (const HeuristicPart& p : log.parts) {
     s.part_info.push_back({static_cast<int32_t>(p.faces.size()), p.area, p.convexity, p.depth});
