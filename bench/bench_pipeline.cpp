@@ -3,7 +3,8 @@
 // generated revolution shape, with one and two threads. Counters give each stage's time per
 // run (ms) as cefm::segment measures it, and the part count. The mesh is read and repaired
 // outside the timed loop (segment() checks and repairs it again inside, as every caller's
-// run does); the result is checked once (bench_common.h) before timing.
+// run does); the result is checked once (bench_common.h) before timing. BM_SegmentRefine
+// times the method with and without the boundary refinement (RefineParams) in one process.
 #include "bench/bench_common.h"
 #include <cefm/params.h>
 #include <cefm/segment.h>
@@ -36,17 +37,10 @@ void accumulate(StageSeconds& sum, const StageSeconds& s) {
   sum.heuristic += s.heuristic;
 }
 
-// Args: mesh (> 0: PSB mesh nearest that face count; < 0: revolution shape with about -arg
-// faces), threads, stage (1 = full method, 0 = initial segmentation only).
-void BM_Segment(benchmark::State& state) {
-  const BenchMesh& m = mesh_for_arg(state.range(0));
-  if (!m.error.empty()) {
-    state.SkipWithError(m.error.c_str());
-    return;
-  }
-  auto control = thread_limit(state.range(1));
-  const Stage stage = state.range(2) != 0 ? Stage::kFull : Stage::kInitial;
-  const Params params;
+// Times segment() on `m` with `params` and `stage` after checking its result once; counters
+// as add_stage_counters, the part count and the face count.
+void time_segment(benchmark::State& state, const BenchMesh& m, const Params& params,
+                  Stage stage) {
   const std::string error = check_segmentation_once(m, stage, params);
   if (!error.empty()) {
     state.SkipWithError((m.name + ": " + error).c_str());
@@ -65,9 +59,41 @@ void BM_Segment(benchmark::State& state) {
   state.counters["faces"] = m.mesh.num_faces();
   state.SetLabel(mesh_label(m));
 }
+
+// Args: mesh (> 0: PSB mesh nearest that face count; < 0: revolution shape with about -arg
+// faces), threads, stage (1 = full method, 0 = initial segmentation only).
+void BM_Segment(benchmark::State& state) {
+  const BenchMesh& m = mesh_for_arg(state.range(0));
+  if (!m.error.empty()) {
+    state.SkipWithError(m.error.c_str());
+    return;
+  }
+  auto control = thread_limit(state.range(1));
+  time_segment(state, m, Params{}, state.range(2) != 0 ? Stage::kFull : Stage::kInitial);
+}
 BENCHMARK(BM_Segment)
     ->ArgNames({"mesh", "threads", "full"})
     ->ArgsProduct({{10000, 20000, -20000}, {1, 2}, {1, 0}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The boundary refinement's cost: the whole method on one thread with the default parameters
+// and refine.enabled as the second argument says, both in one process. Args: mesh (as
+// BM_Segment), refine (0 or 1).
+void BM_SegmentRefine(benchmark::State& state) {
+  const BenchMesh& m = mesh_for_arg(state.range(0));
+  if (!m.error.empty()) {
+    state.SkipWithError(m.error.c_str());
+    return;
+  }
+  auto control = thread_limit(1);
+  Params params;
+  params.refine.enabled = state.range(1) != 0;
+  time_segment(state, m, params, Stage::kFull);
+}
+BENCHMARK(BM_SegmentRefine)
+    ->ArgNames({"mesh", "refine"})
+    ->ArgsProduct({{10000, 20000}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
