@@ -100,6 +100,13 @@ bool labels_follow(const TriMesh& m, const std::vector<int32_t>& labels,
   return true;
 }
 
+// Label 0 below height z (by face centroid), 1 above.
+std::vector<int32_t> split_at_height(const TriMesh& m, double z) {
+  std::vector<int32_t> labels(static_cast<size_t>(m.num_faces()));
+  for (int32_t f = 0; f < m.num_faces(); ++f) labels[f] = centroid(m, f).z() < z ? 0 : 1;
+  return labels;
+}
+
 int collar_side(const Vec3& c) {
   if (c.z() < 1.0 - 1e-9 || (c.z() < 1.0 + 1e-9 && std::hypot(c.x(), c.y()) < 0.3)) return 0;
   if (c.z() > 1.3 + 1e-9 || (c.z() > 1.3 - 1e-9 && std::hypot(c.x(), c.y()) < 0.3)) return 2;
@@ -204,8 +211,7 @@ TEST(Creases, BoundariesBesideACreaseMoveOntoIt) {
   params.min_piece_fraction = 0.03;
   // Two parts split at z = 0.9: a band of shaft below the collar's crease is on the collar's
   // side, and the collar and the upper shaft are one part.
-  std::vector<int32_t> labels(static_cast<size_t>(m.num_faces()));
-  for (int32_t f = 0; f < m.num_faces(); ++f) labels[f] = centroid(m, f).z() < 0.9 ? 0 : 1;
+  const std::vector<int32_t> labels = split_at_height(m, 0.9);
   const std::vector<int32_t> out =
       split_at_creases(topo, labels, crease_regions(topo, params), params);
   // The 0.1-high band (2.6% of the area) is below min_piece_fraction: it joins the lower
@@ -228,8 +234,7 @@ TEST(Creases, BoundariesBesideACreaseMoveOntoIt) {
 TEST(Refine, BoundaryBesideACreaseMovesOntoIt) {
   const TriMesh m = lathe_of(kCollar);
   const Topology topo = build_topology(m);
-  std::vector<int32_t> labels(static_cast<size_t>(m.num_faces()));
-  for (int32_t f = 0; f < m.num_faces(); ++f) labels[f] = centroid(m, f).z() < 0.9 ? 0 : 1;
+  const std::vector<int32_t> labels = split_at_height(m, 0.9);
   RefineParams params;
   params.band_rings = 8;
   const std::vector<int32_t> out = refine_boundaries(m, topo, labels, params);
@@ -245,6 +250,37 @@ TEST(Refine, BoundaryBesideACreaseMovesOntoIt) {
   EXPECT_THROW(refine_boundaries(m, topo, labels, params), std::invalid_argument);
 }
 
+// A part the band covers whole keeps its core: a ring of the collar's outer wall two rows
+// high (z in [1.1, 1.2), no crease at its edges) would cost the cut nothing to delete, and
+// deleting it would save both its boundaries.
+TEST(Refine, APartInsideTheBandKeepsItsCore) {
+  const TriMesh m = lathe_of(kCollar);
+  const Topology topo = build_topology(m);
+  std::vector<int32_t> labels = split_at_height(m, 1.1);
+  for (int32_t f = 0; f < m.num_faces(); ++f) {
+    const Vec3 c = centroid(m, f);
+    if (c.z() > 1.1 && c.z() < 1.2 && std::hypot(c.x(), c.y()) > 0.59) labels[f] = 2;
+  }
+  RefineParams params;
+  params.min_piece_area_fraction = 0.0;
+  const std::vector<int32_t> out = refine_boundaries(m, topo, labels, params);
+  EXPECT_EQ(*std::max_element(out.begin(), out.end()), 2);
+  // The ring's middle (its faces farthest from both edges) keeps one label of its own, apart
+  // from the shaft's below and above, which the band does not reach.
+  std::set<int32_t> middle, below, above;
+  for (int32_t f = 0; f < m.num_faces(); ++f) {
+    const Vec3 c = centroid(m, f);
+    const int32_t l = out[static_cast<size_t>(f)];
+    if (std::abs(c.z() - 1.15) < 0.02 && std::hypot(c.x(), c.y()) > 0.59) middle.insert(l);
+    if (c.z() < 0.8) below.insert(l);
+    if (c.z() > 1.6) above.insert(l);
+  }
+  ASSERT_EQ(middle.size(), 1u);
+  ASSERT_EQ(below.size(), 1u);
+  ASSERT_EQ(above.size(), 1u);
+  EXPECT_EQ((std::set<int32_t>{*middle.begin(), *below.begin(), *above.begin()}).size(), 3u);
+}
+
 // Without a crease the cut follows the shortest and most concave loop: a boundary on the
 // dumbbell's flank, three rows from the neck (z = 0.85, radius 0.272), moves to one ring of
 // the lathe at the neck (z = 1, radius 0.25) or beside it (z = 0.95 bends its rows as much to
@@ -252,8 +288,7 @@ TEST(Refine, BoundaryBesideACreaseMovesOntoIt) {
 TEST(Refine, BoundaryOnASmoothFlankMovesToTheNeck) {
   const TriMesh m = lathe_of(dumbbell_profile());
   const Topology topo = build_topology(m);
-  std::vector<int32_t> labels(static_cast<size_t>(m.num_faces()));
-  for (int32_t f = 0; f < m.num_faces(); ++f) labels[f] = centroid(m, f).z() < 0.85 ? 0 : 1;
+  const std::vector<int32_t> labels = split_at_height(m, 0.85);
   RefineParams params;
   params.band_rings = 8;
   const std::vector<int32_t> out = refine_boundaries(m, topo, labels, params);
