@@ -5,8 +5,9 @@
 // runs the method (docs/METHOD.md): the shape diameter function by ray casting, a Gaussian
 // mixture, the alpha-expansion graph cut and connected parts (the initial stage); then, for
 // the full method, the convexity test and fast-marching split of every part until no part
-// changes, and the final merge of parts that meet without a concave crease. Labels are
-// carried back to the mesh as it was given: one per triangle, and one per input face.
+// changes, the cut along closed concave creases, the refinement of part boundaries onto
+// concave creases, and the final merge of parts that meet without a concave crease. Labels
+// are carried back to the mesh as it was given: one per triangle, and one per input face.
 //
 // Results are the same for any thread count and any number of concurrent calls. Each call
 // runs the method's steps in order: prepare, sdf, initial, parts (one step per part), merge;

@@ -3,8 +3,9 @@
 CEFM (Zhang, Lian, Liu, Xiao, "CEFM: A Heuristic Mesh Segmentation Method based on
 Convexity Estimation and Fast Marching", GRAPP 2015) cuts a mesh by its shape diameter
 function, then splits every non-convex part by fast marching until no part changes; cefm
-adds a final merge of parts that meet without a concave crease. This package is the cefm
-library for numpy arrays:
+cuts parts along concave creases, moves their boundaries onto concave creases and ends with
+a merge of parts that meet without a concave crease. This package is the cefm library for
+numpy arrays:
 
     import cefm
     V, F = cefm.read_mesh("chair.off")     # float64 (n, 3), int32 (m, 3)
