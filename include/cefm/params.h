@@ -201,9 +201,10 @@ struct RefineParams {
 // not in the paper: the minima rule of Hoffman and Richards 1984, parts meet along concave
 // creases). Pairs merge greedily, the least concave boundary first (src/method/merge.h). Every
 // default is cefm's own, by PSB score on the 76 dev models (1-RI / HD / CD, parts): merge
-// off 0.226 / 0.228 / 0.335, 12.2; these defaults 0.143 /
-// 0.146 / 0.200, 7.9 (before the crease cut; with it 0.131 / 0.140 / 0.178, 9.8). The values
-// tried below were measured before the crease cut.
+// off 0.226 / 0.228 / 0.335, 12.2; threshold 0.18 0.143 / 0.146 / 0.200, 7.9 (before the
+// crease cut; with it 0.131 / 0.140 / 0.178, 9.8); with the crease cut, the boundary
+// refinement and 0.42 (the defaults) 0.121 / 0.128 / 0.182, 9.5. The values tried below
+// were measured before the crease cut, except max_concave_fraction's.
 struct MergeParams {
   bool enabled = true;              // run the pass at the end of the full method
   // What "not concave" means for a shared boundary B (length-weighted over its edges):
