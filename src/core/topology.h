@@ -69,6 +69,16 @@ void k_ring(const Topology& topo, int32_t v, int k, std::vector<int32_t>& mark,
             std::vector<int32_t>& out, bool sorted = true,
             int32_t pass_limit = std::numeric_limits<int32_t>::max());
 
+// The face across side s of face f when that edge is manifold (exactly two faces), else -1.
+inline int32_t manifold_neighbor(const Topology& topo, int32_t f, int s) {
+  const size_t fs = static_cast<size_t>(f);
+  const int32_t g = topo.face_neighbors[fs][static_cast<size_t>(s)];
+  if (g < 0) return -1;
+  return topo.edge_face_count[static_cast<size_t>(topo.face_edges[fs][static_cast<size_t>(s)])] == 2
+             ? g
+             : -1;
+}
+
 // Signed volume enclosed by the given triangles (divergence theorem); positive for a closed
 // outward-oriented surface.
 double signed_volume(const TriMesh& mesh);

@@ -16,13 +16,6 @@ void check_size(const Topology& topo, const std::vector<int32_t>& labels, const 
   }
 }
 
-// The face across side s of face f when that edge is manifold, else -1.
-int32_t manifold_neighbor(const Topology& topo, int32_t f, int s) {
-  const int32_t g = topo.face_neighbors[f][s];
-  if (g < 0) return -1;
-  return topo.edge_face_count[topo.face_edges[f][s]] == 2 ? g : -1;
-}
-
 }  // namespace
 
 std::vector<int32_t> connected_parts(const Topology& topo, const std::vector<int32_t>& labels) {

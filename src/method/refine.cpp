@@ -16,37 +16,33 @@ namespace {
 // A unary cost no cut can pay: keeps a face off a label that is not near it.
 constexpr double kForbidden = 1e9;
 
-bool manifold(const Topology& topo, int32_t f, int s) {
-  return topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)] >= 0 &&
-         topo.edge_face_count[static_cast<size_t>(
-             topo.face_edges[static_cast<size_t>(f)][static_cast<size_t>(s)])] == 2;
-}
-
-// Face rings from the part boundaries: 0 on faces with a neighbour of another label, up to
-// `rings`; -1 beyond.
-std::vector<int32_t> band_distance(const Topology& topo, const std::vector<int32_t>& labels,
-                                   int rings) {
-  const int32_t nf = topo.num_faces();
-  std::vector<int32_t> dist(static_cast<size_t>(nf), -1);
-  std::vector<int32_t> frontier, next;
-  for (int32_t f = 0; f < nf; ++f) {
+// The faces with a manifold neighbour of another label, ascending.
+std::vector<int32_t> boundary_faces(const Topology& topo, const std::vector<int32_t>& labels) {
+  std::vector<int32_t> out;
+  for (int32_t f = 0; f < topo.num_faces(); ++f) {
     for (int s = 0; s < 3; ++s) {
-      if (!manifold(topo, f, s)) continue;
-      const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
-      if (labels[static_cast<size_t>(g)] != labels[static_cast<size_t>(f)]) {
-        dist[static_cast<size_t>(f)] = 0;
-        frontier.push_back(f);
+      const int32_t g = manifold_neighbor(topo, f, s);
+      if (g >= 0 && labels[static_cast<size_t>(g)] != labels[static_cast<size_t>(f)]) {
+        out.push_back(f);
         break;
       }
     }
   }
+  return out;
+}
+
+// Face rings from the part boundaries: 0 on the boundary faces, up to `rings`; -1 beyond.
+std::vector<int32_t> band_distance(const Topology& topo, const std::vector<int32_t>& boundary,
+                                   int rings) {
+  std::vector<int32_t> dist(static_cast<size_t>(topo.num_faces()), -1);
+  for (int32_t f : boundary) dist[static_cast<size_t>(f)] = 0;
+  std::vector<int32_t> frontier = boundary, next;
   for (int r = 1; r <= rings && !frontier.empty(); ++r) {
     next.clear();
     for (int32_t f : frontier) {
       for (int s = 0; s < 3; ++s) {
-        if (!manifold(topo, f, s)) continue;
-        const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
-        if (dist[static_cast<size_t>(g)] < 0) {
+        const int32_t g = manifold_neighbor(topo, f, s);
+        if (g >= 0 && dist[static_cast<size_t>(g)] < 0) {
           dist[static_cast<size_t>(g)] = r;
           next.push_back(g);
         }
@@ -73,56 +69,40 @@ void keep_cores(const std::vector<int32_t>& labels, int rings, std::vector<int32
   }
 }
 
-// The band's connected pieces (over manifold edges between band faces), each ascending.
+// The band's connected pieces (over manifold edges between band faces), each ascending, in
+// the order of their smallest faces.
 std::vector<std::vector<int32_t>> band_components(const Topology& topo,
                                                   const std::vector<int32_t>& dist) {
-  const int32_t nf = topo.num_faces();
-  std::vector<uint8_t> seen(static_cast<size_t>(nf), 0);
+  std::vector<int32_t> in_band(dist.size());
+  for (size_t f = 0; f < dist.size(); ++f) in_band[f] = dist[f] >= 0 ? 1 : 0;
+  const std::vector<int32_t> component = connected_parts(topo, in_band);
+  std::vector<int32_t> piece_of(dist.size(), -1);
   std::vector<std::vector<int32_t>> out;
-  std::vector<int32_t> stack;
-  for (int32_t seed = 0; seed < nf; ++seed) {
-    if (dist[static_cast<size_t>(seed)] < 0 || seen[static_cast<size_t>(seed)]) continue;
-    out.emplace_back();
-    seen[static_cast<size_t>(seed)] = 1;
-    stack.assign(1, seed);
-    while (!stack.empty()) {
-      const int32_t f = stack.back();
-      stack.pop_back();
-      out.back().push_back(f);
-      for (int s = 0; s < 3; ++s) {
-        if (!manifold(topo, f, s)) continue;
-        const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
-        if (dist[static_cast<size_t>(g)] >= 0 && !seen[static_cast<size_t>(g)]) {
-          seen[static_cast<size_t>(g)] = 1;
-          stack.push_back(g);
-        }
-      }
+  for (size_t f = 0; f < dist.size(); ++f) {
+    if (!in_band[f]) continue;
+    int32_t& piece = piece_of[static_cast<size_t>(component[f])];
+    if (piece < 0) {
+      piece = static_cast<int32_t>(out.size());
+      out.emplace_back();
     }
-    std::sort(out.back().begin(), out.back().end());
+    out[static_cast<size_t>(piece)].push_back(static_cast<int32_t>(f));
   }
   return out;
 }
 
 // Per band face (dist >= 0), ascending: the labels of the faces within `rings` face rings of
 // it, its own included; empty elsewhere. One breadth-first walk per label, from its faces
-// that border another label and through faces of other labels only: the nearest face of a
+// in `boundary` and through faces of other labels only: the nearest face of a
 // label is reached first on such a path.
 std::vector<std::vector<int32_t>> nearby_labels(const Topology& topo,
                                                 const std::vector<int32_t>& labels,
+                                                const std::vector<int32_t>& boundary,
                                                 const std::vector<int32_t>& dist, int rings) {
   const int32_t nf = topo.num_faces();
   const int32_t n = nf == 0 ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
   std::vector<std::vector<int32_t>> seeds(static_cast<size_t>(n));
-  for (int32_t f = 0; f < nf; ++f) {
-    for (int s = 0; s < 3; ++s) {
-      if (!manifold(topo, f, s)) continue;
-      const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
-      if (labels[static_cast<size_t>(g)] != labels[static_cast<size_t>(f)]) {
-        seeds[static_cast<size_t>(labels[static_cast<size_t>(f)])].push_back(f);
-        break;
-      }
-    }
-  }
+  for (int32_t f : boundary)
+    seeds[static_cast<size_t>(labels[static_cast<size_t>(f)])].push_back(f);
   std::vector<std::vector<int32_t>> out(static_cast<size_t>(nf));
   for (int32_t f = 0; f < nf; ++f) {
     if (dist[static_cast<size_t>(f)] >= 0) {
@@ -136,8 +116,8 @@ std::vector<std::vector<int32_t>> nearby_labels(const Topology& topo,
       next.clear();
       for (int32_t h : frontier) {
         for (int s = 0; s < 3; ++s) {
-          if (!manifold(topo, h, s)) continue;
-          const int32_t g = topo.face_neighbors[static_cast<size_t>(h)][static_cast<size_t>(s)];
+          const int32_t g = manifold_neighbor(topo, h, s);
+          if (g < 0) continue;
           if (labels[static_cast<size_t>(g)] == l || mark[static_cast<size_t>(g)] == l) continue;
           mark[static_cast<size_t>(g)] = l;
           next.push_back(g);
@@ -192,8 +172,8 @@ std::vector<int32_t> refine_component(const Topology& topo, const std::vector<in
   for (size_t i = 0; i < faces.size(); ++i) {
     const int32_t f = faces[i];
     for (int s = 0; s < 3; ++s) {
-      if (!manifold(topo, f, s)) continue;
-      const int32_t g = topo.face_neighbors[static_cast<size_t>(f)][static_cast<size_t>(s)];
+      const int32_t g = manifold_neighbor(topo, f, s);
+      if (g < 0) continue;
       const double w = cost[static_cast<size_t>(
           topo.face_edges[static_cast<size_t>(f)][static_cast<size_t>(s)])];
       const int32_t j = node_of(g);
@@ -259,12 +239,13 @@ std::vector<int32_t> refine_boundaries(const TriMesh& mesh, const Topology& topo
   if (params.band_rings < 1 || params.max_cycles < 1 || !(params.convex_eta >= 0.0)) {
     throw std::invalid_argument("refine_boundaries: need band_rings, max_cycles >= 1, eta >= 0");
   }
-  std::vector<int32_t> dist = band_distance(topo, labels, params.band_rings);
+  const std::vector<int32_t> boundary = boundary_faces(topo, labels);
+  std::vector<int32_t> dist = band_distance(topo, boundary, params.band_rings);
   keep_cores(labels, params.band_rings, dist);
   const std::vector<std::vector<int32_t>> pieces = band_components(topo, dist);
   const std::vector<double> cost = crease_cut_costs(topo, params);
   const std::vector<std::vector<int32_t>> nearby =
-      nearby_labels(topo, labels, dist, params.band_rings);
+      nearby_labels(topo, labels, boundary, dist, params.band_rings);
   std::vector<std::vector<int32_t>> refined(pieces.size());
   parallel_for(pieces.size(), 1, [&](size_t begin, size_t end) {
     for (size_t p = begin; p < end; ++p) {
