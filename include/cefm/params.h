@@ -158,7 +158,13 @@ struct RepairParams {
 struct IterationParams {
   int max_depth = 6;                // a part is split at most this many times (cefm's own)
   int min_part_faces = 50;          // both halves of a split need this many faces (cefm's own)
-  double min_part_area_fraction = 0.05;  // ... and this fraction of the mesh area (cefm's own, by score)
+  // ... and this fraction of the mesh area (cefm's own, by score). With the boundary
+  // refinement and the merge at 0.45, five-phase 1-RI A / B (HD, CD): 0.04 0.1072 / 0.1247
+  // (0.123 / 0.126, 0.158 / 0.206); 0.035 0.1065 / 0.1248 (0.123 / 0.128, 0.157 / 0.206);
+  // 0.03 0.1084 / 0.1247. At 0.42: 0.05 0.1088 / 0.1292, 0.04 0.1072 / 0.1270, 0.035
+  // 0.1064 / 0.1268 (B's HD 0.133), 0.03 0.1080 / 0.1266, 0.02 0.1083 / 0.1259 (HD 0.129 /
+  // 0.138, 11.2 parts). 0.035 by A with the merge's 0.45 (docs/METHOD.md, the protocol).
+  double min_part_area_fraction = 0.035;
 };
 
 // Cuts along closed concave creases before the final merge (cefm's own; not in the paper):
@@ -203,8 +209,9 @@ struct RefineParams {
 // default is cefm's own, by PSB score on the 76 dev models (1-RI / HD / CD, parts): merge
 // off 0.226 / 0.228 / 0.335, 12.2; threshold 0.18 0.143 / 0.146 / 0.200, 7.9 (before the
 // crease cut; with it 0.131 / 0.140 / 0.178, 9.8); with the crease cut, the boundary
-// refinement and 0.42 (the defaults) 0.121 / 0.128 / 0.182, 9.5. The values tried below
-// were measured before the crease cut, except max_concave_fraction's.
+// refinement and 0.42, 0.121 / 0.128 / 0.182, 9.5; at 0.45 with the split loop's area guard
+// at 0.035 (the defaults) 0.117 / 0.127 / 0.178, 9.6. The values tried below were measured
+// before the crease cut, except max_concave_fraction's.
 struct MergeParams {
   bool enabled = true;              // run the pass at the end of the full method
   // What "not concave" means for a shared boundary B (length-weighted over its edges):
@@ -222,8 +229,12 @@ struct MergeParams {
   // With the boundary refinement (RefineParams), boundaries on creases are more concave, so
   // the threshold rises: five-phase 1-RI, A / B, at 0.42 / 0.48: 0.1088 / 0.1292, 0.1086 /
   // 0.1315 (B's CD 0.210 / 0.217); band 6 at 0.36 / 0.42: 0.1117 / 0.1289, 0.1089 / 0.1299.
-  // Without the refinement 0.18 is best (0.16 / 0.20 lose).
-  double max_concave_fraction = 0.42;
+  // 0.45 with the area guard at 0.05: 0.1092 / 0.1292. With
+  // IterationParams::min_part_area_fraction at 0.035 (the default), 0.42 / 0.45:
+  // 0.1064 / 0.1268, 0.1065 / 0.1248 (B's HD 0.133 / 0.128); at 0.04, 0.45 / 0.48: 0.1072 /
+  // 0.1247, 0.1068 / 0.1279 (B's CD 0.206 / 0.214). Without the refinement 0.18 is best
+  // (0.16 / 0.20 lose).
+  double max_concave_fraction = 0.45;
   // Which edges count as concave for kConcaveFraction. kAngle: dihedral angle above
   // concave_angle_deg (dev set 0.143 / 0.143 / 0.197 with 0.18); refining a smooth concave
   // seam shrinks every edge's angle, so a finely meshed smooth model merges into one part
