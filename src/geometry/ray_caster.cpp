@@ -22,7 +22,15 @@ namespace {
 struct FilterContext {
   RTCIntersectContext base;  // must stay first: Embree hands the filter a pointer to it
   Facing facing;
+  const int32_t* groups = nullptr;  // per face (RayCasterOptions::face_groups), or none
+  int32_t skip_group = -1;          // faces of this group are passed over; -1: none
 };
+
+// Whether a face is passed over for belonging to the query's skipped group.
+bool in_skipped_group(const FilterContext& context, int32_t face) {
+  return context.skip_group >= 0 && context.groups != nullptr &&
+         context.groups[face] == context.skip_group;
+}
 
 // Whether a ray with direction `dir` meets a face of geometric normal `ng` from inside:
 // Embree's Ng is (p1 - p0) x (p2 - p0) of the scene's float triangle, the mesh's outward
@@ -153,6 +161,7 @@ struct FanRay {
   double tnear = 0.0, tfar = 0.0;
   int64_t skip = -1;  // a face never hit
   bool inside_only = false;
+  const FilterContext* context = nullptr;  // its skipped group
 };
 struct FanHit {
   double t = 0.0, u = 0.0, v = 0.0;
@@ -226,7 +235,9 @@ bool intersect_fan(const Fan& fan, const FanRay& r, FanHit* best) {
     if (node.left < 0) {
       for (int32_t k = node.begin; k < node.end; ++k) {
         const int32_t face = fan.face[static_cast<size_t>(k)];
-        if (face == r.skip) continue;
+        if (face == r.skip || (r.context != nullptr && in_skipped_group(*r.context, face))) {
+          continue;
+        }
         FanHit h;
         if (hit_triangle(fan.corners[static_cast<size_t>(k)], r, t_max, &h)) {
           h.face = face;
@@ -258,7 +269,9 @@ void fan_bounds(const RTCBoundsFunctionArguments* args) {
   b->upper_z = static_cast<float>(root.hi[2]);
 }
 
-FanRay fan_ray(const SceneFaces& faces, RTCRayN* ray, unsigned n, unsigned i, Facing facing) {
+FanRay fan_ray(const SceneFaces& faces, RTCRayN* ray, unsigned n, unsigned i,
+               const FilterContext& context) {
+  const Facing facing = context.facing;
   FanRay r;
   r.org = Vec3(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
   r.dir = Vec3(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
@@ -267,6 +280,7 @@ FanRay fan_ray(const SceneFaces& faces, RTCRayN* ray, unsigned n, unsigned i, Fa
   const unsigned id = RTCRayN_id(ray, n, i);
   r.skip = faces.skip_by_id && id != RTC_INVALID_GEOMETRY_ID ? static_cast<int64_t>(id) : -1;
   r.inside_only = facing == Facing::kInsideOnly;
+  r.context = &context;
   return r;
 }
 
@@ -279,7 +293,7 @@ void fan_intersect(const RTCIntersectFunctionNArguments* args) {
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, n);
   for (unsigned i = 0; i < n; ++i) {
     if (args->valid[i] != -1) continue;
-    const FanRay r = fan_ray(*faces, ray, n, i, context->facing);
+    const FanRay r = fan_ray(*faces, ray, n, i, *context);
     FanHit h;
     if (!intersect_fan(fan, r, &h)) continue;
     const auto t = static_cast<float>(h.t);
@@ -304,7 +318,7 @@ void fan_occluded(const RTCOccludedFunctionNArguments* args) {
   for (unsigned i = 0; i < n; ++i) {
     if (args->valid[i] != -1) continue;
     FanHit h;
-    if (intersect_fan(fan, fan_ray(*faces, args->ray, n, i, context->facing), &h)) {
+    if (intersect_fan(fan, fan_ray(*faces, args->ray, n, i, *context), &h)) {
       RTCRayN_tfar(args->ray, n, i) = -std::numeric_limits<float>::infinity();
     }
   }
@@ -320,7 +334,8 @@ void hit_filter(const RTCFilterFunctionNArguments* args) {
     if (args->valid[i] == 0) continue;
     unsigned prim = RTCHitN_primID(args->hit, n, i);
     if (!faces->of_triangle.empty()) prim = static_cast<unsigned>(faces->of_triangle[prim]);
-    if (prim == RTCRayN_id(args->ray, n, i)) {
+    if (prim == RTCRayN_id(args->ray, n, i) ||
+        in_skipped_group(*context, static_cast<int32_t>(prim))) {
       args->valid[i] = 0;
       continue;
     }
@@ -398,6 +413,7 @@ struct RayCaster::Impl {
     tnear = r.skip_face >= 0 && skip_tnear_unit > 0.0 ? to_float_tfar(skip_tnear_unit /
                                                                       r.direction.norm())
                                                       : 0.0f;
+    if (r.tnear > 0.0) tnear = std::max(tnear, to_float_tfar(r.tnear / scale));
   }
 
   // One RTCRayHit for rtcIntersect1 / rtcIntersect1M, unhit; `dir` keeps the float direction.
@@ -441,16 +457,19 @@ struct RayCaster::Impl {
     return hit;
   }
 
-  void init_context(FilterContext& context, Facing facing) const {
+  void init_context(FilterContext& context, Facing facing, int32_t skip_group = -1) const {
     rtcInitIntersectContext(&context.base);
     context.base.flags = options.coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
                                           : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     context.facing = facing;
+    context.groups = options.face_groups.empty() ? nullptr : options.face_groups.data();
+    context.skip_group = skip_group;
   }
 
-  void cast_single(const CasterRay* rays, size_t n, CasterHit* hits, Facing facing) const {
+  void cast_single(const CasterRay* rays, size_t n, CasterHit* hits, Facing facing,
+                   int32_t skip_group = -1) const {
     FilterContext context;
-    init_context(context, facing);
+    init_context(context, facing, skip_group);
     for (size_t i = 0; i < n; ++i) {
       RTCRayHit rh;
       float dir[3];
@@ -537,6 +556,12 @@ RayCaster::RayCaster(const TriMesh& mesh, RayCasterOptions options)
   rtcSetDeviceErrorFunction(s.device, &Impl::on_error, &s);
   if (!(options.skip_offset >= 0.0) || !std::isfinite(options.skip_offset)) {
     throw std::invalid_argument("RayCaster: skip_offset must be finite and >= 0");
+  }
+  if (!options.face_groups.empty() &&
+      (options.face_groups.size() != static_cast<size_t>(mesh.num_faces()) ||
+       options.skip_offset > 0.0)) {
+    throw std::invalid_argument(
+        "RayCaster: face_groups needs one group per face and the filter (skip_offset 0)");
   }
   s.skip_tnear_unit = options.skip_offset;
   if (rtcGetDeviceProperty(s.device, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED) == 0) {
@@ -673,6 +698,37 @@ void RayCaster::intersect(const CasterRay* rays, std::size_t n, CasterHit* hits,
       s.cast_packets<16, RTCRayHit16>(rays, n, hits, facing, &rtcIntersect16);
       break;
   }
+}
+
+void RayCaster::intersect_outside(const CasterRay* rays, std::size_t n, CasterHit* hits,
+                                  int32_t group) const {
+  const Impl& s = *impl_;
+  if (s.options.face_groups.empty() || s.skip_tnear_unit > 0.0) {
+    throw std::invalid_argument("RayCaster: intersect_outside needs face groups and the filter");
+  }
+  s.cast_single(rays, n, hits, Facing::kAny, group);
+}
+
+std::vector<CasterHit> RayCaster::all_hits(const CasterRay& ray, int32_t group,
+                                           std::size_t limit) const {
+  const Impl& s = *impl_;
+  if (group >= 0 && (s.options.face_groups.empty() || s.skip_tnear_unit > 0.0)) {
+    throw std::invalid_argument(
+        "RayCaster: all_hits over a group needs face groups and the filter");
+  }
+  std::vector<CasterHit> out;
+  CasterRay r = ray;
+  // 1e-6 of the scene's diagonal, in units of the ray's direction.
+  const double step = 1e-6 * s.scale / std::max(r.direction.norm(), 1e-300);
+  while (out.size() < limit) {
+    CasterHit h;
+    s.cast_single(&r, 1, &h, Facing::kAny, group);
+    if (h.face < 0) break;
+    out.push_back(h);
+    r.tnear = h.t + step;
+    r.skip_face = h.face;
+  }
+  return out;
 }
 
 }  // namespace cefm

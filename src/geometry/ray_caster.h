@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace cefm {
 
@@ -24,6 +25,7 @@ struct CasterRay {
   Vec3 direction = Vec3::UnitZ();  // need not be unit; t is in units of its length
   double tfar = 1e300;             // hits beyond this are misses
   int32_t skip_face = -1;          // this face is never hit; -1 = none
+  double tnear = 0.0;              // hits nearer than this are misses too
 };
 
 struct CasterHit {
@@ -55,6 +57,9 @@ struct RayCasterOptions {
   // near it (every ray passing there would test them all). Hits are the same up to rounding:
   // those faces are intersected in double precision.
   int32_t fan_valence = 256;
+  // Per face a group (a component, an object), for queries that pass over one group's faces;
+  // empty: no groups. Needs the filter (skip_offset 0).
+  std::vector<int32_t> face_groups;
 };
 
 class RayCaster {
@@ -75,6 +80,18 @@ class RayCaster {
   // Same query with another packet path (for measuring; the options' path is the default).
   void intersect(const CasterRay* rays, std::size_t n, CasterHit* hits, Facing facing,
                  RayPacket packet) const;
+
+  // The closest hits whatever their facing, passing over every face of group `group`
+  // (RayCasterOptions::face_groups; -1: none). Throws std::invalid_argument when the caster
+  // has no groups or no filter.
+  void intersect_outside(const CasterRay* rays, std::size_t n, CasterHit* hits,
+                         int32_t group) const;
+
+  // Every face the ray meets beyond its tnear and up to its tfar, nearest first, whatever its
+  // facing, faces of `group` left out (-1: none): at most `limit` of them. A crossing through
+  // a shared edge or corner counts once: hits within 1e-6 of the scene's diagonal of the
+  // previous one are passed over.
+  std::vector<CasterHit> all_hits(const CasterRay& ray, int32_t group, std::size_t limit) const;
 
   int32_t num_faces() const;
   const RayCasterOptions& options() const;
