@@ -268,7 +268,11 @@ TEST_F(Api, ProgressGrowsToOneAndCancelStopsBetweenSteps) {
     if (std::string(p.step) == "sdf") cancel = true;
   };
   EXPECT_EQ(kind_of([&] { segment(m, Params{}, c); }), Error::Kind::kCancelled);
-  EXPECT_EQ(seen, (std::vector<std::string>{"prepare", "sdf"}));
+  // The file's objects cast their rays side by side: each may finish its SDF, but no later
+  // step runs.
+  ASSERT_GE(seen.size(), 2u);
+  EXPECT_EQ(seen.front(), "prepare");
+  for (size_t i = 1; i < seen.size(); ++i) EXPECT_EQ(seen[i], "sdf") << i;
   // A callback that throws stops the run with its own exception.
   SegmentOptions t;
   t.progress = [](const Progress&) { throw std::runtime_error("stop here"); };
@@ -326,9 +330,9 @@ TEST_F(Api, JsonRecordHasTheCommandLinesKeys) {
   const json j = json::parse(to_json(segment(spheres_mesh())));
   std::set<std::string> keys;
   for (const auto& [k, v] : j.items()) keys.insert(k);
-  EXPECT_EQ(keys, (std::set<std::string>{"input", "faces", "triangles", "stage", "clusters",
-                                         "initial_parts", "parts", "seconds", "part_list",
-                                         "warnings", "parameters", "premerge_parts",
+  EXPECT_EQ(keys, (std::set<std::string>{"input", "faces", "triangles", "stage", "objects",
+                                         "clusters", "initial_parts", "parts", "seconds",
+                                         "part_list", "warnings", "parameters", "premerge_parts",
                                          "threshold_merges", "merges_applied", "merges"}));
   EXPECT_EQ(j.at("input"), "spheres");
   EXPECT_EQ(j.at("part_list").size(), j.at("parts").get<size_t>());

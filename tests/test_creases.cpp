@@ -122,27 +122,43 @@ int dome_side(const Vec3& c) {
   return c.z() > 0.5 + 1e-9 ? 1 : 0;  // the annulus at z = 0.5 belongs to the disc
 }
 
-TEST(Creases, CreaseEdgesAreTheConcaveRings) {
+// Each face's own concavity (radius 0): the largest concave angle of its edges.
+std::vector<double> own_concavity(const TriMesh& m, const Topology& topo) {
+  ConcavityParams own;
+  own.radius = 0.0;
+  return surface_at_scale(m, topo, own).face_concavity;
+}
+
+TEST(Creases, CreaseFacesLineTheConcaveRings) {
   const TriMesh m = lathe_of(kCollar);
   const Topology topo = build_topology(m);
-  const std::vector<uint8_t> crease = crease_edges(topo, CreaseParams{});
+  const std::vector<uint8_t> crease = crease_faces(topo, own_concavity(m, topo), CreaseParams{});
+  // With each face's own edges read, the crease faces are those with an edge on one of the two
+  // concave rings (r = 0.3 at z = 1 and z = 1.3): one row of the shaft and one of the annulus
+  // at each.
   int count = 0;
-  for (int32_t e = 0; e < topo.num_edges(); ++e) {
-    if (!crease[static_cast<size_t>(e)]) continue;
-    ++count;
-    for (int32_t v : topo.edge_vertices[static_cast<size_t>(e)]) {
-      const Vec3& p = m.position(v);
-      EXPECT_NEAR(std::hypot(p.x(), p.y()), 0.3, 1e-12);
-      EXPECT_TRUE(std::abs(p.z() - 1.0) < 1e-12 || std::abs(p.z() - 1.3) < 1e-12) << p.z();
+  for (int32_t f = 0; f < m.num_faces(); ++f) {
+    bool on_ring = false;
+    for (int32_t e : topo.face_edges[static_cast<size_t>(f)]) {
+      bool both = true;
+      for (int32_t v : topo.edge_vertices[static_cast<size_t>(e)]) {
+        const Vec3& p = m.position(v);
+        both = both && std::abs(std::hypot(p.x(), p.y()) - 0.3) < 1e-12 &&
+               (std::abs(p.z() - 1.0) < 1e-12 || std::abs(p.z() - 1.3) < 1e-12);
+      }
+      on_ring = on_ring || both;
     }
+    EXPECT_EQ(crease[static_cast<size_t>(f)] != 0, on_ring) << f;
+    count += crease[static_cast<size_t>(f)];
   }
-  EXPECT_EQ(count, 2 * kSegments);
+  EXPECT_EQ(count, 4 * kSegments);
 }
 
 TEST(Creases, CollarRegionsHaveTheProfilesAreas) {
   const TriMesh m = lathe_of(kCollar);
   const Topology topo = build_topology(m);
-  const std::vector<int32_t> regions = crease_regions(topo, CreaseParams{});
+  const std::vector<int32_t> regions =
+      crease_regions(topo, own_concavity(m, topo), CreaseParams{});
   EXPECT_EQ(*std::max_element(regions.begin(), regions.end()), 2);
   EXPECT_TRUE(labels_follow(m, regions, collar_side, true));
   const std::map<int, double> area = areas_by(m, topo, collar_side);
@@ -159,7 +175,9 @@ TEST(Creases, TableAndDomeRegions) {
   for (const auto& [profile, side, count] :
        {std::make_tuple(kTable, &table_side, 3), std::make_tuple(dome_profile(), &dome_side, 2)}) {
     const TriMesh m = lathe_of(profile);
-    const std::vector<int32_t> regions = crease_regions(build_topology(m), CreaseParams{});
+    const Topology topo = build_topology(m);
+    const std::vector<int32_t> regions =
+        crease_regions(topo, own_concavity(m, topo), CreaseParams{});
     EXPECT_EQ(*std::max_element(regions.begin(), regions.end()) + 1, count);
     EXPECT_TRUE(labels_follow(m, regions, side, true));
   }
@@ -168,40 +186,47 @@ TEST(Creases, TableAndDomeRegions) {
 TEST(Creases, SmoothNeckAndOpenCreasesCutNothing) {
   // The dumbbell's neck bends each edge by about 6 degrees: concave, never a crease.
   const TriMesh dumbbell = lathe_of(dumbbell_profile());
-  const std::vector<int32_t> r = crease_regions(build_topology(dumbbell), CreaseParams{});
+  const Topology dt = build_topology(dumbbell);
+  const std::vector<int32_t> r = crease_regions(dt, own_concavity(dumbbell, dt), CreaseParams{});
   EXPECT_EQ(*std::max_element(r.begin(), r.end()), 0);
   // An L-shaped prism's concave edge runs from one cap to the other: it does not close.
-  const std::vector<int32_t> l = crease_regions(build_topology(l_solid(4)), CreaseParams{});
+  const TriMesh l_prism = l_solid(4);
+  const Topology lt = build_topology(l_prism);
+  const std::vector<int32_t> l = crease_regions(lt, own_concavity(l_prism, lt), CreaseParams{});
   EXPECT_EQ(*std::max_element(l.begin(), l.end()), 0);
 }
 
 TEST(Creases, HysteresisClosesASoftenedCrease) {
-  // The collar's lower ring with one edge's angle softened to 20 degrees: the strong test
-  // alone leaves a gap, the weak test next to the ring closes it.
-  std::vector<P> profile = kCollar;
-  TriMesh m = lathe_of(profile);
-  std::vector<Vec3> p = m.positions();
-  // Lift one vertex of the lower annulus's inner ring off the crease plane a little, so that
-  // the ring edges around it bend less than the strong angle.
-  for (Vec3& v : p) {
-    if (std::abs(v.z() - 1.0) < 1e-12 && std::abs(std::hypot(v.x(), v.y()) - 0.3) < 1e-12 &&
-        v.y() == 0.0 && v.x() > 0) {
-      v.z() = 1.0 - 0.05;
-      v.x() = 0.3 + 0.03;
+  // The collar's lower ring softened to 20 degrees over a sector of 40 degrees: the strong
+  // test alone leaves a gap there, the weak test next to the rest of the ring closes it.
+  const TriMesh m = lathe_of(kCollar);
+  const Topology topo = build_topology(m);
+  std::vector<double> concavity = own_concavity(m, topo);
+  int softened = 0;
+  for (int32_t f = 0; f < m.num_faces(); ++f) {
+    const Vec3 c = centroid(m, f);
+    const bool lower_ring = std::abs(c.z() - 1.0) < 0.05 && std::hypot(c.x(), c.y()) < 0.35;
+    if (lower_ring && concavity[static_cast<size_t>(f)] > 0.5 &&
+        std::abs(std::atan2(c.y(), c.x())) < 20.0 * kPi / 180.0) {
+      concavity[static_cast<size_t>(f)] = 20.0 * kPi / 180.0;
+      ++softened;
     }
   }
-  m = TriMesh(std::move(p), m.triangles());
-  const Topology topo = build_topology(m);
+  ASSERT_GT(softened, 0);
   CreaseParams strong_only;
-  strong_only.weak_angle_deg = strong_only.angle_deg;
-  strong_only.angle_deg = 60.0;
-  strong_only.weak_angle_deg = 60.0;
-  CreaseParams hysteresis = strong_only;
-  hysteresis.weak_angle_deg = 5.0;
-  const std::vector<int32_t> a = crease_regions(topo, strong_only);
-  const std::vector<int32_t> b = crease_regions(topo, hysteresis);
+  strong_only.weak_angle_deg = strong_only.angle_deg;  // 30: no hysteresis
+  CreaseParams hysteresis;
+  hysteresis.weak_angle_deg = 15.0;
+  const std::vector<int32_t> a = crease_regions(topo, concavity, strong_only);
+  const std::vector<int32_t> b = crease_regions(topo, concavity, hysteresis);
   EXPECT_EQ(*std::max_element(a.begin(), a.end()) + 1, 2);  // the lower ring leaks
   EXPECT_EQ(*std::max_element(b.begin(), b.end()) + 1, 3);
+  // Softened below the weak angle too, the gap stays open.
+  for (double& x : concavity) {
+    if (std::abs(x - 20.0 * kPi / 180.0) < 1e-12) x = 10.0 * kPi / 180.0;
+  }
+  const std::vector<int32_t> c = crease_regions(topo, concavity, hysteresis);
+  EXPECT_EQ(*std::max_element(c.begin(), c.end()) + 1, 2);
 }
 
 TEST(Creases, BoundariesBesideACreaseMoveOntoIt) {
@@ -213,7 +238,7 @@ TEST(Creases, BoundariesBesideACreaseMoveOntoIt) {
   // side, and the collar and the upper shaft are one part.
   const std::vector<int32_t> labels = split_at_height(m, 0.9);
   const std::vector<int32_t> out =
-      split_at_creases(topo, labels, crease_regions(topo, params), params);
+      split_at_creases(topo, labels, crease_regions(topo, own_concavity(m, topo), params), params);
   // The 0.1-high band (2.6% of the area) is below min_piece_fraction: it joins the lower
   // shaft's piece of its own region, not the collar across the crease.
   EXPECT_TRUE(labels_follow(m, out, collar_side, true));
@@ -221,12 +246,15 @@ TEST(Creases, BoundariesBesideACreaseMoveOntoIt) {
   // With slivers kept, the cut only refines the labels and the regions.
   params.min_piece_fraction = 0.0;
   const std::vector<int32_t> kept =
-      split_at_creases(topo, labels, crease_regions(topo, params), params);
+      split_at_creases(topo, labels, crease_regions(topo, own_concavity(m, topo), params), params);
   EXPECT_EQ(*std::max_element(kept.begin(), kept.end()), 3);
   EXPECT_TRUE(labels_follow(m, kept, collar_side, false));
   EXPECT_THROW(split_at_creases(topo, std::vector<int32_t>(3, 0), labels, params),
                std::invalid_argument);
 }
+
+// RefineParams::band_width for a band `width` wide in mesh units.
+double band_of(const Topology& topo, double width) { return width / std::sqrt(topo.total_area); }
 
 // Boundary refinement (method/refine.h): a boundary a few rows below the collar's crease
 // moves onto it, since cutting the concave ring costs about a hundredth of cutting the
@@ -236,18 +264,18 @@ TEST(Refine, BoundaryBesideACreaseMovesOntoIt) {
   const Topology topo = build_topology(m);
   const std::vector<int32_t> labels = split_at_height(m, 0.9);
   RefineParams params;
-  params.band_rings = 8;
-  const std::vector<int32_t> out = refine_boundaries(m, topo, labels, params);
+  params.band_width = band_of(topo, 0.2);
+  const std::vector<int32_t> out = refine_boundaries(m, topo, own_angles(topo), labels, params);
   EXPECT_TRUE(labels_follow(m, out, [](const Vec3& c) { return collar_side(c) == 0 ? 0 : 1; },
                             true));
   EXPECT_EQ(*std::max_element(out.begin(), out.end()), 1);
-  // Two rings of band cannot reach the crease four rings away: the labels stay.
-  params.band_rings = 2;
-  EXPECT_EQ(refine_boundaries(m, topo, labels, params), labels);
-  EXPECT_THROW(refine_boundaries(m, topo, std::vector<int32_t>(3, 0), params),
+  // A band 0.05 wide cannot reach the crease 0.1 away: the labels stay.
+  params.band_width = band_of(topo, 0.05);
+  EXPECT_EQ(refine_boundaries(m, topo, own_angles(topo), labels, params), labels);
+  EXPECT_THROW(refine_boundaries(m, topo, own_angles(topo), std::vector<int32_t>(3, 0), params),
                std::invalid_argument);
-  params.band_rings = 0;
-  EXPECT_THROW(refine_boundaries(m, topo, labels, params), std::invalid_argument);
+  params.band_width = 0.0;
+  EXPECT_THROW(refine_boundaries(m, topo, own_angles(topo), labels, params), std::invalid_argument);
 }
 
 // A part the band covers whole keeps its core: a ring of the collar's outer wall two rows
@@ -263,7 +291,7 @@ TEST(Refine, APartInsideTheBandKeepsItsCore) {
   }
   RefineParams params;
   params.min_piece_area_fraction = 0.0;
-  const std::vector<int32_t> out = refine_boundaries(m, topo, labels, params);
+  const std::vector<int32_t> out = refine_boundaries(m, topo, own_angles(topo), labels, params);
   EXPECT_EQ(*std::max_element(out.begin(), out.end()), 2);
   // The ring's middle (its faces farthest from both edges) keeps one label of its own, apart
   // from the shaft's below and above, which the band does not reach.
@@ -290,8 +318,8 @@ TEST(Refine, BoundaryOnASmoothFlankMovesToTheNeck) {
   const Topology topo = build_topology(m);
   const std::vector<int32_t> labels = split_at_height(m, 0.85);
   RefineParams params;
-  params.band_rings = 8;
-  const std::vector<int32_t> out = refine_boundaries(m, topo, labels, params);
+  params.band_width = band_of(topo, 0.2);
+  const std::vector<int32_t> out = refine_boundaries(m, topo, own_angles(topo), labels, params);
   EXPECT_EQ(*std::max_element(out.begin(), out.end()), 1);
   std::set<double> rows;
   int cut = 0;

@@ -76,7 +76,7 @@ Labelled banded(TriMesh mesh, int bands) {
 }
 
 MergeResult merge(const Labelled& l, const Params& p) {
-  return merge_parts(l.mesh, l.topo, l.labels, l.depth, p);
+  return merge_parts(l.mesh, l.topo, own_angles(l.topo), l.labels, l.depth, p);
 }
 
 // Three spheres along x: two close together (gap 0.5), one far away (gap 6).

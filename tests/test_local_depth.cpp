@@ -24,8 +24,16 @@ TriMesh lifted_grid(const Height& height) {
   return TriMesh(p, g.triangles());
 }
 
+// N(v) reaching 0.3 along the grid's edges, three of its cells.
+LocalDepthParams reach(const Topology& topo) {
+  LocalDepthParams p;
+  p.radius = 0.3 / std::sqrt(topo.total_area);
+  return p;
+}
+
 std::vector<double> depth(const TriMesh& m) {
-  return local_depth(m, build_topology(m), LocalDepthParams{});
+  const Topology topo = build_topology(m);
+  return local_depth(m, topo, reach(topo));
 }
 
 bool on_crease(const Vec3& p) { return std::abs(p.x() - 1.0) < 1e-12; }
@@ -99,13 +107,17 @@ TEST(LocalDepth, FlatGridIsZero) {
 }
 
 TEST(LocalDepth, RigidMotionInvariantAndLinearInScale) {
+  // The neighbourhood's radius is relative to the mesh's size, so LD scales with the mesh.
+  auto relative = [](const TriMesh& m) {
+    return local_depth(m, build_topology(m), LocalDepthParams{});
+  };
   const TriMesh t = torus(2.0, 0.5, 32, 16);
-  const std::vector<double> ld = depth(t);
+  const std::vector<double> ld = relative(t);
   const Eigen::Matrix3d rot =
       Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
-  const std::vector<double> moved = depth(transformed(t, rot, 1.0, Vec3(5, -3, 2)));
-  const std::vector<double> scaled = depth(transformed(t, Eigen::Matrix3d::Identity(), 2.5,
-                                                       Vec3::Zero()));
+  const std::vector<double> moved = relative(transformed(t, rot, 1.0, Vec3(5, -3, 2)));
+  const std::vector<double> scaled = relative(transformed(t, Eigen::Matrix3d::Identity(), 2.5,
+                                                          Vec3::Zero()));
   ASSERT_EQ(moved.size(), ld.size());
   bool positive = false, negative = false;
   for (size_t v = 0; v < ld.size(); ++v) {
@@ -119,7 +131,7 @@ TEST(LocalDepth, RigidMotionInvariantAndLinearInScale) {
   EXPECT_TRUE(negative);
 }
 
-TEST(LocalDepth, IsolatedVertexGetsZeroAndBadRingsThrow) {
+TEST(LocalDepth, IsolatedVertexGetsZeroAndABadRadiusThrows) {
   const TriMesh tet = tetrahedron();
   std::vector<Vec3> p = tet.positions();
   p.emplace_back(9, 9, 9);
@@ -129,7 +141,7 @@ TEST(LocalDepth, IsolatedVertexGetsZeroAndBadRingsThrow) {
   EXPECT_EQ(ld[4], 0.0);
   EXPECT_LT(ld[0], 0.0);
   LocalDepthParams bad;
-  bad.rings = 0;
+  bad.radius = -1.0;
   EXPECT_THROW(local_depth(m, topo, bad), std::invalid_argument);
 }
 
@@ -138,10 +150,10 @@ TEST(LocalDepth, RestrictedToAPart) {
   const TriMesh m = lifted_grid(
       [](double x, double y) { return 0.5 * std::max(x - 1.0, 0.0) + 0.2 * y * y; });
   const Topology topo = build_topology(m);
-  const std::vector<double> full = local_depth(m, topo, LocalDepthParams{});
+  const std::vector<double> full = local_depth(m, topo, reach(topo));
   std::vector<int32_t> all(static_cast<size_t>(m.num_faces()));
   std::iota(all.begin(), all.end(), 0);
-  EXPECT_EQ(local_depth_in_part(m, topo, LocalDepthParams{}, all), full);
+  EXPECT_EQ(local_depth_in_part(m, topo, reach(topo), all), full);
   // The left part x <= 1: far from its cut its rings are the mesh's; outside it, 0.
   std::vector<int32_t> left;
   for (int32_t f = 0; f < m.num_faces(); ++f) {
@@ -149,7 +161,7 @@ TEST(LocalDepth, RestrictedToAPart) {
     const double cx = m.position(t[0]).x() + m.position(t[1]).x() + m.position(t[2]).x();
     if (cx < 3.0) left.push_back(f);
   }
-  const std::vector<double> part = local_depth_in_part(m, topo, LocalDepthParams{}, left);
+  const std::vector<double> part = local_depth_in_part(m, topo, reach(topo), left);
   int shallower = 0;
   for (int32_t v = 0; v < m.num_vertices(); ++v) {
     const Vec3& p = m.position(v);

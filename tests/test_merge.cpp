@@ -62,7 +62,7 @@ struct Fixture {
   explicit Fixture(TriMesh m)
       : mesh(std::move(m)), topo(build_topology(mesh)), ld(local_depth(mesh, topo, {})) {}
   MergeResult merge(const std::vector<int32_t>& labels, const Params& p) const {
-    return merge_parts(mesh, topo, labels, ld, p);
+    return merge_parts(mesh, topo, own_angles(topo), labels, ld, p);
   }
   TriMesh mesh;
   Topology topo;
@@ -199,7 +199,7 @@ TEST(Merge, AssembledPartsKeepTheirLogConsistent) {
   HeuristicLog log;
   const std::vector<int32_t> labels = assemble_parts(fx.mesh.num_faces(), finals, &log);
   const Params p = merge_on(MergeParams::Criterion::kConcaveFraction);
-  const MergeResult result = merge_parts(fx.mesh, fx.topo, labels, fx.ld, p);
+  const MergeResult result = merge_parts(fx.mesh, fx.topo, own_angles(fx.topo), labels, fx.ld, p);
   const std::vector<int32_t>& merged = result.labels;
   log.parts = steps::join_merged_parts(std::move(log.parts), result);
   ASSERT_EQ(log.parts.size(), 2u);
@@ -232,7 +232,8 @@ TEST(Merge, RejectsMismatchedInput) {
   std::vector<int32_t> bad(static_cast<size_t>(fx.mesh.num_faces()), 0);
   bad[1] = -1;
   EXPECT_THROW(fx.merge(bad, p), std::invalid_argument);
-  EXPECT_THROW(merge_parts(fx.mesh, fx.topo, std::vector<int32_t>(bad.size(), 0), {}, p),
+  EXPECT_THROW(merge_parts(fx.mesh, fx.topo, own_angles(fx.topo),
+                           std::vector<int32_t>(bad.size(), 0), {}, p),
                std::invalid_argument);
   Params unknown;
   unknown.merge.concave_test = static_cast<MergeParams::ConcaveTest>(7);

@@ -267,30 +267,27 @@ TEST(SortSides, MatchesAFullSortWithFewAndManySidesPerVertex) {
   EXPECT_TRUE(none.empty());
 }
 
-TEST(Orient, ScatteredFlipsAndAnInsideOutMeshComeBackOutward) {
+TEST(Orient, ScatteredFlipsComeBackToTheMajority) {
   const TriMesh sphere = icosphere(3);
   ASSERT_GT(signed_volume(sphere), 0.0);
   const TriMesh scattered = with_flipped(sphere, [](size_t f) { return f % 3 == 1; });
   Repaired r = orient_faces(scattered);
   EXPECT_EQ(r.mesh.triangles(), sphere.triangles());
   EXPECT_EQ(r.changed, (sphere.num_faces() + 1) / 3);
-  // Most faces inward: the walk takes the majority, the closed volume turns it outward.
+  // Most faces inward: the walk takes the majority, inward; which way is out is the
+  // method's to decide (method/objects.h).
+  const TriMesh all_in = with_flipped(sphere, [](size_t) { return true; });
   const TriMesh inverted = with_flipped(sphere, [](size_t f) { return f % 4 != 0; });
   r = orient_faces(inverted);
-  EXPECT_EQ(r.mesh.triangles(), sphere.triangles());
-  EXPECT_EQ(orient_faces(with_flipped(sphere, [](size_t) { return true; })).mesh.triangles(),
-            sphere.triangles());
+  EXPECT_EQ(r.mesh.triangles(), all_in.triangles());
+  EXPECT_EQ(orient_faces(all_in).changed, 0);
   EXPECT_EQ(orient_faces(sphere).changed, 0);
   std::vector<int32_t> identity(static_cast<size_t>(sphere.num_faces()));
   std::iota(identity.begin(), identity.end(), 0);
   EXPECT_EQ(r.face_origin, identity);
 }
 
-TEST(Orient, CavitiesKeepInwardNormalsAndOpenSheetsTheirMajority) {
-  // A hollow ball: the inner shell faces into the cavity, and stays so.
-  const TriMesh inner = with_flipped(icosphere(2, 0.5), [](size_t) { return true; });
-  const TriMesh hollow = concatenate({icosphere(2, 1.0), inner});
-  EXPECT_EQ(orient_faces(hollow).changed, 0);
+TEST(Orient, OpenSheetsTakeTheirMajority) {
   // An open sheet, a third of it flipped: back to +z, the way most of its area faces.
   const TriMesh sheet = grid(1.0, 1.0, 6, 6);
   const Repaired r = orient_faces(with_flipped(sheet, [](size_t f) { return f % 3 == 0; }));
@@ -299,17 +296,17 @@ TEST(Orient, CavitiesKeepInwardNormalsAndOpenSheetsTheirMajority) {
 
 TEST(Orient, RepairFlipsAndSaysSo) {
   RepairLog log;
-  const Repaired r =
-      repair_for_segmentation(with_flipped(box(1, 1, 1, 2), [](size_t) { return true; }), &log);
-  EXPECT_EQ(log.flipped_faces, 48);
+  const Repaired r = repair_for_segmentation(
+      with_flipped(box(1, 1, 1, 2), [](size_t f) { return f % 4 == 0; }), &log);
+  EXPECT_EQ(log.flipped_faces, 12);
   EXPECT_NEAR(signed_volume(r.mesh), 1.0, 1e-12);
   const std::vector<std::string> m = log.messages();
   ASSERT_EQ(m.size(), 1u);
-  EXPECT_EQ(m[0], "flipped 48 faces to one outward orientation");
+  EXPECT_EQ(m[0], "flipped 12 faces to agree with their neighbours");
 }
 
 // The whole method on a shaft with a collar, and on the same mesh inside out: one answer,
-// and a warning for the flipped one.
+// and a warning for the turned one.
 TEST(Orient, InsideOutMeshSegmentsLikeTheOriginal) {
   const TriMesh shaft = lathe({{0.3, 0.0}, {0.3, 1.0}, {0.6, 1.0}, {0.6, 1.3}, {0.3, 1.3},
                                {0.3, 2.3}},
@@ -321,7 +318,9 @@ TEST(Orient, InsideOutMeshSegmentsLikeTheOriginal) {
   EXPECT_EQ(flipped.labels, plain.labels);
   EXPECT_TRUE(plain.warnings.empty());
   ASSERT_EQ(flipped.warnings.size(), 1u);
-  EXPECT_NE(flipped.warnings[0].find("flipped"), std::string::npos) << flipped.warnings[0];
+  EXPECT_EQ(flipped.warnings[0],
+            "turned " + std::to_string(shaft.num_faces()) +
+                " faces of 1 component to face outward (1 closed, 0 open)");
 }
 
 }  // namespace

@@ -43,15 +43,16 @@ const std::vector<Bound>& bounds() {
       integer("sdf.rays", 1, 1024),
       real("sdf.cone_angle_deg", 0, 180, true, true),
       choice("sdf.cone_spacing", 2),
-      choice("sdf.cone_frame", 2),
+      choice("sdf.cone_frame", 3),
       real("sdf.cone_phase_deg", 0, 360),
+      boolean("sdf.smoothed_axis"),
       choice("sdf.outliers", 3),
       real("sdf.outlier_mad", 0, 1e6),
       real("sdf.outlier_stddev", 0, 1e6),
       boolean("sdf.inverse_angle_weights"),
       real("sdf.weight_angle_floor_deg", 0, 90),
       real("sdf.normalize_alpha", 1e-6, 1e6),
-      integer("sdf.smoothing_rings", 0, 10),
+      real("sdf.smoothing_radius", 0, 1),
       real("sdf.smoothing_range_sigma", 0, 1e6, true),
       real("sdf.smoothing_spatial_sigma", 0, 1e6, true),
       integer("sdf.max_casting_faces", 0, kIntMax),
@@ -76,7 +77,7 @@ const std::vector<Bound>& bounds() {
       real("parts.min_area_fraction", 0, 1),
       real("convexity.threshold", 0, 1),
       real("convexity.degenerate_hull_ratio", 0, 1),
-      integer("local_depth.rings", 1, 10),
+      real("local_depth.radius", 0, 1),
       integer("local_depth.hub_valence", 1, kIntMax),
       integer("split.samples", 2, 1000),
       integer("split.top_pairs", 1, 1000000),
@@ -89,13 +90,16 @@ const std::vector<Bound>& bounds() {
       integer("iteration.max_depth", 0, 64),
       integer("iteration.min_part_faces", 1, kIntMax),
       real("iteration.min_part_area_fraction", 0, 1),
+      real("concavity.radius", 0, 1),
+      real("concavity.range_deg", 0, 180, true),
+      integer("concavity.iterations", 0, 100),
       boolean("crease.enabled"),
       real("crease.angle_deg", 0, 180),
       real("crease.weak_angle_deg", 0, 180),
       real("crease.min_region_fraction", 0, 1),
       real("crease.min_piece_fraction", 0, 1),
       boolean("refine.enabled"),
-      integer("refine.band_rings", 1, 64),
+      real("refine.band_width", 0, 1, true),
       real("refine.convex_eta", 0, 1e6),
       integer("refine.max_cycles", 1, 10000),
       real("refine.min_piece_area_fraction", 0, 1),
@@ -114,6 +118,9 @@ const std::vector<Bound>& bounds() {
       integer("merge.min_parts", 0, kIntMax),
       integer("merge.max_parts", 0, kIntMax),
       real("repair.weld_tolerance", 0, 0.01),
+      boolean("objects.enabled"),
+      real("objects.touch_distance", 0, 0.01),
+      real("objects.min_area_fraction", 0, 1),
   };
   return b;
 }
@@ -127,6 +134,12 @@ std::string text(double x) {
 
 std::string integer_text(double x) { return std::to_string(static_cast<long long>(x)); }
 
+// The smallest value above `lo` that a parameter may take: subnormals are out of every range.
+double just_above(double lo, double hi) {
+  const double next = std::nextafter(lo, hi);
+  return lo == 0.0 ? std::max(next, std::numeric_limits<double>::min()) : next;
+}
+
 // The values just inside each end, and those just outside, as `--param` text.
 std::vector<std::string> inside(const Bound& b) {
   switch (b.kind) {
@@ -138,7 +151,7 @@ std::vector<std::string> inside(const Bound& b) {
     case Kind::kEnum:
       return {integer_text(b.lo), integer_text(b.hi)};
     case Kind::kReal:
-      return {text(b.lo_open ? std::nextafter(b.lo, b.hi) : b.lo),
+      return {text(b.lo_open ? just_above(b.lo, b.hi) : b.lo),
               text(b.hi_open ? std::nextafter(b.hi, b.lo) : b.hi)};
   }
   return {};

@@ -22,7 +22,7 @@ namespace {
 // The raw values before bilateral smoothing: the fill rules are defined on them.
 SdfParams unsmoothed() {
   SdfParams p;
-  p.smoothing_rings = 0;
+  p.smoothing_radius = 0.0;
   return p;
 }
 
@@ -291,7 +291,7 @@ TEST(Sdf, ThreadCountDoesNotChangeResults) {
   const TriMesh mesh = torus(1.0, 0.3, 64, 32);
   const Topology topo = build_topology(mesh);
   SdfParams p;
-  p.smoothing_rings = 2;
+  p.smoothing_radius = 0.05;
   SdfResult one, two;
   {
     tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
@@ -419,7 +419,7 @@ TEST(Sdf, SmoothingKeepsRangeAndReducesNoise) {
     SdfParams p = unsmoothed();
     p.max_casting_faces = budget;
     const SdfResult raw = compute_sdf(mesh, topo, p);
-    p.smoothing_rings = 2;
+    p.smoothing_radius = 0.05;
     const SdfResult smooth = compute_sdf(mesh, topo, p);
     expect_finite(smooth);
     EXPECT_EQ(smooth.rays, raw.rays);

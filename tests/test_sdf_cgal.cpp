@@ -95,7 +95,7 @@ TEST_P(SdfCgal, RawValuesCorrelate) {
   // cefm's raw SDF: docs/METHOD.md step 1 (cone, 1.5-MAD rejection, inverse-angle weights) with
   // no smoothing, as CGAL's post-processing is off too.
   SdfParams params;
-  params.smoothing_rings = 0;
+  params.smoothing_radius = 0.0;
   const SdfResult ours = compute_sdf(mesh, topo, params, caster);
   // The same with the pattern's azimuth origin where CGAL puts it (Plane_3::base1()).
   SdfParams world = params;

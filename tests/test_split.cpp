@@ -199,10 +199,13 @@ TEST(Split, GeodesicUpdateParameterSetsTheSolversUpdate) {
   EXPECT_EQ(plane_a.labels, plane_b.labels);
 }
 
+// The chains' balls are meshed coarsely (40 faces around): local depth reaches about three
+// rings of them at 0.06 of the square root of the area.
 Params test_params() {
   Params p;
   p.iteration.min_part_faces = 50;
   p.iteration.min_part_area_fraction = 0.01;
+  p.local_depth.radius = 0.06;
   return p;
 }
 

@@ -31,16 +31,23 @@ struct SdfParams {
   enum class ConeSpacing { kUniformAngle, kTangentDisk };
   ConeSpacing cone_spacing = ConeSpacing::kTangentDisk;
   // Azimuth origin of the pattern per face: kFaceVertex, the direction centroid -> the face's
-  // first vertex (moves with the mesh under rigid motion); kWorldAxes, CGAL's
-  // Plane_3::base1() of the inward normal (tied to the coordinate axes; for comparing with
-  // CGAL::sdf_values, whose values on thin slabs depend on this phase). Face vertex by
-  // PSB score and invariance: world axes give 0.347 / 0.232 / 0.229 (CD / HD / 1-RI).
-  enum class ConeFrame { kFaceVertex, kWorldAxes };
-  ConeFrame cone_frame = ConeFrame::kFaceVertex;
+  // first vertex (moves with the mesh under rigid motion, but turns when a file lists the
+  // corners from another one, or the other way round); kWorldAxes, CGAL's Plane_3::base1() of
+  // the inward normal (tied to the coordinate axes; for comparing with CGAL::sdf_values, whose
+  // values on thin slabs depend on this phase); kFarthestCorner, the direction centroid -> the
+  // corner farthest from it (ties: the first listed), which neither rigid motion nor the
+  // corners' order or winding changes (cefm's own). Face vertex by PSB score over world axes
+  // (0.347 / 0.232 / 0.229, CD / HD / 1-RI); farthest corner for invariance (docs/METHOD.md).
+  enum class ConeFrame { kFaceVertex, kWorldAxes, kFarthestCorner };
+  ConeFrame cone_frame = ConeFrame::kFarthestCorner;
   // Turns every face's pattern about its axis by this many degrees (0 = as above), as listing
   // a face's corners from another vertex turns it; varying it measures how much a score owes
   // to the pattern's phase (cefm's own; docs/METHOD.md, "Quality protocol").
   double cone_phase_deg = 0.0;
+  // Build each face's cone around its normal filtered at the scale of parts (ConcavityParams;
+  // cefm's own) instead of its own normal (Shapira 2008, the paper): a scan's noise tilts a
+  // face's own normal by several degrees, and the cone with it.
+  bool smoothed_axis = true;
   enum class Outliers { kMedianAbsDeviation, kStdDev, kNone };
   Outliers outliers = Outliers::kMedianAbsDeviation;  // CGAL's rejection rule
   double outlier_mad = 1.5;         // keep |len - median| <= 1.5 MAD (CGAL)
@@ -48,13 +55,14 @@ struct SdfParams {
   bool inverse_angle_weights = true;  // weight rays by 1 / angle to the axis (Shapira 2008)
   double weight_angle_floor_deg = 30.0;  // weights 1 / max(angle, this) (cefm's own, by CGAL r)
   double normalize_alpha = 4.0;     // nsdf = log(x * alpha + 1) / log(alpha + 1) (Shapira 2008)
-  // Bilateral smoothing of the raw SDF over k face rings (Shapira 2008; 0 = off). 1 by PSB
-  // score: dev-set 1-RI 0.229 with the defaults below vs 0.248 with none of them. 2 rings by
-  // the quality protocol (docs/METHOD.md): A / B 1-RI 0.117 / 0.140 against 0.118 / 0.145,
-  // but B's CD 0.203 against 0.202, more one-part cups and 9% more instructions.
-  int smoothing_rings = 1;
+  // Bilateral smoothing of the raw SDF (Shapira 2008) over the faces within this geodesic
+  // distance of each face (and its edge neighbours), times the square root of the mesh's
+  // area; 0 = off. One face ring, what the paper's stages read before, reaches about 0.01 on
+  // the benchmark's meshes of 20K faces; a distance keeps the filter when the same surface is
+  // meshed finer (cefm's own). With one ring, dev-set 1-RI 0.229 against 0.248 unsmoothed.
+  double smoothing_radius = 0.01;
   double smoothing_range_sigma = 0.1;  // bilateral range sigma, relative to the SDF range
-  double smoothing_spatial_sigma = 0.5;  // x rings x mean edge length (cefm's own)
+  double smoothing_spatial_sigma = 0.5;  // x smoothing_radius (cefm's own)
   // Shared ray sets (cefm's own): on a mesh with more faces than this, only this many cast
   // rays, spread evenly along the Morton curve; every other face takes the value of the
   // casting face nearest it along the surface, and the smoothing runs over the casting faces
@@ -121,7 +129,11 @@ struct ConvexityParams {
 
 // Local depth (paper Eq. 7; Lin et al. 2010).
 struct LocalDepthParams {
-  int rings = 3;                    // neighbourhood N3(v) (Sec. 3.2.2)
+  // N(v): the vertices within this geodesic distance of v along edges (and v's one-ring),
+  // times the square root of the mesh's area. The paper's N3(v), three edge rings (Sec.
+  // 3.2.2), reaches about 0.03 on the benchmark's meshes of 20K faces; a distance keeps the
+  // neighbourhood when the same surface is meshed finer (cefm's own).
+  double radius = 0.03;
   // A vertex with more neighbours than this (the apex of a huge fan, the first corner of a
   // fan-triangulated polygon of thousands of corners) is a hub: N_k(v) enters it but does not
   // pass through it, so LD stays local and takes time linear in the mesh. Meshes from
@@ -153,11 +165,27 @@ struct RepairParams {
   double weld_tolerance = 0.0;
 };
 
+// The objects of one file (cefm's own; not in the paper): src/method/objects.h. Components
+// (faces connected over manifold edges) that touch or nest make one object, and each object is
+// segmented on its own, so that its parts do not depend on what else the file holds and
+// identical copies are cut alike; a group of components smaller than min_area_fraction of
+// the largest (an eye, a button) joins the object nearest to it instead of being cut as an
+// object of its own. The merge hierarchy (`--parts`) still spans the whole file.
+struct ObjectParams {
+  bool enabled = true;             // false: the whole file is one object
+  // Components whose surfaces come this close touch (times the file's bounding-box diagonal):
+  // well above rounding, well below any gap a modeller leaves between separate things.
+  double touch_distance = 1e-4;
+  double min_area_fraction = 0.02;  // smaller groups join the object nearest to them
+};
+
 // The loop of Sec. 3.2: split until no part changes, with cefm's own guards
 // (docs/METHOD.md step 8).
 struct IterationParams {
   int max_depth = 6;                // a part is split at most this many times (cefm's own)
-  int min_part_faces = 50;          // both halves of a split need this many faces (cefm's own)
+  // Both halves of a split need this many faces (cefm's own). 1: none, for the area below
+  // does the work at any resolution (50 scored as 30 on the benchmark: the area bound first).
+  int min_part_faces = 1;
   // ... and this fraction of the mesh area (cefm's own, by score). With the boundary
   // refinement and the merge at 0.45, five-phase 1-RI A / B (HD, CD): 0.04 0.1072 / 0.1247
   // (0.123 / 0.126, 0.158 / 0.206); 0.035 0.1065 / 0.1248 (0.123 / 0.128, 0.157 / 0.206);
@@ -165,6 +193,19 @@ struct IterationParams {
   // 0.1064 / 0.1268 (B's HD 0.133), 0.03 0.1080 / 0.1266, 0.02 0.1083 / 0.1259 (HD 0.129 /
   // 0.138, 11.2 parts). 0.035 by A with the merge's 0.45 (docs/METHOD.md, the protocol).
   double min_part_area_fraction = 0.035;
+};
+
+// The surface at the scale of parts (cefm's own; not in the paper): src/method/concavity.h.
+// The crease cut, the boundary refinement, the final merge and the SDF's ray cones read the
+// surface over geodesic disks of `radius` times the square root of its area: face normals
+// filtered with bilateral weights (Zheng, Fu, Au, Tai, IEEE TVCG 2011), so that noise far below
+// the radius averages out while sharp creases stay sharp, and each face's most concave
+// principal curvature over its disk. radius 0: each face's own normal and each edge's own
+// angle, as the method read them before.
+struct ConcavityParams {
+  double radius = 0.02;     // disk radius, x sqrt(area); 0 = each face's own
+  double range_deg = 20.0;  // bilateral range sigma between two normals (degrees)
+  int iterations = 3;       // filter passes, each over the last one's normals
 };
 
 // Cuts along closed concave creases before the final merge (cefm's own; not in the paper):
@@ -179,7 +220,7 @@ struct IterationParams {
 struct CreaseParams {
   bool enabled = true;
   double angle_deg = 30.0;      // a crease edge is concave by more than this (dihedral angle)
-  double weak_angle_deg = 5.0;  // ...or by more than this, next to a crease edge (hysteresis)
+  double weak_angle_deg = 15.0;  // ...or by more than this, next to a crease face (hysteresis)
   double min_region_fraction = 0.01;  // smaller crease regions join a neighbour (area fraction)
   double min_piece_fraction = 0.01;   // smaller pieces of a cut part join a neighbour
 };
@@ -197,7 +238,10 @@ struct CreaseParams {
 // docs/METHOD.md.
 struct RefineParams {
   bool enabled = true;
-  int band_rings = 8;                     // faces within this many rings of a boundary move
+  // Faces within this geodesic distance of a boundary (centroid to centroid), times the
+  // square root of the mesh's area, move; eight face rings, the band's width before, reach
+  // about 0.05 on the benchmark's meshes of 20K faces (cefm's own).
+  double band_width = 0.05;
   double convex_eta = 0.1;                // convex and flat edges' angle weight (Katz and Tal)
   int max_cycles = 5;                     // alpha-expansion sweeps at most
   double min_piece_area_fraction = 0.01;  // smaller parts after the cut join a neighbour
@@ -234,7 +278,7 @@ struct MergeParams {
   // 0.1064 / 0.1268, 0.1065 / 0.1248 (B's HD 0.133 / 0.128); at 0.04, 0.45 / 0.48: 0.1072 /
   // 0.1247, 0.1068 / 0.1279 (B's CD 0.206 / 0.214). Without the refinement 0.18 is best
   // (0.16 / 0.20 lose).
-  double max_concave_fraction = 0.45;
+  double max_concave_fraction = 0.35;
   // Which edges count as concave for kConcaveFraction. kAngle: dihedral angle above
   // concave_angle_deg (dev set 0.143 / 0.143 / 0.197 with 0.18); refining a smooth concave
   // seam shrinks every edge's angle, so a finely meshed smooth model merges into one part
@@ -247,7 +291,7 @@ struct MergeParams {
   // 0.22: 0.147 / 0.151. Curvature by robustness, at 0.001 of kAngle's best 1-RI.
   enum class ConcaveTest { kAngle, kCurvature };
   ConcaveTest concave_test = ConcaveTest::kCurvature;
-  double concave_curvature = 16.0;
+  double concave_curvature = 8.0;
   // With kCurvature, an edge concave by more than this angle counts as concave whatever its
   // curvature: a crease between large faces of a coarse mesh is still a crease (20, 30 and
   // 45 score the same on the dev set).
@@ -280,10 +324,12 @@ struct Params {
   LocalDepthParams local_depth;
   SplitParams split;
   IterationParams iteration;
+  ConcavityParams concavity;
   CreaseParams crease;
   RefineParams refine;
   MergeParams merge;
   RepairParams repair;
+  ObjectParams objects;
 };
 
 // Every parameter as JSON, {"stage": {"name": value, ...}, ...} with keys sorted, as
@@ -292,7 +338,8 @@ std::string params_to_json(const Params& params, int indent = 2);
 
 // Every parameter has a range of valid values, listed beside its name in src/api/params.cpp
 // (e.g. sdf.rays from 1 to 1024, sdf.cone_angle_deg between 0 and 180 exclusive, an enum
-// one of its values); a floating-point value must also be finite.
+// one of its values); a floating-point value must also be finite and, unless it is 0, of
+// normal magnitude (not subnormal).
 
 // Sets one parameter from its name ("sdf.rays") and a JSON value ("12", "0.5", "true").
 // Throws cefm::Error (Kind::kUsage) naming the parameter when the name is unknown, or the

@@ -107,8 +107,9 @@ struct Segmentation {
   std::vector<int32_t> labels;
   std::vector<int32_t> triangle_labels;
   int32_t num_parts = 0;
-  int32_t initial_parts = 0;    // parts after Sec. 3.1
-  int clusters = 0;             // GMM components used
+  int32_t initial_parts = 0;    // parts after Sec. 3.1, over every object
+  int clusters = 0;             // GMM components used (for the object of the most triangles)
+  int32_t objects = 1;          // the file's objects, each segmented on its own
   std::vector<PartInfo> parts;  // per label
   // Per triangle: the raw SDF (mesh units) and its normalised value in [0, 1]; 0 for
   // triangles the repair dropped.

@@ -58,9 +58,10 @@ void visit_params(Params& p, Visitor&& v) {
   v("sdf", "cone_angle_deg", p.sdf.cone_angle_deg, between(0.0, 180.0));
   visit_enum(v, "sdf", "cone_spacing", p.sdf.cone_spacing, 2,
              "0 (uniform in angle), 1 (tangent disk, CGAL-like)");
-  visit_enum(v, "sdf", "cone_frame", p.sdf.cone_frame, 2,
-             "0 (the face's first vertex), 1 (world axes, CGAL)");
+  visit_enum(v, "sdf", "cone_frame", p.sdf.cone_frame, 3,
+             "0 (the face's first vertex), 1 (world axes, CGAL), 2 (its farthest corner)");
   v("sdf", "cone_phase_deg", p.sdf.cone_phase_deg, closed(0.0, 360.0));
+  v("sdf", "smoothed_axis", p.sdf.smoothed_axis, kBool);
   visit_enum(v, "sdf", "outliers", p.sdf.outliers, 3,
              "0 (median absolute deviation), 1 (standard deviation), 2 (none)");
   v("sdf", "outlier_mad", p.sdf.outlier_mad, closed(0.0, 1e6));
@@ -69,7 +70,7 @@ void visit_params(Params& p, Visitor&& v) {
   v("sdf", "weight_angle_floor_deg", p.sdf.weight_angle_floor_deg, closed(0.0, 90.0));
   // Below 1e-6 the normalisation log(1 + alpha x) / log(1 + alpha) loses its precision.
   v("sdf", "normalize_alpha", p.sdf.normalize_alpha, closed(1e-6, 1e6));
-  v("sdf", "smoothing_rings", p.sdf.smoothing_rings, closed(0, 10));
+  v("sdf", "smoothing_radius", p.sdf.smoothing_radius, closed(0.0, 1.0));
   v("sdf", "smoothing_range_sigma", p.sdf.smoothing_range_sigma, above(0.0, 1e6));
   v("sdf", "smoothing_spatial_sigma", p.sdf.smoothing_spatial_sigma, above(0.0, 1e6));
   v("sdf", "max_casting_faces", p.sdf.max_casting_faces, closed(0, kIntMax));
@@ -97,7 +98,7 @@ void visit_params(Params& p, Visitor&& v) {
   v("parts", "min_area_fraction", p.parts.min_area_fraction, closed(0.0, 1.0));
   v("convexity", "threshold", p.convexity.threshold, closed(0.0, 1.0));  // C(P) is in [0, 1]
   v("convexity", "degenerate_hull_ratio", p.convexity.degenerate_hull_ratio, closed(0.0, 1.0));
-  v("local_depth", "rings", p.local_depth.rings, closed(1, 10));
+  v("local_depth", "radius", p.local_depth.radius, closed(0.0, 1.0));
   v("local_depth", "hub_valence", p.local_depth.hub_valence, closed(1, kIntMax));
   v("split", "samples", p.split.samples, closed(2, 1000));
   v("split", "top_pairs", p.split.top_pairs, closed(1, 1000000));
@@ -111,13 +112,16 @@ void visit_params(Params& p, Visitor&& v) {
   v("iteration", "max_depth", p.iteration.max_depth, closed(0, 64));
   v("iteration", "min_part_faces", p.iteration.min_part_faces, closed(1, kIntMax));
   v("iteration", "min_part_area_fraction", p.iteration.min_part_area_fraction, closed(0.0, 1.0));
+  v("concavity", "radius", p.concavity.radius, closed(0.0, 1.0));
+  v("concavity", "range_deg", p.concavity.range_deg, above(0.0, 180.0));
+  v("concavity", "iterations", p.concavity.iterations, closed(0, 100));
   v("crease", "enabled", p.crease.enabled, kBool);
   v("crease", "angle_deg", p.crease.angle_deg, closed(0.0, 180.0));
   v("crease", "weak_angle_deg", p.crease.weak_angle_deg, closed(0.0, 180.0));
   v("crease", "min_region_fraction", p.crease.min_region_fraction, closed(0.0, 1.0));
   v("crease", "min_piece_fraction", p.crease.min_piece_fraction, closed(0.0, 1.0));
   v("refine", "enabled", p.refine.enabled, kBool);
-  v("refine", "band_rings", p.refine.band_rings, closed(1, 64));
+  v("refine", "band_width", p.refine.band_width, above(0.0, 1.0));
   v("refine", "convex_eta", p.refine.convex_eta, closed(0.0, 1e6));
   v("refine", "max_cycles", p.refine.max_cycles, closed(1, 10000));
   v("refine", "min_piece_area_fraction", p.refine.min_piece_area_fraction, closed(0.0, 1.0));
@@ -138,6 +142,9 @@ void visit_params(Params& p, Visitor&& v) {
   v("merge", "parts", p.merge.parts, closed(0, kIntMax));
   v("merge", "min_parts", p.merge.min_parts, closed(0, kIntMax));
   v("merge", "max_parts", p.merge.max_parts, closed(0, kIntMax));
+  v("objects", "enabled", p.objects.enabled, kBool);
+  v("objects", "touch_distance", p.objects.touch_distance, closed(0.0, 0.01));
+  v("objects", "min_area_fraction", p.objects.min_area_fraction, closed(0.0, 1.0));
   // A weld beyond 1% of the diagonal joins features, not seams.
   v("repair", "weld_tolerance", p.repair.weld_tolerance, closed(0.0, 0.01));
 }
@@ -171,7 +178,9 @@ std::string range_text(const Range<T>& r) {
 template <typename T>
 bool in_range(const Range<T>& r, T x) {
   if constexpr (std::is_floating_point_v<T>) {
-    if (!std::isfinite(x)) return false;
+    // Subnormal values are out: threads that flush them to zero (Embree's, and the task
+    // arenas they leave behind) would read them as 0.
+    if (!std::isfinite(x) || std::fpclassify(x) == FP_SUBNORMAL) return false;
     return (r.lo_open ? x > r.lo : x >= r.lo) && (r.hi_open ? x < r.hi : x <= r.hi);
   } else {
     return x >= r.lo && x <= r.hi;

@@ -47,7 +47,10 @@ SdfValues sdf(const Mesh& mesh, const Params& params, const SegmentOptions& opti
     steps::MeshState state(detail::step_input(mesh), params, options);
     return with_threads(options.threads, [&] {
       steps::prepare(state);
-      steps::shape_diameter(state);
+      for (auto& object : state.objects) {
+        steps::object_prepare(state, *object);
+        steps::shape_diameter(state, *object);
+      }
       return steps::sdf_values(state);
     });
   });
@@ -102,6 +105,7 @@ std::string to_json(const Segmentation& s, int indent) {
   j["faces"] = s.faces;
   j["triangles"] = s.triangles;
   j["stage"] = stage_name(s.stage);
+  j["objects"] = s.objects;
   j["clusters"] = s.clusters;
   j["initial_parts"] = s.initial_parts;
   j["parts"] = s.num_parts;

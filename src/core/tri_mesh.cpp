@@ -402,19 +402,17 @@ std::vector<std::string> RepairLog::messages() const {
   if (dropped_unreferenced) m.push_back("dropped " + std::to_string(dropped_unreferenced) +
                                         " unreferenced vertices");
   if (flipped_faces) m.push_back("flipped " + std::to_string(flipped_faces) +
-                                 " faces to one outward orientation");
+                                 " faces to agree with their neighbours");
   return m;
 }
 
 namespace {
 
 // Per face, the faces across its edges shared by exactly two faces, and whether the two run
-// the edge the same way (then one of them must flip); `closed` per face: none of its edges
-// is a boundary or shared by more than two faces.
+// the edge the same way (then one of them must flip).
 struct EdgeAdjacency {
   std::vector<std::array<int32_t, 3>> across;  // -1: none
   std::vector<std::array<uint8_t, 3>> same;
-  std::vector<uint8_t> closed;
 };
 
 EdgeAdjacency edge_adjacency(const TriMesh& mesh) {
@@ -428,7 +426,6 @@ EdgeAdjacency edge_adjacency(const TriMesh& mesh) {
   EdgeAdjacency adj;
   adj.across.assign(nf, {-1, -1, -1});
   adj.same.assign(nf, {0, 0, 0});
-  adj.closed.assign(nf, 1);
   auto link = [&adj](int32_t f, int32_t g, bool same) {
     const size_t uf = static_cast<size_t>(f);
     for (size_t k = 0; k < 3; ++k) {
@@ -446,27 +443,44 @@ EdgeAdjacency edge_adjacency(const TriMesh& mesh) {
       const bool same = forward(x) == forward(y);
       link(x / 3, y / 3, same);
       link(y / 3, x / 3, same);
-    } else {
-      for (size_t k = i; k < j; ++k) adj.closed[static_cast<size_t>(sides[k].corner / 3)] = 0;
     }
     i = j;
   }
   return adj;
 }
 
-// Six times the signed volume of the cone from the origin over the triangle.
-double cone_volume6(const TriMesh& mesh, const Tri& t) {
-  return mesh.position(t[0]).dot(mesh.position(t[1]).cross(mesh.position(t[2])));
-}
 
 }  // namespace
+
+int32_t manifold_component_count(const TriMesh& mesh) {
+  const size_t nf = static_cast<size_t>(mesh.num_faces());
+  const EdgeAdjacency adj = edge_adjacency(mesh);
+  std::vector<uint8_t> seen(nf, 0);
+  std::vector<int32_t> stack;
+  int32_t count = 0;
+  for (size_t seed = 0; seed < nf; ++seed) {
+    if (seen[seed]) continue;
+    ++count;
+    seen[seed] = 1;
+    stack.assign(1, static_cast<int32_t>(seed));
+    while (!stack.empty()) {
+      const size_t f = static_cast<size_t>(stack.back());
+      stack.pop_back();
+      for (int32_t g : adj.across[f]) {
+        if (g < 0 || seen[static_cast<size_t>(g)]) continue;
+        seen[static_cast<size_t>(g)] = 1;
+        stack.push_back(g);
+      }
+    }
+  }
+  return count;
+}
 
 Repaired orient_faces(const TriMesh& mesh) {
   const size_t nf = static_cast<size_t>(mesh.num_faces());
   const EdgeAdjacency adj = edge_adjacency(mesh);
   std::vector<int8_t> flip(nf, -1);  // -1 unvisited, else 0 or 1
   std::vector<int32_t> component, stack;
-  double closed_volume6 = 0.0, closed_magnitude6 = 0.0;
   for (size_t seed = 0; seed < nf; ++seed) {
     if (flip[seed] >= 0) continue;
     flip[seed] = 0;
@@ -484,35 +498,22 @@ Repaired orient_faces(const TriMesh& mesh) {
       }
     }
     // The orientation most of the component's area has.
-    double flipped_area = 0.0, area = 0.0, volume6 = 0.0, magnitude6 = 0.0;
-    bool closed = true;
+    double flipped_area = 0.0, area = 0.0;
     for (int32_t f : component) {
       const Tri& t = mesh.triangles()[static_cast<size_t>(f)];
       const double a =
           (mesh.position(t[1]) - mesh.position(t[0])).cross(mesh.position(t[2]) - mesh.position(t[0])).norm();
       area += a;
       if (flip[static_cast<size_t>(f)]) flipped_area += a;
-      const double cone = cone_volume6(mesh, t);
-      volume6 += flip[static_cast<size_t>(f)] ? -cone : cone;
-      magnitude6 += std::abs(cone);
-      closed = closed && adj.closed[static_cast<size_t>(f)];
     }
-    const bool invert = 2.0 * flipped_area > area;
-    if (invert) {
+    if (2.0 * flipped_area > area) {
       for (int32_t f : component) flip[static_cast<size_t>(f)] ^= 1;
-      volume6 = -volume6;
-    }
-    if (closed) {
-      closed_volume6 += volume6;
-      closed_magnitude6 += magnitude6;
     }
   }
-  // Flat closed shells (both sides of a sheet) enclose no volume: their sign is rounding.
-  const bool inside_out = closed_volume6 < -1e-9 * closed_magnitude6;
   std::vector<Tri> tris = mesh.triangles();
   Repaired out;
   for (size_t f = 0; f < nf; ++f) {
-    if ((flip[f] != 0) != inside_out) {
+    if (flip[f] != 0) {
       std::swap(tris[f][1], tris[f][2]);
       ++out.changed;
     }

@@ -101,12 +101,15 @@ Repaired split_non_manifold_vertices(const TriMesh& mesh);
 Repaired drop_unreferenced_vertices(const TriMesh& mesh);
 // Orients faces consistently (face order and count unchanged; `changed` = faces flipped):
 // within each component over edges shared by exactly two faces, faces take one orientation,
-// the one most of the component's area already has (ties: its first face's); then, when the
-// closed components (every edge shared by two faces) enclose a negative signed volume in
-// all, every face is flipped: the mesh was inside out. A closed shell inside another with
-// inward normals (a cavity) keeps them; a non-orientable component keeps its faces' own
-// orientation where the walk meets a contradiction.
+// the one most of the component's area already has (ties: its first face's). A
+// non-orientable component keeps its faces' own orientation where the walk meets a
+// contradiction. Which way each component then faces is the method's to decide
+// (method/objects.h: outward, by volume and nesting or by visibility).
 Repaired orient_faces(const TriMesh& mesh);
+
+// The number of components over edges shared by exactly two faces (Topology::face_component's
+// count), without building a topology.
+int32_t manifold_component_count(const TriMesh& mesh);
 
 // What `repair_for_segmentation` did, step by step, for warnings.
 struct RepairLog {

@@ -1,8 +1,12 @@
 // Cuts along closed concave creases (method/creases.h).
 #include "method/creases.h"
 
+#include <algorithm>
+#include <limits>
+#include <queue>
 #include <stdexcept>
 #include <unordered_map>
+#include <utility>
 
 #include "core/labels.h"
 #include "core/region_graph.h"
@@ -13,29 +17,23 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-bool concave_by(const Topology& topo, size_t e, double degrees) {
-  return topo.edge_face_count[e] == 2 && topo.edge_kinds[e] == EdgeKind::kConcave &&
-         topo.edge_angles[e] > degrees * kPi / 180.0;
-}
-
-// Face components over manifold edges that are not crease edges, 0..n-1 by smallest face.
-std::vector<int32_t> components_between(const Topology& topo, const std::vector<uint8_t>& cut) {
+// Per face, the component over manifold edges of the faces off the creases, 0..n-1 by
+// smallest face; -1 on a crease.
+std::vector<int32_t> components_off(const Topology& topo, const std::vector<uint8_t>& crease) {
   const int32_t nf = topo.num_faces();
   std::vector<int32_t> comp(static_cast<size_t>(nf), -1);
   std::vector<int32_t> stack;
   int32_t next = 0;
   for (int32_t seed = 0; seed < nf; ++seed) {
-    if (comp[static_cast<size_t>(seed)] >= 0) continue;
+    if (crease[static_cast<size_t>(seed)] || comp[static_cast<size_t>(seed)] >= 0) continue;
     comp[static_cast<size_t>(seed)] = next;
     stack.assign(1, seed);
     while (!stack.empty()) {
-      const size_t f = static_cast<size_t>(stack.back());
+      const int32_t f = stack.back();
       stack.pop_back();
       for (int s = 0; s < 3; ++s) {
-        const int32_t g = topo.face_neighbors[f][static_cast<size_t>(s)];
-        const size_t e = static_cast<size_t>(topo.face_edges[f][static_cast<size_t>(s)]);
-        if (g < 0 || topo.edge_face_count[e] != 2 || cut[e]) continue;
-        if (comp[static_cast<size_t>(g)] >= 0) continue;
+        const int32_t g = manifold_neighbor(topo, f, s);
+        if (g < 0 || crease[static_cast<size_t>(g)] || comp[static_cast<size_t>(g)] >= 0) continue;
         comp[static_cast<size_t>(g)] = next;
         stack.push_back(g);
       }
@@ -43,6 +41,43 @@ std::vector<int32_t> components_between(const Topology& topo, const std::vector<
     ++next;
   }
   return comp;
+}
+
+// Every face without a component (-1) takes the one nearest to it along the surface (Dijkstra
+// from all labelled faces over manifold edges, steps of centroid distance; ties: the face
+// settled first). Faces no labelled face reaches share one new component.
+void assign_nearest(const Topology& topo, std::vector<int32_t>& comp) {
+  const size_t nf = comp.size();
+  using Item = std::pair<double, int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  std::vector<double> dist(nf, std::numeric_limits<double>::infinity());
+  int32_t next = 0;
+  for (size_t f = 0; f < nf; ++f) {
+    if (comp[f] < 0) continue;
+    next = std::max(next, comp[f] + 1);
+    dist[f] = 0.0;
+    heap.emplace(0.0, static_cast<int32_t>(f));
+  }
+  while (!heap.empty()) {
+    const auto [d, f] = heap.top();
+    heap.pop();
+    if (d > dist[static_cast<size_t>(f)]) continue;
+    for (int s = 0; s < 3; ++s) {
+      const int32_t g = manifold_neighbor(topo, f, s);
+      if (g < 0) continue;
+      const size_t ug = static_cast<size_t>(g);
+      const double dg =
+          d + (topo.face_centroids[ug] - topo.face_centroids[static_cast<size_t>(f)]).norm();
+      if (dg < dist[ug]) {
+        dist[ug] = dg;
+        comp[ug] = comp[static_cast<size_t>(f)];
+        heap.emplace(dg, g);
+      }
+    }
+  }
+  for (int32_t& c : comp) {
+    if (c < 0) c = next;
+  }
 }
 
 // Sizes and shared boundary lengths of the regions of `labels` (0..n-1); `weight(e)` gives
@@ -76,30 +111,35 @@ std::vector<int32_t> absorbed(RegionGraph<double>& graph, std::vector<RegionSize
 
 }  // namespace
 
-std::vector<uint8_t> crease_edges(const Topology& topo, const CreaseParams& params) {
-  const size_t ne = static_cast<size_t>(topo.num_edges());
-  std::vector<uint8_t> crease(ne, 0);
-  std::vector<int32_t> queue;
-  for (size_t e = 0; e < ne; ++e) {
-    if (concave_by(topo, e, params.angle_deg)) {
-      crease[e] = 1;
-      queue.push_back(static_cast<int32_t>(e));
+std::vector<uint8_t> crease_faces(const Topology& topo, const std::vector<double>& concavity,
+                                  const CreaseParams& params) {
+  const size_t nf = static_cast<size_t>(topo.num_faces());
+  if (concavity.size() != nf) {
+    throw std::invalid_argument("crease_faces: one concavity per face needed");
+  }
+  const double strong = params.angle_deg * kPi / 180.0;
+  const double weak = std::min(params.weak_angle_deg, params.angle_deg) * kPi / 180.0;
+  std::vector<uint8_t> crease(nf, 0);
+  std::vector<int32_t> stack;
+  for (size_t f = 0; f < nf; ++f) {
+    if (concavity[f] > strong) {
+      crease[f] = 1;
+      stack.push_back(static_cast<int32_t>(f));
     }
   }
-  if (!(params.weak_angle_deg < params.angle_deg)) return crease;
-  // Hysteresis: weakly concave edges that meet a crease edge at a vertex join it, and so on.
-  while (!queue.empty()) {
-    const size_t e = static_cast<size_t>(queue.back());
-    queue.pop_back();
-    for (int32_t v : topo.edge_vertices[e]) {
-      for (const int32_t* f = topo.vertex_faces.begin(v); f != topo.vertex_faces.end(v); ++f) {
-        for (int32_t g : topo.face_edges[static_cast<size_t>(*f)]) {
-          const size_t ug = static_cast<size_t>(g);
-          if (crease[ug] || !concave_by(topo, ug, params.weak_angle_deg)) continue;
-          const auto& ev = topo.edge_vertices[ug];
-          if (ev[0] != v && ev[1] != v) continue;
+  // Hysteresis: faces concave beyond the weak angle that touch the crease (share a corner
+  // with one of its faces) join it.
+  while (!stack.empty()) {
+    const int32_t f = stack.back();
+    stack.pop_back();
+    // Its corners are the ends of its edges.
+    for (int32_t e : topo.face_edges[static_cast<size_t>(f)]) {
+      for (int32_t v : topo.edge_vertices[static_cast<size_t>(e)]) {
+        for (const int32_t* g = topo.vertex_faces.begin(v); g != topo.vertex_faces.end(v); ++g) {
+          const size_t ug = static_cast<size_t>(*g);
+          if (crease[ug] || !(concavity[ug] > weak)) continue;
           crease[ug] = 1;
-          queue.push_back(g);
+          stack.push_back(*g);
         }
       }
     }
@@ -107,11 +147,14 @@ std::vector<uint8_t> crease_edges(const Topology& topo, const CreaseParams& para
   return crease;
 }
 
-std::vector<int32_t> crease_regions(const Topology& topo, const CreaseParams& params) {
+std::vector<int32_t> crease_regions(const Topology& topo, const std::vector<double>& concavity,
+                                    const CreaseParams& params) {
+  std::vector<int32_t> regions = components_off(topo, crease_faces(topo, concavity, params));
+  assign_nearest(topo, regions);
   PartsParams small;
   small.min_faces = 0;
   small.min_area_fraction = params.min_region_fraction;
-  return merge_small_parts(topo, components_between(topo, crease_edges(topo, params)), small);
+  return merge_small_parts(topo, regions, small);
 }
 
 std::vector<int32_t> split_at_creases(const Topology& topo, const std::vector<int32_t>& labels,

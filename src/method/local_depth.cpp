@@ -3,6 +3,8 @@
 #include "core/parallel.h"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <limits>
 #include <utility>
 #include <stdexcept>
@@ -14,16 +16,17 @@ namespace {
 void check_inputs(const TriMesh& mesh, const Topology& topo, const LocalDepthParams& params) {
   if (topo.num_vertices() != mesh.num_vertices() || topo.num_faces() != mesh.num_faces())
     throw std::invalid_argument("local_depth: topology does not match the mesh");
-  if (params.rings < 1) throw std::invalid_argument("local_depth: rings must be >= 1");
+  if (!(params.radius >= 0.0) || !std::isfinite(params.radius))
+    throw std::invalid_argument("local_depth: radius must be finite and >= 0");
 }
 
-// max over u in ring, u != v, of n . (u - v); 0 when the ring holds only v.
+// max over u in ball, u != v, of n . (u - v); 0 when the ball holds only v.
 template <typename PositionOf>
-double depth_over(int32_t v, const Vec3& n, const Vec3& pv, const std::vector<int32_t>& ring,
+double depth_over(int32_t v, const Vec3& n, const Vec3& pv, const std::vector<int32_t>& ball,
                   const PositionOf& position_of) {
   double best = -std::numeric_limits<double>::infinity();
   bool any = false;
-  for (int32_t u : ring) {
+  for (int32_t u : ball) {
     if (u == v) continue;
     best = std::max(best, n.dot(position_of(u) - pv));
     any = true;
@@ -31,7 +34,44 @@ double depth_over(int32_t v, const Vec3& n, const Vec3& pv, const std::vector<in
   return any ? best : 0.0;
 }
 
-// Chunks large enough that the per-chunk scratch (#V marks) stays small beside the work.
+// The geodesic ball of v: the vertices whose shortest path along edges from v is at most
+// `radius`, and v's one-ring whatever its length, found by Dijkstra over `adj` (row u: u's
+// neighbours), not passing through vertices of more than `pass_limit` neighbours other than
+// v. `dist` (one entry per vertex, +inf on entry) is restored on exit; `ball` gets the
+// vertices, v first.
+template <typename PositionOf>
+void geodesic_ball(const Csr& adj, int32_t v, double radius, int32_t pass_limit,
+                   const PositionOf& position_of, std::vector<double>& dist,
+                   std::vector<int32_t>& ball) {
+  using Item = std::pair<double, int32_t>;
+  std::vector<Item> heap;  // a min-heap by (distance, vertex)
+  ball.clear();
+  dist[static_cast<size_t>(v)] = 0.0;
+  heap.emplace_back(0.0, v);
+  std::vector<int32_t> touched{v};
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), std::greater<Item>());
+    const auto [d, u] = heap.back();
+    heap.pop_back();
+    if (d > dist[static_cast<size_t>(u)]) continue;
+    ball.push_back(u);
+    if (u != v && adj.size(u) > pass_limit) continue;
+    const Vec3& pu = position_of(u);
+    for (const int32_t* w = adj.begin(u); w != adj.end(u); ++w) {
+      const double dw = d + (position_of(*w) - pu).norm();
+      if (!(dw <= radius) && u != v) continue;
+      if (dw < dist[static_cast<size_t>(*w)]) {
+        if (std::isinf(dist[static_cast<size_t>(*w)])) touched.push_back(*w);
+        dist[static_cast<size_t>(*w)] = dw;
+        heap.emplace_back(dw, *w);
+        std::push_heap(heap.begin(), heap.end(), std::greater<Item>());
+      }
+    }
+  }
+  for (int32_t u : touched) dist[static_cast<size_t>(u)] = std::numeric_limits<double>::infinity();
+}
+
+// Chunks large enough that the per-chunk scratch (#V distances) stays small beside the work.
 size_t grain_for(size_t n) { return std::max<size_t>(1024, n / 64); }
 
 }  // namespace
@@ -41,14 +81,16 @@ std::vector<double> local_depth(const TriMesh& mesh, const Topology& topo,
   check_inputs(mesh, topo, params);
   const auto nv = static_cast<size_t>(mesh.num_vertices());
   std::vector<double> out(nv, 0.0);
+  const double radius = params.radius * std::sqrt(topo.total_area);
   auto position_of = [&mesh](int32_t u) -> const Vec3& { return mesh.position(u); };
   parallel_for(nv, grain_for(nv), [&](size_t begin, size_t end) {
-    std::vector<int32_t> mark(nv, -1), ring;
+    std::vector<double> dist(nv, std::numeric_limits<double>::infinity());
+    std::vector<int32_t> ball;
     for (size_t i = begin; i < end; ++i) {
       const auto v = static_cast<int32_t>(i);
-      k_ring(topo, v, params.rings, mark, ring, /*sorted=*/false,  // a max: order is moot
-             params.hub_valence);
-      out[i] = depth_over(v, topo.vertex_normals[i], mesh.position(v), ring, position_of);
+      geodesic_ball(topo.vertex_neighbors, v, radius, params.hub_valence, position_of, dist,
+                    ball);
+      out[i] = depth_over(v, topo.vertex_normals[i], mesh.position(v), ball, position_of);
     }
   });
   return out;
@@ -94,33 +136,18 @@ std::vector<double> local_depth_in_part(const TriMesh& mesh, const Topology& top
   adj.items.reserve(arcs.size());
   for (const auto& a : arcs) adj.items.push_back(a.second);
 
+  const double radius = params.radius * std::sqrt(topo.total_area);
   auto position_of = [&](int32_t u) -> const Vec3& { return mesh.position(verts[u]); };
   const auto count = static_cast<size_t>(n);
   parallel_for(count, grain_for(count), [&](size_t begin, size_t end) {
-    std::vector<char> seen(count, 0);
-    std::vector<int32_t> ring;
+    std::vector<double> dist(count, std::numeric_limits<double>::infinity());
+    std::vector<int32_t> ball;
     for (size_t i = begin; i < end; ++i) {
       const auto v = static_cast<int32_t>(i);
-      // Breadth-first over the part's edges, k rings deep, not through hubs.
-      ring.assign(1, v);
-      seen[i] = 1;
-      size_t first = 0;
-      for (int r = 0; r < params.rings; ++r) {
-        const size_t last = ring.size();
-        for (size_t j = first; j < last; ++j) {
-          if (j > 0 && adj.size(ring[j]) > params.hub_valence) continue;
-          for (const int32_t* w = adj.begin(ring[j]); w != adj.end(ring[j]); ++w)
-            if (!seen[static_cast<size_t>(*w)]) {
-              seen[static_cast<size_t>(*w)] = 1;
-              ring.push_back(*w);
-            }
-        }
-        first = last;
-      }
-      for (int32_t u : ring) seen[static_cast<size_t>(u)] = 0;
+      geodesic_ball(adj, v, radius, params.hub_valence, position_of, dist, ball);
       const int32_t g = verts[i];
       out[static_cast<size_t>(g)] =
-          depth_over(v, topo.vertex_normals[static_cast<size_t>(g)], mesh.position(g), ring,
+          depth_over(v, topo.vertex_normals[static_cast<size_t>(g)], mesh.position(g), ball,
                      position_of);
     }
   });

@@ -13,6 +13,7 @@
 #include <tuple>
 #include <utility>
 
+#include "core/gaps.h"
 #include "core/parallel.h"
 #include "core/region_graph.h"
 
@@ -79,11 +80,12 @@ int32_t check_merge_input(const TriMesh& mesh, const Topology& topo,
 }
 
 // What one manifold edge e between two parts adds to their shared boundary.
-MergeBoundary edge_boundary(const TriMesh& mesh, const Topology& topo, size_t e,
+MergeBoundary edge_boundary(const TriMesh& mesh, const Topology& topo, const EdgeAngles& angles,
+                            size_t e,
                             const std::vector<double>& local_depth, const MergeParams& mp) {
   const double len = topo.edge_lengths[e];
-  const double angle = topo.edge_angles[e];
-  const EdgeKind kind = topo.edge_kinds[e];
+  const double angle = angles.angles[e];
+  const EdgeKind kind = angles.kinds[e];
   MergeBoundary b;
   b.length = len;
   b.edges = 1;
@@ -109,6 +111,7 @@ MergeBoundary edge_boundary(const TriMesh& mesh, const Topology& topo, size_t e,
 
 // Shared boundaries of the parts, summed per pair of labels in edge order.
 RegionGraph<MergeBoundary> boundary_graph(const TriMesh& mesh, const Topology& topo,
+                                          const EdgeAngles& angles,
                                           const std::vector<int32_t>& labels, int32_t n,
                                           const std::vector<double>& local_depth,
                                           const MergeParams& mp) {
@@ -118,7 +121,7 @@ RegionGraph<MergeBoundary> boundary_graph(const TriMesh& mesh, const Topology& t
     if (topo.edge_face_count[ue] != 2) continue;
     const int32_t la = labels[static_cast<size_t>(topo.edge_faces[ue][0])];
     const int32_t lb = labels[static_cast<size_t>(topo.edge_faces[ue][1])];
-    if (la != lb) graph.add(la, lb, edge_boundary(mesh, topo, ue, local_depth, mp));
+    if (la != lb) graph.add(la, lb, edge_boundary(mesh, topo, angles, ue, local_depth, mp));
   }
   return graph;
 }
@@ -205,158 +208,6 @@ void greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<i
     // The merged part's boundaries are new.
     push_pairs(c.a, false);
   }
-}
-
-// The smallest distance found between two pieces (RegionGraph's sum is the minimum here).
-struct Gap {
-  double d = std::numeric_limits<double>::infinity();
-  Gap& operator+=(const Gap& o) {
-    d = std::min(d, o.d);
-    return *this;
-  }
-};
-
-// Candidate gaps between the pieces (`piece` per input label: the name of its part after the
-// boundary merges, -1 without faces), from vertex positions on uniform grids: first every
-// (vertex, piece) point against every point in its and the neighbouring cells, a cell being
-// diagonal / sqrt(#points), so that a gap below the cell size is exact; then cells twice as
-// large each round, until the pieces form one connected graph (at the latest when one cell
-// spans the mesh), comparing one point per cell and piece (its first) between pieces not yet
-// connected, and then, for each pair of pieces, the two closest such groups point by point
-// (up to 2^22 distances). A gap found on a coarse grid is an upper bound of the true one,
-// exact when the closest points lie in the groups compared. Pieces sharing a vertex have gap
-// 0. About linear in the points per round, rounds logarithmic in the points.
-RegionGraph<Gap> proximity_graph(const TriMesh& mesh, const std::vector<int32_t>& labels,
-                                 const std::vector<int32_t>& piece, int32_t num_pieces,
-                                 const std::function<void()>& interrupt) {
-  const int32_t n = static_cast<int32_t>(piece.size());
-  RegionGraph<Gap> graph(n);
-  // Distinct (vertex, piece) points, in vertex order.
-  std::vector<std::pair<int32_t, int32_t>> points;
-  points.reserve(labels.size() * 3);
-  for (size_t f = 0; f < labels.size(); ++f) {
-    const int32_t p = piece[static_cast<size_t>(labels[f])];
-    for (int32_t v : mesh.triangles()[f]) points.emplace_back(v, p);
-  }
-  std::sort(points.begin(), points.end());
-  points.erase(std::unique(points.begin(), points.end()), points.end());
-  std::vector<int32_t> component(static_cast<size_t>(n));
-  std::iota(component.begin(), component.end(), 0);
-  std::function<int32_t(int32_t)> root = [&](int32_t x) {
-    while (component[static_cast<size_t>(x)] != x) {
-      component[static_cast<size_t>(x)] =
-          component[static_cast<size_t>(component[static_cast<size_t>(x)])];
-      x = component[static_cast<size_t>(x)];
-    }
-    return x;
-  };
-  int32_t components = num_pieces;
-  auto link = [&](int32_t a, int32_t b, double d) {
-    graph.add(a, b, Gap{d});
-    const int32_t ra = root(a), rb = root(b);
-    if (ra != rb) {
-      component[static_cast<size_t>(std::max(ra, rb))] = std::min(ra, rb);
-      --components;
-    }
-  };
-  // Shared vertices.
-  for (size_t i = 1; i < points.size(); ++i) {
-    if (points[i].first == points[i - 1].first) link(points[i - 1].second, points[i].second, 0.0);
-  }
-  const auto& box = mesh.check().bbox;
-  const Eigen::Vector3d lo = box.min;
-  const double diagonal = std::max(box.diagonal(), std::numeric_limits<double>::min());
-  double cell = diagonal / std::sqrt(static_cast<double>(std::max<size_t>(points.size(), 1)));
-  using Key = std::array<int64_t, 3>;
-  auto distance = [&](size_t i, size_t j) {
-    return (mesh.position(points[i].first) - mesh.position(points[j].first)).norm();
-  };
-  for (bool first = true; components > 1; first = false, cell *= 2.0) {
-    if (interrupt) interrupt();
-    // Every point by cell, then piece, then index; a run is one piece's points in one cell.
-    std::vector<std::pair<Key, int32_t>> cells;
-    cells.reserve(points.size());
-    for (size_t i = 0; i < points.size(); ++i) {
-      const Eigen::Vector3d x = (mesh.position(points[i].first) - lo) / cell;
-      cells.emplace_back(Key{static_cast<int64_t>(std::floor(x.x())),
-                             static_cast<int64_t>(std::floor(x.y())),
-                             static_cast<int64_t>(std::floor(x.z()))},
-                         static_cast<int32_t>(i));
-    }
-    auto piece_at = [&](size_t c) { return points[static_cast<size_t>(cells[c].second)].second; };
-    std::sort(cells.begin(), cells.end(), [&](const auto& x, const auto& y) {
-      const int32_t px = points[static_cast<size_t>(x.second)].second;
-      const int32_t py = points[static_cast<size_t>(y.second)].second;
-      return std::tie(x.first, px, x.second) < std::tie(y.first, py, y.second);
-    });
-    std::vector<std::pair<size_t, size_t>> runs;  // [begin, end) in `cells`
-    std::map<Key, std::pair<size_t, size_t>> range;  // a cell's runs
-    for (size_t i = 0; i < cells.size();) {
-      size_t j = i;
-      while (j < cells.size() && cells[j].first == cells[i].first && piece_at(j) == piece_at(i)) ++j;
-      const auto [it, inserted] = range.emplace(cells[i].first, std::make_pair(runs.size(), runs.size()));
-      static_cast<void>(inserted);
-      runs.emplace_back(i, j);
-      it->second.second = runs.size();
-      i = j;
-    }
-    // The exact smallest distance between two runs' points.
-    size_t work = 0;
-    auto exact = [&](size_t ra, size_t rb) {
-      double best = std::numeric_limits<double>::infinity();
-      for (size_t i = runs[ra].first; i < runs[ra].second; ++i) {
-        for (size_t j = runs[rb].first; j < runs[rb].second; ++j) {
-          if (interrupt && ++work % (1 << 20) == 0) interrupt();
-          best = std::min(best, distance(static_cast<size_t>(cells[i].second),
-                                         static_cast<size_t>(cells[j].second)));
-        }
-      }
-      return best;
-    };
-    // Per pair of pieces: the smallest distance found and the two runs it was found between.
-    struct Found {
-      double d;
-      size_t ra, rb;
-    };
-    std::map<std::pair<int32_t, int32_t>, Found> found;
-    for (const auto& [key, r] : range) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dz = -1; dz <= 1; ++dz) {
-            const Key other{key[0] + dx, key[1] + dy, key[2] + dz};
-            if (other < key) continue;
-            const auto it = range.find(other);
-            if (it == range.end()) continue;
-            for (size_t a = r.first; a < r.second; ++a) {
-              const int32_t pa = piece_at(runs[a].first);
-              for (size_t b = other == key ? a + 1 : it->second.first; b < it->second.second; ++b) {
-                const int32_t pb = piece_at(runs[b].first);
-                if (pa == pb || (!first && root(pa) == root(pb))) continue;
-                // The finest grid compares every point; coarser ones each run's first point.
-                const double d = first ? exact(a, b)
-                                       : distance(static_cast<size_t>(cells[runs[a].first].second),
-                                                  static_cast<size_t>(cells[runs[b].first].second));
-                const auto pair = std::minmax(pa, pb);
-                const auto [slot, inserted] = found.emplace(pair, Found{d, a, b});
-                if (!inserted && d < slot->second.d) slot->second = Found{d, a, b};
-              }
-            }
-          }
-        }
-      }
-    }
-    for (auto& [pair, f] : found) {
-      // On a coarse grid, the closest two runs compared point by point (when not too large).
-      if (!first) {
-        const size_t na = runs[f.ra].second - runs[f.ra].first;
-        const size_t nb = runs[f.rb].second - runs[f.rb].first;
-        if (na * nb <= (size_t{1} << 22)) f.d = std::min(f.d, exact(f.ra, f.rb));
-      }
-      link(pair.first, pair.second, f.d);
-    }
-    if (cell > 4.0 * diagonal) break;  // every point was in a neighbouring cell of every other
-  }
-  return graph;
 }
 
 // (gap + min(size_a, size_b)) / mesh diagonal: the closer and the smaller the smaller side,
@@ -540,19 +391,52 @@ std::vector<int32_t> cut_groups(const std::vector<MergeStep>& hierarchy, int ste
   return group;
 }
 
-MergeResult merge_parts(const TriMesh& mesh, const Topology& topo,
-                        const std::vector<int32_t>& labels, const std::vector<double>& local_depth,
-                        const Params& params, const std::function<void()>& interrupt) {
+BoundaryMerges boundary_merges(const TriMesh& mesh, const Topology& topo, const EdgeAngles& angles,
+                               const std::vector<int32_t>& labels,
+                               const std::vector<double>& local_depth, const Params& params,
+                               const std::function<void()>& interrupt) {
   const int32_t n = check_merge_input(mesh, topo, labels, local_depth, params.merge);
-  MergeResult out;
+  if (angles.angles.size() != static_cast<size_t>(topo.num_edges()) ||
+      angles.kinds.size() != static_cast<size_t>(topo.num_edges())) {
+    throw std::invalid_argument("merge_parts: angles need one value per edge");
+  }
+  BoundaryMerges out;
+  out.labels = n;
   std::vector<uint8_t> used(static_cast<size_t>(n), 0);
   for (int32_t l : labels) used[static_cast<size_t>(l)] = 1;
   out.input_parts = static_cast<int32_t>(std::count(used.begin(), used.end(), 1));
   if (params.merge.enabled && out.input_parts > 1) {
     RegionGraph<MergeBoundary> graph =
-        boundary_graph(mesh, topo, labels, n, local_depth, params.merge);
-    greedy_merge(mesh, topo, labels, graph, params, out.input_parts, interrupt, out.hierarchy,
+        boundary_graph(mesh, topo, angles, labels, n, local_depth, params.merge);
+    greedy_merge(mesh, topo, labels, graph, params, out.input_parts, interrupt, out.steps,
                  out.default_merges);
+  }
+  return out;
+}
+
+MergeResult finish_merge(const TriMesh& mesh, const Topology& topo,
+                         const std::vector<int32_t>& labels, const BoundaryMerges& boundary,
+                         const Params& params, const std::function<void()>& interrupt) {
+  if (labels.size() != static_cast<size_t>(mesh.num_faces()) ||
+      topo.num_faces() != mesh.num_faces()) {
+    throw std::invalid_argument("finish_merge: labels or topology do not match the mesh");
+  }
+  const int32_t n = boundary.labels;
+  for (int32_t l : labels) {
+    if (l < 0 || l >= n) throw std::invalid_argument("finish_merge: a label is out of range");
+  }
+  MergeResult out;
+  out.input_parts = boundary.input_parts;
+  if (params.merge.enabled && out.input_parts > 1) {
+    out.hierarchy = boundary.steps;
+    out.default_merges = boundary.default_merges;
+    RegionGraph<MergeBoundary> graph(n);
+    for (const MergeStep& s : out.hierarchy) {
+      if (s.a < 0 || s.b <= s.a || s.b >= n) {
+        throw std::invalid_argument("finish_merge: a step names a part that does not exist");
+      }
+      graph.contract(s.a, s.b);
+    }
     proximity_merge(mesh, labels, graph,
                     out.input_parts - static_cast<int32_t>(out.hierarchy.size()), interrupt,
                     out.hierarchy);
@@ -564,6 +448,14 @@ MergeResult merge_parts(const TriMesh& mesh, const Topology& topo,
   number_merged_parts(mesh, topo, labels, cut_groups(out.hierarchy, out.merges, n), params,
                       interrupt, out);
   return out;
+}
+
+MergeResult merge_parts(const TriMesh& mesh, const Topology& topo, const EdgeAngles& angles,
+                        const std::vector<int32_t>& labels, const std::vector<double>& local_depth,
+                        const Params& params, const std::function<void()>& interrupt) {
+  return finish_merge(mesh, topo, labels,
+                      boundary_merges(mesh, topo, angles, labels, local_depth, params, interrupt),
+                      params, interrupt);
 }
 
 }  // namespace cefm

@@ -1,6 +1,7 @@
 // A final merge of adjacent parts whose shared boundary is not a concave crease (cefm's own,
 // after the minima rule of Hoffman and Richards 1984: parts meet along concave creases; not
-// in the paper). Input: a mesh, its topology, per-face labels 0..n-1, per-vertex local depth
+// in the paper). Input: a mesh, its topology, the angle and kind of each edge (the surface at
+// the scale of parts, method/concavity.h), per-face labels 0..n-1, per-vertex local depth
 // (Eq. 7, #V) and the parameters (MergeParams, ConvexityParams). Output: labels 0..m-1 in the
 // order of each part's smallest face, m <= n. Parts meet over manifold edges only; a part
 // with no such neighbour, or a mesh with one part, is returned as it is (renumbered).
@@ -22,6 +23,7 @@
 #include "core/tri_mesh.h"
 #include <cefm/params.h>
 #include "core/topology.h"
+#include "method/concavity.h"
 
 namespace cefm {
 
@@ -29,7 +31,7 @@ namespace cefm {
 // between faces of the two parts, l_e its length).
 struct MergeBoundary {
   double length = 0.0;          // sum l_e
-  double concave_length = 0.0;  // sum l_e over edges concave by more than concave_angle_deg
+  double concave_length = 0.0;  // sum l_e over edges MergeParams::concave_test counts concave
   double signed_angle = 0.0;    // sum l_e * angle_e (radians; concave +, convex -)
   double depth = 0.0;           // sum l_e * (LD(v0) + LD(v1)) / 2
   int32_t edges = 0;
@@ -86,7 +88,29 @@ std::vector<int32_t> cut_groups(const std::vector<MergeStep>& hierarchy, int ste
 // local_depth do not match the mesh, or a label is negative. `interrupt`, when given, is
 // called now and then (every 1024 candidate pairs, before each union's convexity; possibly
 // from several threads at once) and may throw to stop the pass.
-MergeResult merge_parts(const TriMesh& mesh, const Topology& topo,
+// The merge in its two halves, for objects merged each on its own and then across the file:
+// the steps over shared boundaries (every one down to the fewest parts that boundaries allow,
+// the first `default_merges` the threshold's), named by `labels` 0..labels-1 ...
+struct BoundaryMerges {
+  std::vector<MergeStep> steps;  // kBoundary, in order
+  int default_merges = 0;
+  int32_t input_parts = 0;  // labels with faces
+  int32_t labels = 0;       // largest label + 1
+};
+BoundaryMerges boundary_merges(const TriMesh& mesh, const Topology& topo, const EdgeAngles& angles,
+                               const std::vector<int32_t>& labels,
+                               const std::vector<double>& local_depth, const Params& params,
+                               const std::function<void()>& interrupt = {});
+// ... and then, after those steps (which may come from several meshes' halves, renamed into
+// `labels`' numbering), the merges by proximity down to one part, the cut MergeParams asks
+// for, the numbering and the unions' convexity. Throws std::invalid_argument when the labels
+// do not match the mesh or a step names a label out of range.
+MergeResult finish_merge(const TriMesh& mesh, const Topology& topo,
+                         const std::vector<int32_t>& labels, const BoundaryMerges& boundary,
+                         const Params& params, const std::function<void()>& interrupt = {});
+
+// Both halves on one mesh.
+MergeResult merge_parts(const TriMesh& mesh, const Topology& topo, const EdgeAngles& angles,
                         const std::vector<int32_t>& labels,
                         const std::vector<double>& local_depth, const Params& params,
                         const std::function<void()>& interrupt = {});

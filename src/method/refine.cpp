@@ -3,7 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
 #include <stdexcept>
+#include <utility>
 
 #include "core/labels.h"
 #include "core/parallel.h"
@@ -31,50 +35,61 @@ std::vector<int32_t> boundary_faces(const Topology& topo, const std::vector<int3
   return out;
 }
 
-// Face rings from the part boundaries: 0 on the boundary faces, up to `rings`; -1 beyond.
-std::vector<int32_t> band_distance(const Topology& topo, const std::vector<int32_t>& boundary,
-                                   int rings) {
-  std::vector<int32_t> dist(static_cast<size_t>(topo.num_faces()), -1);
-  for (int32_t f : boundary) dist[static_cast<size_t>(f)] = 0;
-  std::vector<int32_t> frontier = boundary, next;
-  for (int r = 1; r <= rings && !frontier.empty(); ++r) {
-    next.clear();
-    for (int32_t f : frontier) {
-      for (int s = 0; s < 3; ++s) {
-        const int32_t g = manifold_neighbor(topo, f, s);
-        if (g >= 0 && dist[static_cast<size_t>(g)] < 0) {
-          dist[static_cast<size_t>(g)] = r;
-          next.push_back(g);
-        }
+// Geodesic distance from the part boundaries (Dijkstra over manifold edges, steps of centroid
+// distance): 0 on the boundary faces, up to `width`; -1 beyond.
+std::vector<double> band_distance(const Topology& topo, const std::vector<int32_t>& boundary,
+                                  double width) {
+  std::vector<double> dist(static_cast<size_t>(topo.num_faces()), -1.0);
+  using Item = std::pair<double, int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  for (int32_t f : boundary) {
+    dist[static_cast<size_t>(f)] = 0.0;
+    heap.emplace(0.0, f);
+  }
+  while (!heap.empty()) {
+    const auto [d, f] = heap.top();
+    heap.pop();
+    if (d > dist[static_cast<size_t>(f)]) continue;
+    for (int s = 0; s < 3; ++s) {
+      const int32_t g = manifold_neighbor(topo, f, s);
+      if (g < 0) continue;
+      const double dg = d + (topo.face_centroids[static_cast<size_t>(g)] -
+                             topo.face_centroids[static_cast<size_t>(f)])
+                                .norm();
+      double& at = dist[static_cast<size_t>(g)];
+      if (dg <= width && (at < 0.0 || dg < at)) {
+        at = dg;
+        heap.emplace(dg, g);
       }
     }
-    frontier.swap(next);
   }
   return dist;
 }
 
-// A part the band covers whole keeps its core: its faces at least half its deepest ring
+// A part the band covers whole keeps its core: its faces at least half its deepest distance
 // from a boundary leave the band (dist -1), so that the cut, which has no cost for a label,
 // cannot remove the part to save its boundaries, and may move them at most halfway in.
-void keep_cores(const std::vector<int32_t>& labels, int rings, std::vector<int32_t>& dist) {
+void keep_cores(const std::vector<int32_t>& labels, std::vector<double>& dist) {
   const int32_t n = labels.empty() ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
-  std::vector<int32_t> deepest(static_cast<size_t>(n), 0);
+  std::vector<double> deepest(static_cast<size_t>(n), 0.0);
+  std::vector<uint8_t> covered(static_cast<size_t>(n), 1);
   for (size_t f = 0; f < labels.size(); ++f) {
-    int32_t& d = deepest[static_cast<size_t>(labels[f])];
-    d = std::max(d, dist[f] < 0 ? rings + 1 : dist[f]);
+    const size_t l = static_cast<size_t>(labels[f]);
+    if (dist[f] < 0.0) covered[l] = 0;
+    deepest[l] = std::max(deepest[l], dist[f]);
   }
   for (size_t f = 0; f < labels.size(); ++f) {
-    const int32_t d = deepest[static_cast<size_t>(labels[f])];
-    if (d <= rings && dist[f] >= (d + 1) / 2) dist[f] = -1;
+    const size_t l = static_cast<size_t>(labels[f]);
+    if (covered[l] && deepest[l] > 0.0 && dist[f] >= 0.5 * deepest[l]) dist[f] = -1.0;
   }
 }
 
 // The band's connected pieces (over manifold edges between band faces), each ascending, in
 // the order of their smallest faces.
 std::vector<std::vector<int32_t>> band_components(const Topology& topo,
-                                                  const std::vector<int32_t>& dist) {
+                                                  const std::vector<double>& dist) {
   std::vector<int32_t> in_band(dist.size());
-  for (size_t f = 0; f < dist.size(); ++f) in_band[f] = dist[f] >= 0 ? 1 : 0;
+  for (size_t f = 0; f < dist.size(); ++f) in_band[f] = dist[f] >= 0.0 ? 1 : 0;
   const std::vector<int32_t> component = connected_parts(topo, in_band);
   std::vector<int32_t> piece_of(dist.size(), -1);
   std::vector<std::vector<int32_t>> out;
@@ -90,14 +105,14 @@ std::vector<std::vector<int32_t>> band_components(const Topology& topo,
   return out;
 }
 
-// Per band face (dist >= 0), ascending: the labels of the faces within `rings` face rings of
-// it, its own included; empty elsewhere. One breadth-first walk per label, from its faces
-// in `boundary` and through faces of other labels only: the nearest face of a
-// label is reached first on such a path.
+// Per band face (dist >= 0), ascending: the labels of the faces within `width` of it along
+// the surface, its own included; empty elsewhere. One Dijkstra walk per label, from its faces
+// in `boundary` and through faces of other labels only: the nearest face of a label is
+// reached first on such a path.
 std::vector<std::vector<int32_t>> nearby_labels(const Topology& topo,
                                                 const std::vector<int32_t>& labels,
                                                 const std::vector<int32_t>& boundary,
-                                                const std::vector<int32_t>& dist, int rings) {
+                                                const std::vector<double>& dist, double width) {
   const int32_t nf = topo.num_faces();
   const int32_t n = nf == 0 ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
   std::vector<std::vector<int32_t>> seeds(static_cast<size_t>(n));
@@ -105,27 +120,46 @@ std::vector<std::vector<int32_t>> nearby_labels(const Topology& topo,
     seeds[static_cast<size_t>(labels[static_cast<size_t>(f)])].push_back(f);
   std::vector<std::vector<int32_t>> out(static_cast<size_t>(nf));
   for (int32_t f = 0; f < nf; ++f) {
-    if (dist[static_cast<size_t>(f)] >= 0) {
+    if (dist[static_cast<size_t>(f)] >= 0.0) {
       out[static_cast<size_t>(f)].push_back(labels[static_cast<size_t>(f)]);
     }
   }
-  std::vector<int32_t> mark(static_cast<size_t>(nf), -1), frontier, next;
+  using Item = std::pair<double, int32_t>;
+  std::vector<Item> heap;
+  std::vector<double> reach(static_cast<size_t>(nf), std::numeric_limits<double>::infinity());
+  std::vector<int32_t> touched;
   for (int32_t l = 0; l < n; ++l) {
-    frontier = seeds[static_cast<size_t>(l)];
-    for (int r = 0; r < rings && !frontier.empty(); ++r) {
-      next.clear();
-      for (int32_t h : frontier) {
-        for (int s = 0; s < 3; ++s) {
-          const int32_t g = manifold_neighbor(topo, h, s);
-          if (g < 0) continue;
-          if (labels[static_cast<size_t>(g)] == l || mark[static_cast<size_t>(g)] == l) continue;
-          mark[static_cast<size_t>(g)] = l;
-          next.push_back(g);
-          if (dist[static_cast<size_t>(g)] >= 0) out[static_cast<size_t>(g)].push_back(l);
-        }
-      }
-      frontier.swap(next);
+    heap.clear();
+    for (int32_t f : seeds[static_cast<size_t>(l)]) {
+      reach[static_cast<size_t>(f)] = 0.0;
+      touched.push_back(f);
+      heap.emplace_back(0.0, f);
     }
+    std::make_heap(heap.begin(), heap.end(), std::greater<Item>());
+    while (!heap.empty()) {
+      std::pop_heap(heap.begin(), heap.end(), std::greater<Item>());
+      const auto [d, h] = heap.back();
+      heap.pop_back();
+      if (d > reach[static_cast<size_t>(h)]) continue;
+      for (int s = 0; s < 3; ++s) {
+        const int32_t g = manifold_neighbor(topo, h, s);
+        if (g < 0 || labels[static_cast<size_t>(g)] == l) continue;
+        const double dg = d + (topo.face_centroids[static_cast<size_t>(g)] -
+                               topo.face_centroids[static_cast<size_t>(h)])
+                                  .norm();
+        if (!(dg <= width) || !(dg < reach[static_cast<size_t>(g)])) continue;
+        if (std::isinf(reach[static_cast<size_t>(g)])) {
+          touched.push_back(g);
+          if (dist[static_cast<size_t>(g)] >= 0.0) out[static_cast<size_t>(g)].push_back(l);
+        }
+        reach[static_cast<size_t>(g)] = dg;
+        heap.emplace_back(dg, g);
+        std::push_heap(heap.begin(), heap.end(), std::greater<Item>());
+      }
+    }
+    for (int32_t f : touched)
+      reach[static_cast<size_t>(f)] = std::numeric_limits<double>::infinity();
+    touched.clear();
   }
   for (std::vector<int32_t>& found : out) std::sort(found.begin(), found.end());
   return out;
@@ -134,7 +168,7 @@ std::vector<std::vector<int32_t>> nearby_labels(const Topology& topo,
 // One band piece's multi-label cut: its faces' new labels, in the order of `faces`; `nearby`
 // as nearby_labels gives it.
 std::vector<int32_t> refine_component(const Topology& topo, const std::vector<int32_t>& labels,
-                                      const std::vector<int32_t>& dist,
+                                      const std::vector<double>& dist,
                                       const std::vector<int32_t>& faces,
                                       const std::vector<double>& cost,
                                       const std::vector<std::vector<int32_t>>& nearby,
@@ -184,7 +218,7 @@ std::vector<int32_t> refine_component(const Topology& topo, const std::vector<in
         }
         continue;
       }
-      if (dist[static_cast<size_t>(g)] >= 0) continue;  // another band piece: not adjacent
+      if (dist[static_cast<size_t>(g)] >= 0.0) continue;  // another band piece: not adjacent
       const int32_t fixed = local_label(labels[static_cast<size_t>(g)]);
       double* u = problem.unary.data() + i * static_cast<size_t>(k);
       for (int32_t l = 0; l < k; ++l) {
@@ -200,7 +234,8 @@ std::vector<int32_t> refine_component(const Topology& topo, const std::vector<in
 
 }  // namespace
 
-std::vector<double> crease_cut_costs(const Topology& topo, const RefineParams& params) {
+std::vector<double> crease_cut_costs(const Topology& topo, const EdgeAngles& angles,
+                                     const RefineParams& params) {
   const int32_t ne = topo.num_edges();
   std::vector<double> d(static_cast<size_t>(ne), 0.0), cost(static_cast<size_t>(ne), 0.0);
   double sum_l = 0.0, sum_d = 0.0;
@@ -208,8 +243,8 @@ std::vector<double> crease_cut_costs(const Topology& topo, const RefineParams& p
   for (int32_t e = 0; e < ne; ++e) {
     if (topo.edge_face_count[static_cast<size_t>(e)] != 2) continue;
     const double eta =
-        topo.edge_kinds[static_cast<size_t>(e)] == EdgeKind::kConcave ? 1.0 : params.convex_eta;
-    d[static_cast<size_t>(e)] = eta * (1.0 - std::cos(topo.edge_angles[static_cast<size_t>(e)]));
+        angles.kinds[static_cast<size_t>(e)] == EdgeKind::kConcave ? 1.0 : params.convex_eta;
+    d[static_cast<size_t>(e)] = eta * (1.0 - std::cos(angles.angles[static_cast<size_t>(e)]));
     sum_l += topo.edge_lengths[static_cast<size_t>(e)];
     sum_d += d[static_cast<size_t>(e)];
     ++count;
@@ -227,25 +262,30 @@ std::vector<double> crease_cut_costs(const Topology& topo, const RefineParams& p
 }
 
 std::vector<int32_t> refine_boundaries(const TriMesh& mesh, const Topology& topo,
-                                       const std::vector<int32_t>& labels,
+                                       const EdgeAngles& angles, const std::vector<int32_t>& labels,
                                        const RefineParams& params) {
   if (topo.num_faces() != mesh.num_faces() ||
-      labels.size() != static_cast<size_t>(mesh.num_faces())) {
+      labels.size() != static_cast<size_t>(mesh.num_faces()) ||
+      angles.angles.size() != static_cast<size_t>(topo.num_edges()) ||
+      angles.kinds.size() != static_cast<size_t>(topo.num_edges())) {
     throw std::invalid_argument("refine_boundaries: labels or topology do not match the mesh");
   }
   for (int32_t l : labels) {
     if (l < 0) throw std::invalid_argument("refine_boundaries: negative label");
   }
-  if (params.band_rings < 1 || params.max_cycles < 1 || !(params.convex_eta >= 0.0)) {
-    throw std::invalid_argument("refine_boundaries: need band_rings, max_cycles >= 1, eta >= 0");
+  if (!(params.band_width > 0.0) || !std::isfinite(params.band_width) || params.max_cycles < 1 ||
+      !(params.convex_eta >= 0.0)) {
+    throw std::invalid_argument(
+        "refine_boundaries: need band_width > 0, max_cycles >= 1, eta >= 0");
   }
+  const double width = params.band_width * std::sqrt(topo.total_area);
   const std::vector<int32_t> boundary = boundary_faces(topo, labels);
-  std::vector<int32_t> dist = band_distance(topo, boundary, params.band_rings);
-  keep_cores(labels, params.band_rings, dist);
+  std::vector<double> dist = band_distance(topo, boundary, width);
+  keep_cores(labels, dist);
   const std::vector<std::vector<int32_t>> pieces = band_components(topo, dist);
-  const std::vector<double> cost = crease_cut_costs(topo, params);
+  const std::vector<double> cost = crease_cut_costs(topo, angles, params);
   const std::vector<std::vector<int32_t>> nearby =
-      nearby_labels(topo, labels, boundary, dist, params.band_rings);
+      nearby_labels(topo, labels, boundary, dist, width);
   std::vector<std::vector<int32_t>> refined(pieces.size());
   parallel_for(pieces.size(), 1, [&](size_t begin, size_t end) {
     for (size_t p = begin; p < end; ++p) {

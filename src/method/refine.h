@@ -20,18 +20,21 @@
 
 #include "core/topology.h"
 #include "core/tri_mesh.h"
+#include "method/concavity.h"
 
 namespace cefm {
 
 // The cost of cutting the manifold edge e (Katz and Tal 2003, Sec. 4.3):
 //   (l_e / mean l) / (1 + d_e / mean d),   d_e = eta_e (1 - cos theta_e),
-// eta_e = 1 on concave edges and params.convex_eta on convex and flat ones, theta_e the angle
-// between the face normals, the means over the mesh's manifold edges.
-std::vector<double> crease_cut_costs(const Topology& topo, const RefineParams& params);
+// eta_e = 1 on concave edges and params.convex_eta on convex and flat ones, theta_e and the
+// kind as `angles` has them (the surface at the scale of parts, method/concavity.h), the means
+// over the mesh's manifold edges.
+std::vector<double> crease_cut_costs(const Topology& topo, const EdgeAngles& angles,
+                                     const RefineParams& params);
 
 // Throws std::invalid_argument when labels do not match the mesh or one is negative.
 std::vector<int32_t> refine_boundaries(const TriMesh& mesh, const Topology& topo,
-                                       const std::vector<int32_t>& labels,
+                                       const EdgeAngles& angles, const std::vector<int32_t>& labels,
                                        const RefineParams& params);
 
 }  // namespace cefm

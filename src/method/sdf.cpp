@@ -32,10 +32,10 @@ void validate(const TriMesh& mesh, const Topology& topo, const SdfParams& p) {
   if (p.max_casting_faces < 0) {
     throw std::invalid_argument("compute_sdf: max_casting_faces must be >= 0");
   }
-  if (p.smoothing_rings < 0) {
-    throw std::invalid_argument("compute_sdf: smoothing_rings must be >= 0");
+  if (!(p.smoothing_radius >= 0.0) || !std::isfinite(p.smoothing_radius)) {
+    throw std::invalid_argument("compute_sdf: smoothing_radius must be finite and >= 0");
   }
-  if (p.smoothing_rings > 0 &&
+  if (p.smoothing_radius > 0.0 &&
       !(p.smoothing_range_sigma > 0.0 && p.smoothing_spatial_sigma > 0.0)) {
     throw std::invalid_argument("compute_sdf: smoothing sigmas must be > 0");
   }
@@ -46,7 +46,8 @@ void validate(const TriMesh& mesh, const Topology& topo, const SdfParams& p) {
     throw std::invalid_argument("compute_sdf: self_hit_offset must be in [0, 1)");
   }
   if (p.cone_frame != SdfParams::ConeFrame::kFaceVertex &&
-      p.cone_frame != SdfParams::ConeFrame::kWorldAxes) {
+      p.cone_frame != SdfParams::ConeFrame::kWorldAxes &&
+      p.cone_frame != SdfParams::ConeFrame::kFarthestCorner) {
     throw std::invalid_argument("compute_sdf: unknown cone_frame");
   }
 }
@@ -62,6 +63,23 @@ Vec3 world_axes_base(const Vec3& n) {
   if (aa <= ab && aa <= ac) return Vec3(0.0, -c, b);
   if (ab <= aa && ab <= ac) return Vec3(-c, 0.0, a);
   return Vec3(-b, a, 0.0);
+}
+
+// The direction from centroid c of face f to its corner farthest from c: the same whichever
+// corner a file lists first, and in whichever winding. Corners within a millionth of the
+// farthest distance tie (a near-equilateral face, whose order rounding alone would decide),
+// and the tie goes to the lowest vertex index.
+Vec3 farthest_corner(const TriMesh& mesh, int32_t f, const Vec3& c) {
+  const Tri& t = mesh.triangle(f);
+  double far = 0.0;
+  for (int32_t v : t) far = std::max(far, (mesh.position(v) - c).squaredNorm());
+  int32_t best = -1;
+  for (int32_t v : t) {
+    if ((mesh.position(v) - c).squaredNorm() >= (1.0 - 2e-6) * far && (best < 0 || v < best)) {
+      best = v;
+    }
+  }
+  return mesh.position(best) - c;
 }
 
 // Spreads the low 21 bits of x so that two zero bits follow each.
@@ -279,71 +297,71 @@ RaySources shared_ray_sources(const Topology& topo, const std::vector<int32_t>& 
 }
 
 // Bilateral filter over a graph: node i (at `at[i]`) takes the weighted mean of the values of
-// the nodes within `rings` steps of it (`each_neighbour(i, fn)` calls fn on i's neighbours;
-// -1 is no neighbour), weights exp(-d^2 / 2 sigma_s^2 - dv^2 / 2 sigma_r^2) with sigma_s =
-// smoothing_spatial_sigma x rings x `spacing` and sigma_r = smoothing_range_sigma x the range.
+// the nodes within `radius` of it, reached from it through such nodes, and of its direct
+// neighbours (`each_neighbour(i, fn)` calls fn on i's neighbours; -1 is no neighbour), weights
+// exp(-d^2 / 2 sigma_s^2 - dv^2 / 2 sigma_r^2) with sigma_s = smoothing_spatial_sigma x
+// radius and sigma_r = smoothing_range_sigma x the range of the values.
 template <typename EachNeighbour>
 std::vector<double> bilateral_smooth(const std::vector<Vec3>& at, const std::vector<double>& raw,
-                                     double spacing, const SdfParams& p,
+                                     double radius, const SdfParams& p,
                                      EachNeighbour&& each_neighbour) {
   const size_t n = raw.size();
   if (n == 0) return raw;
   const auto [lo, hi] = std::minmax_element(raw.begin(), raw.end());
   const double range = *hi - *lo;
-  if (!(range > 0.0)) return raw;
+  if (!(range > 0.0) || !(radius > 0.0)) return raw;
   const double sigma_r = p.smoothing_range_sigma * range;
-  const double sigma_s = p.smoothing_spatial_sigma * p.smoothing_rings *
-                         std::max(spacing, std::numeric_limits<double>::min());
+  const double sigma_s = p.smoothing_spatial_sigma * radius;
   const double inv_r = 1.0 / (2.0 * sigma_r * sigma_r);
   const double inv_s = 1.0 / (2.0 * sigma_s * sigma_s);
+  const double r2 = radius * radius;
   std::vector<double> out(raw.size());
-  parallel_for(n, 256, [&](size_t begin, size_t end) {
-    std::vector<int32_t> ring, next, seen;
+  // Chunks of at least 1/16 of the nodes, so each chunk's marks cost little beside the walks.
+  const size_t grain = std::max<size_t>(1024, n / 16);
+  parallel_for(n, grain, [&](size_t begin, size_t end) {
+    std::vector<int32_t> mark(n, -1), disk;
     for (size_t fi = begin; fi < end; ++fi) {
       const int32_t f = static_cast<int32_t>(fi);
-      seen.assign(1, f);
-      ring.assign(1, f);
-      for (int r = 0; r < p.smoothing_rings; ++r) {
-        next.clear();
-        for (int32_t a : ring) {
-          each_neighbour(a, [&](int32_t b) {
-            if (b < 0 || std::find(seen.begin(), seen.end(), b) != seen.end()) return;
-            seen.push_back(b);
-            next.push_back(b);
-          });
-        }
-        ring.swap(next);
+      disk.assign(1, f);
+      mark[fi] = f;
+      for (size_t head = 0; head < disk.size(); ++head) {
+        const bool first = head == 0;
+        each_neighbour(disk[head], [&](int32_t b) {
+          if (b < 0 || mark[static_cast<size_t>(b)] == f) return;
+          if (!first && (at[static_cast<size_t>(b)] - at[fi]).squaredNorm() > r2) return;
+          mark[static_cast<size_t>(b)] = f;
+          disk.push_back(b);
+        });
       }
-      std::sort(seen.begin(), seen.end());  // a fixed summation order
+      std::sort(disk.begin(), disk.end());  // a fixed summation order
       double sum = 0.0, weights = 0.0;
-      for (int32_t g : seen) {
-        const double d2 = (at[g] - at[f]).squaredNorm();
-        const double dv = raw[g] - raw[f];
+      for (int32_t g : disk) {
+        const double d2 = (at[static_cast<size_t>(g)] - at[fi]).squaredNorm();
+        const double dv = raw[static_cast<size_t>(g)] - raw[fi];
         const double w = std::exp(-d2 * inv_s - dv * dv * inv_r);
-        sum += w * raw[g];
+        sum += w * raw[static_cast<size_t>(g)];
         weights += w;
       }
-      out[f] = sum / weights;
+      out[fi] = sum / weights;
     }
   });
   return out;
 }
 
-// Bilateral filter over the faces within `rings` edge-steps of each face.
+// Bilateral filter over the faces within `radius` of each face (and its edge neighbours).
 std::vector<double> smooth_faces(const Topology& topo, const std::vector<double>& raw,
-                                 const SdfParams& p) {
-  return bilateral_smooth(topo.face_centroids, raw, topo.mean_edge_length, p,
-                          [&](int32_t f, auto&& fn) {
-                            for (int32_t g : topo.face_neighbors[f]) fn(g);
-                          });
+                                 double radius, const SdfParams& p) {
+  return bilateral_smooth(topo.face_centroids, raw, radius, p, [&](int32_t f, auto&& fn) {
+    for (int32_t g : topo.face_neighbors[static_cast<size_t>(f)]) fn(g);
+  });
 }
 
 // With shared ray sets, the same filter over the casting faces, two of them neighbours when
-// faces they give values to share an edge, with the mean distance between neighbours as the
-// spacing: the smoothing a mesh with only the casting faces would get. Returns the casting
-// faces' values (indexed like `sources.casting`).
+// faces they give values to share an edge: the smoothing a mesh with only the casting faces
+// would get. Returns the casting faces' values (indexed like `sources.casting`).
 std::vector<double> smooth_casting(const Topology& topo, const RaySources& sources,
-                                   const std::vector<double>& raw, const SdfParams& p) {
+                                   const std::vector<double>& raw, double radius,
+                                   const SdfParams& p) {
   const size_t m = sources.casting.size();
   std::vector<Vec3> at(m);
   std::vector<double> value(m);
@@ -363,14 +381,9 @@ std::vector<double> smooth_casting(const Topology& topo, const RaySources& sourc
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   std::vector<size_t> offsets(m + 1, 0);
-  double spacing = 0.0;
-  for (const auto& [a, b] : pairs) {
-    ++offsets[static_cast<size_t>(a) + 1];
-    spacing += (at[a] - at[b]).norm();
-  }
-  if (!pairs.empty()) spacing /= static_cast<double>(pairs.size());
+  for (const auto& [a, b] : pairs) ++offsets[static_cast<size_t>(a) + 1];
   for (size_t i = 0; i < m; ++i) offsets[i + 1] += offsets[i];
-  return bilateral_smooth(at, value, spacing, p, [&](int32_t a, auto&& fn) {
+  return bilateral_smooth(at, value, radius, p, [&](int32_t a, auto&& fn) {
     for (size_t k = offsets[a]; k < offsets[a + 1]; ++k) fn(pairs[k].second);
   });
 }
@@ -417,8 +430,11 @@ std::vector<double> normalize_sdf(const std::vector<double>& raw, double alpha) 
 }
 
 SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams& params,
-                      const SdfRayFunction& cast) {
+                      const SdfRayFunction& cast, const std::vector<Vec3>* axes) {
   validate(mesh, topo, params);
+  if (axes != nullptr && axes->size() != static_cast<size_t>(mesh.num_faces())) {
+    throw std::invalid_argument("compute_sdf: one axis per face needed");
+  }
   const int32_t n = mesh.num_faces();
   const std::vector<ConeSample> pattern = sdf_cone_pattern(params);
   const size_t rays = pattern.size();
@@ -461,8 +477,9 @@ SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams
     samples.reserve(rays);
     for (size_t k = begin; k < end; ++k) {
       const int32_t f = casting[k];
-      const Vec3& normal = topo.face_normals[f];
-      if (!(normal.squaredNorm() > 0.5)) continue;  // zero-area face: no cone, no value
+      if (!(topo.face_normals[f].squaredNorm() > 0.5)) continue;  // zero-area: no cone, no value
+      const Vec3& normal = axes != nullptr && (*axes)[f].squaredNorm() > 0.5 ? (*axes)[f]
+                                                                             : topo.face_normals[f];
       cast_any[f] = 1;
       const Vec3& c = topo.face_centroids[f];
       const Vec3 axis = -normal;
@@ -470,6 +487,8 @@ SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams
       // under rigid motion.
       Vec3 u = params.cone_frame == SdfParams::ConeFrame::kWorldAxes
                    ? world_axes_base(axis)
+               : params.cone_frame == SdfParams::ConeFrame::kFarthestCorner
+                   ? farthest_corner(mesh, f, c)
                    : Vec3(mesh.position(mesh.triangle(f)[0]) - c);
       u -= u.dot(axis) * axis;
       if (!(u.squaredNorm() > 0.0)) {
@@ -510,13 +529,15 @@ SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams
     if (!has[f]) ++result.faces_without_hits;
   }
   fill_missing(topo, result.raw, has);
-  if (params.smoothing_rings > 0 && sharing) {
-    const std::vector<double> smoothed = smooth_casting(topo, shared, result.raw, params);
+  const double smoothing = params.smoothing_radius * std::sqrt(topo.total_area);
+  if (smoothing > 0.0 && sharing) {
+    const std::vector<double> smoothed =
+        smooth_casting(topo, shared, result.raw, smoothing, params);
     for (int32_t f = 0; f < n; ++f) {
       if (shared.source[f] >= 0) result.raw[f] = smoothed[shared.source[f]];
     }
-  } else if (params.smoothing_rings > 0) {
-    result.raw = smooth_faces(topo, result.raw, params);
+  } else if (smoothing > 0.0) {
+    result.raw = smooth_faces(topo, result.raw, smoothing, params);
   }
   result.normalized = normalize_sdf(result.raw, params.normalize_alpha);
   return result;

@@ -36,8 +36,8 @@ struct SdfResult {
 // around it, and the ray's weight in the mean. The pattern is the same for every face: by
 // default spaced like CGAL's Vogel disk (tan(angle_i) = tan(half) (i + 1/2) / n; or, with
 // ConeSpacing::kUniformAngle, angle_i = half (i + 1/2) / n), azimuth i times the golden angle
-// from the direction centroid -> the face's first vertex (or CGAL's world-axes base vector,
-// ConeFrame::kWorldAxes). No ray lies on the axis; weights are
+// from the direction centroid -> the face's corner farthest from it (ConeFrame; or its first
+// corner, or CGAL's world-axes base vector). No ray lies on the axis; weights are
 // 1 / max(angle, weight_angle_floor_deg), so the inner rays weigh alike and no near-axis ray
 // dominates the mean. (On a sphere, the default pattern's chords lie 0.008 MAD from the
 // 1.5-MAD threshold, so one ray may fall either side of it from face to face.)
@@ -54,12 +54,15 @@ std::vector<ConeSample> sdf_cone_pattern(const SdfParams& params);
 using SdfRayFunction = std::function<void(const CasterRay* rays, std::size_t n, CasterHit* hits)>;
 
 // Throws std::invalid_argument when topology does not match the mesh or params are out of
-// range (rays < 1, cone angle outside (0, 180) degrees, alpha <= 0, negative rings).
+// range (rays < 1, cone angle outside (0, 180) degrees, alpha <= 0, a negative smoothing radius).
 SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams& params);
 SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams& params,
                       const RayCaster& caster);
+// `axes`, when given, holds per face the outward normal its cone is built around (the rays
+// leave along its opposite); by default the face's own normal. Zero-area faces cast nothing
+// either way.
 SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams& params,
-                      const SdfRayFunction& cast);
+                      const SdfRayFunction& cast, const std::vector<Vec3>* axes = nullptr);
 
 // The options of the ray caster compute_sdf(mesh, topo, params) builds, for callers that
 // build it themselves (e.g. alongside the topology).

@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <numeric>
 #include <utility>
 
 #include "core/labels.h"
@@ -13,6 +15,7 @@
 #include "method/cut_energy.h"
 #include "method/gmm.h"
 #include "method/local_depth.h"
+#include "method/objects.h"
 #include "method/parts.h"
 #include "method/refine.h"
 
@@ -32,11 +35,44 @@ constexpr const char* kNoSdfWarning =
 
 bool full(const MeshState& s) { return s.stage == Stage::kFull; }
 
-// Progress in [0, 1]: the steps' shares of a typical run (the SDF dominates).
-void report(MeshState& s, const char* step, double fraction) {
+// Progress in [0, 1], by the steps' shares of a typical run (the SDF dominates): `add` more
+// of the run is behind us, or, with `at`, the run has come that far (it never goes back).
+void report(MeshState& s, const char* step, double add, double at = 0.0) {
   if (!s.progress) return;
   std::lock_guard<std::mutex> lock(s.progress_mutex);
-  s.progress(Progress{step, fraction});
+  s.progress_done = std::min(1.0, std::max(s.progress_done + add, at));
+  s.progress(Progress{step, s.progress_done});
+}
+
+// The part loop's share of an object's progress: kLoopShare of it as its settled parts'
+// faces grow.
+constexpr double kLoopShare = 0.35;
+void report_loop(MeshState& s, ObjectState& o, double fraction) {
+  if (!s.progress) return;
+  const double target = kLoopShare * fraction;
+  double add = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(s.progress_mutex);
+    add = std::max(0.0, target - o.loop_reported);
+    o.loop_reported = std::max(o.loop_reported, target);
+  }
+  const double faces = static_cast<double>(o.faces.size());
+  const double whole = static_cast<double>(std::max(1, s.repaired.mesh.num_faces()));
+  report(s, "parts", add * faces / whole);
+}
+
+// An object's share of the file, by faces.
+double share(const MeshState& s, const ObjectState& o) {
+  return static_cast<double>(o.faces.size()) /
+         static_cast<double>(std::max(1, s.repaired.mesh.num_faces()));
+}
+
+// A warning about one object, named when the file has several.
+std::string about(const MeshState& s, const ObjectState& o, const std::string& what) {
+  if (s.objects.size() < 2) return what;
+  size_t k = 0;
+  while (k < s.objects.size() && s.objects[k].get() != &o) ++k;
+  return "object " + std::to_string(k) + ": " + what;
 }
 
 // Sec. 3.1 after the SDF: GMM over the normalised SDF, the alpha-expansion cut of Eqs. 1-4,
@@ -65,13 +101,14 @@ InitialLabels initial_labels_from_sdf(const Topology& topo, const std::vector<do
   return out;
 }
 
-// Face count and area of each label 0..num_parts-1 (initial stage: no convexity was judged).
-std::vector<PartInfo> summarize_parts(const Topology& topo, const std::vector<int32_t>& labels,
-                                      int32_t num_parts) {
-  std::vector<PartInfo> parts(static_cast<size_t>(num_parts));
+// One record per label 0..num_parts-1: faces and area (the initial stage judges no
+// convexity).
+std::vector<HeuristicPart> plain_records(const Topology& topo, const std::vector<int32_t>& labels,
+                                         int32_t num_parts) {
+  std::vector<HeuristicPart> parts(static_cast<size_t>(num_parts));
   for (int32_t f = 0; f < topo.num_faces(); ++f) {
-    PartInfo& p = parts[static_cast<size_t>(labels[static_cast<size_t>(f)])];
-    ++p.faces;
+    HeuristicPart& p = parts[static_cast<size_t>(labels[static_cast<size_t>(f)])];
+    p.faces.push_back(f);
     p.area += topo.face_areas[static_cast<size_t>(f)];
   }
   return parts;
@@ -135,6 +172,54 @@ Repaired repair_input(const TriMesh& input, const RepairParams& params, RepairLo
   return repaired;
 }
 
+// A scene of the whole repaired mesh for its components' rays: only when some component can
+// nest, touch or be open.
+std::unique_ptr<RayCaster> file_caster(const TriMesh& mesh, const Topology& topo, bool closed) {
+  if (topo.num_components < 2 && closed) return nullptr;
+  RayCasterOptions options;
+  options.face_groups = topo.face_component;
+  return std::make_unique<RayCaster>(mesh, options);
+}
+
+// Components turned to face outward, and the objects they make; rebuilds the topology where
+// faces turned.
+void orient_and_find_objects(MeshState& s) {
+  TriMesh& mesh = s.repaired.mesh;
+  const std::unique_ptr<RayCaster> caster = file_caster(mesh, s.topo, mesh.check().closed);
+  const auto interrupt = [&s] { check_cancel(s); };
+  const Components components = file_components(mesh, s.topo, caster.get(), interrupt);
+  const Outward outward = outward_orientation(mesh, s.topo, components, caster.get());
+  const Objects objects =
+      find_objects(mesh, s.topo, components, caster.get(), s.params.objects, interrupt);
+  if (outward.faces > 0) {
+    const int32_t turned = outward.closed_flipped + outward.open_flipped;
+    s.warnings.push_back("turned " + std::to_string(outward.faces) + " faces of " +
+                         std::to_string(turned) + (turned == 1 ? " component" : " components") +
+                         " to face outward (" + std::to_string(outward.closed_flipped) +
+                         " closed, " + std::to_string(outward.open_flipped) + " open)");
+    mesh = flipped(mesh, outward.flip);
+    s.topo = build_topology(mesh);
+  }
+  if (objects.faces.size() > 1) {
+    std::string what = std::to_string(objects.faces.size()) + " objects, each segmented on its own";
+    if (objects.joined > 0) {
+      what += " (" + std::to_string(objects.joined) + " small " +
+              (objects.joined == 1 ? "piece" : "pieces") + " joined to a nearby object)";
+    }
+    s.warnings.push_back(what);
+  }
+  for (const std::vector<int32_t>& faces : objects.faces) {
+    s.objects.push_back(std::make_unique<ObjectState>());
+    s.objects.back()->faces = faces;
+  }
+}
+
+// A per-face array of one object carried into a per-repaired-face array.
+template <typename T>
+void scatter(const ObjectState& o, const std::vector<T>& values, std::vector<T>& out) {
+  for (size_t i = 0; i < o.faces.size(); ++i) out[static_cast<size_t>(o.faces[i])] = values[i];
+}
+
 // A per-repaired-face array carried to the input's triangles (0 where a triangle was dropped).
 std::vector<double> to_input_triangles(const std::vector<double>& values,
                                        const std::vector<int32_t>& face_origin, size_t triangles) {
@@ -145,7 +230,70 @@ std::vector<double> to_input_triangles(const std::vector<double>& values,
   return out;
 }
 
+// Per repaired face, the SDF (raw and normalised) of the objects.
+std::pair<std::vector<double>, std::vector<double>> file_sdf(const MeshState& s) {
+  const size_t nf = static_cast<size_t>(s.repaired.mesh.num_faces());
+  std::vector<double> raw(nf, 0.0), normalized(nf, 0.0);
+  for (const auto& o : s.objects) {
+    scatter(*o, o->sdf.raw, raw);
+    scatter(*o, o->sdf.normalized, normalized);
+  }
+  return {std::move(raw), std::move(normalized)};
+}
+
+void add_seconds(StageSeconds& to, const StageSeconds& from) {
+  to.topology += from.topology;
+  to.sdf += from.sdf;
+  to.gmm += from.gmm;
+  to.graph_cut += from.graph_cut;
+  to.parts += from.parts;
+  to.heuristic += from.heuristic;
+}
+
+// The objects' boundary merges in the file's numbering (`global` maps each object's labels),
+// those the threshold allows first, each object's steps in their own order, the lowest score
+// across objects first (ties: the earlier object), then the others in the same way.
+BoundaryMerges file_boundary_merges(const MeshState& s,
+                                    const std::vector<std::vector<int32_t>>& global,
+                                    int32_t labels) {
+  BoundaryMerges out;
+  out.labels = labels;
+  out.input_parts = labels;
+  const size_t n = s.objects.size();
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<size_t> next(n), stop(n);
+    for (size_t k = 0; k < n; ++k) {
+      const BoundaryMerges& b = s.objects[k]->boundary;
+      next[k] = pass == 0 ? 0 : static_cast<size_t>(b.default_merges);
+      stop[k] = pass == 0 ? static_cast<size_t>(b.default_merges) : b.steps.size();
+    }
+    for (;;) {
+      size_t pick = n;
+      for (size_t k = 0; k < n; ++k) {
+        if (next[k] >= stop[k]) continue;
+        if (pick == n || s.objects[k]->boundary.steps[next[k]].score <
+                             s.objects[pick]->boundary.steps[next[pick]].score) {
+          pick = k;
+        }
+      }
+      if (pick == n) break;
+      MergeStep step = s.objects[pick]->boundary.steps[next[pick]++];
+      const std::vector<int32_t>& to = global[pick];
+      step.a = to[static_cast<size_t>(step.a)];
+      step.b = to[static_cast<size_t>(step.b)];
+      if (step.a > step.b) std::swap(step.a, step.b);
+      step.parts = labels - static_cast<int32_t>(out.steps.size()) - 1;
+      out.steps.push_back(step);
+    }
+    if (pass == 0) out.default_merges = static_cast<int>(out.steps.size());
+  }
+  return out;
+}
+
 }  // namespace
+
+ObjectState::ObjectState() = default;
+ObjectState::~ObjectState() = default;
 
 MeshState::MeshState(InputMesh mesh, const Params& p, const SegmentOptions& options)
     : input(std::move(mesh)),
@@ -203,115 +351,204 @@ void prepare(MeshState& s) {
     s.warnings.push_back(std::to_string(c.non_manifold_edges) +
                          " non-manifold edges: faces across them are not neighbours");
   }
-  // Geometry and connectivity shared by every stage, and the SDF's ray-casting scene: both
-  // depend on the mesh only, so they are built side by side.
   const Clock::time_point t0 = Clock::now();
-  parallel_invoke([&] { s.topo = build_topology(s.repaired.mesh); },
-                  [&] {
-                    s.caster = std::make_unique<RayCaster>(s.repaired.mesh,
-                                                           sdf_caster_options(s.params.sdf));
-                  });
+  // A mesh of one component is one object: it moves into its own frame (method/objects.h) at
+  // once, so that its topology is built once.
+  if (manifold_component_count(s.repaired.mesh) == 1) {
+    std::vector<int32_t> all(static_cast<size_t>(s.repaired.mesh.num_faces()));
+    std::iota(all.begin(), all.end(), 0);
+    s.repaired.mesh = object_mesh(s.repaired.mesh, all);
+    s.file_is_object = true;
+  }
+  s.topo = build_topology(s.repaired.mesh);
+  orient_and_find_objects(s);
   s.seconds.topology = seconds_since(t0);
   check_cancel(s);
-  report(s, "prepare", 0.05);
+  report(s, "prepare", 0.0, 0.05);
 }
 
-void shape_diameter(MeshState& s) {
+void object_prepare(MeshState& s, ObjectState& o) {
+  check_cancel(s);
+  const Clock::time_point t0 = Clock::now();
+  const bool whole = s.file_is_object;
+  if (whole) {
+    o.mesh = &s.repaired.mesh;
+  } else {
+    o.own_mesh = std::make_unique<TriMesh>(object_mesh(s.repaired.mesh, o.faces));
+    o.mesh = o.own_mesh.get();
+  }
+  // Geometry at the scale of parts and the SDF's ray-casting scene: both depend on the mesh
+  // only, so they are built side by side.
+  parallel_invoke(
+      [&] {
+        if (whole) {
+          o.topo = &s.topo;
+        } else {
+          o.own_topo = std::make_unique<Topology>(build_topology(*o.mesh));
+          o.topo = o.own_topo.get();
+        }
+        o.surface =
+            surface_at_scale(*o.mesh, *o.topo, s.params.concavity, [&s] { check_cancel(s); });
+      },
+      [&] { o.caster = std::make_unique<RayCaster>(*o.mesh, sdf_caster_options(s.params.sdf)); });
+  o.seconds.topology = seconds_since(t0);
+  check_cancel(s);
+}
+
+void shape_diameter(MeshState& s, ObjectState& o) {
   check_cancel(s);
   const Clock::time_point t0 = Clock::now();
   // The rays of one face at a time, so a raised cancel flag stops the longest step too.
-  const RayCaster& caster = *s.caster;
+  const RayCaster& caster = *o.caster;
   const SdfRayFunction cast = [&s, &caster](const CasterRay* r, std::size_t n, CasterHit* h) {
     check_cancel(s);
     caster.intersect(r, n, h, Facing::kFirstHitInside);
   };
-  s.sdf = compute_sdf(s.repaired.mesh, s.topo, s.params.sdf, cast);
-  s.caster.reset();
-  if (s.sdf.faces_without_hits == s.repaired.mesh.num_faces()) s.warnings.push_back(kNoSdfWarning);
-  s.seconds.sdf = seconds_since(t0);
-  report(s, "sdf", full(s) ? 0.5 : 0.8);
+  o.sdf = compute_sdf(*o.mesh, *o.topo, s.params.sdf, cast,
+                      s.params.sdf.smoothed_axis ? &o.surface.face_normals : nullptr);
+  o.caster.reset();
+  if (o.sdf.faces_without_hits == o.mesh->num_faces())
+    o.warnings.push_back(about(s, o, kNoSdfWarning));
+  o.seconds.sdf = seconds_since(t0);
+  report(s, "sdf", (full(s) ? 0.45 : 0.75) * share(s, o));
 }
 
-void initial_segmentation(MeshState& s) {
+void initial_segmentation(MeshState& s, ObjectState& o) {
   check_cancel(s);
   const Clock::time_point t0 = Clock::now();
   // Local depth (Sec. 3.2.2, needed by the splits and the final merge) depends on the mesh
   // only, so it runs beside the GMM, the cut and the parts.
   parallel_invoke(
-      [&] { s.initial = initial_labels_from_sdf(s.topo, s.sdf.normalized, s.params, s.seconds); },
+      [&] { o.initial = initial_labels_from_sdf(*o.topo, o.sdf.normalized, s.params, o.seconds); },
       [&] {
-        if (full(s)) s.local_depth = local_depth(s.repaired.mesh, s.topo, s.params.local_depth);
+        if (full(s)) o.local_depth = local_depth(*o.mesh, *o.topo, s.params.local_depth);
       });
   // What local depth added to the wall clock (nothing when a thread was free for it).
-  s.local_depth_extra =
-      std::max(0.0, seconds_since(t0) - s.seconds.gmm - s.seconds.graph_cut - s.seconds.parts);
-  report(s, "initial", full(s) ? 0.6 : 0.95);
+  o.local_depth_extra =
+      std::max(0.0, seconds_since(t0) - o.seconds.gmm - o.seconds.graph_cut - o.seconds.parts);
+  report(s, "initial", (full(s) ? 0.1 : 0.15) * share(s, o));
 }
 
-std::vector<PartTask> open_parts(MeshState& s) {
+std::vector<PartTask> open_parts(MeshState& s, ObjectState& o) {
   check_cancel(s);
-  s.heuristic_start = Clock::now();
+  o.heuristic_start = Clock::now();
   if (!full(s)) return {};
-  s.parts = std::make_unique<PartLoop>(s.repaired.mesh, s.topo, s.sdf.normalized, s.local_depth,
-                                       s.params, [&s] { check_cancel(s); });
-  return s.parts->open(s.initial.parts);
+  o.parts = std::make_unique<PartLoop>(*o.mesh, *o.topo, o.sdf.normalized, o.local_depth, s.params,
+                                       [&s] { check_cancel(s); });
+  return o.parts->open(o.initial.parts);
 }
 
-void part_done(MeshState& s) {
-  const double done = static_cast<double>(s.parts->final_faces()) /
-                      static_cast<double>(std::max(1, s.repaired.mesh.num_faces()));
-  report(s, "parts", 0.6 + 0.35 * done);
+void part_done(MeshState& s, ObjectState& o) {
+  report_loop(s, o,
+              static_cast<double>(o.parts->final_faces()) /
+                  static_cast<double>(std::max<size_t>(1, o.faces.size())));
   check_cancel(s);
+}
+
+void object_merge(MeshState& s, ObjectState& o) {
+  check_cancel(s);
+  if (!full(s)) {
+    o.labels = o.initial.parts;
+    o.records = plain_records(*o.topo, o.labels, o.initial.num_parts);
+    o.boundary.labels = o.initial.num_parts;
+    o.boundary.input_parts = o.initial.num_parts;
+    return;
+  }
+  HeuristicLog log;
+  o.labels = o.parts->finish(&log);
+  o.parts.reset();
+  if (s.params.crease.enabled) {
+    check_cancel(s);
+    o.labels = split_at_creases(*o.topo, o.labels,
+                                crease_regions(*o.topo, o.surface.face_concavity, s.params.crease),
+                                s.params.crease);
+    log.parts = cut_part_records(*o.topo, o.labels, log.parts);
+  }
+  if (s.params.refine.enabled && s.params.merge.enabled) {
+    check_cancel(s);
+    o.labels = refine_boundaries(*o.mesh, *o.topo, o.surface.edges, o.labels, s.params.refine);
+    log.parts = cut_part_records(*o.topo, o.labels, log.parts);
+  }
+  o.records = std::move(log.parts);
+  o.boundary.labels = static_cast<int32_t>(o.records.size());
+  o.boundary.input_parts = o.boundary.labels;
+  if (s.params.merge.enabled) {
+    check_cancel(s);
+    o.boundary = boundary_merges(*o.mesh, *o.topo, o.surface.edges, o.labels, o.local_depth,
+                                 s.params, [&s] { check_cancel(s); });
+  }
+  o.counts.generations = log.generations;
+  o.counts.splits_tried = log.splits_tried;
+  o.counts.splits_kept = log.splits_kept;
+  o.counts.splits_rejected = log.splits_rejected;
+  o.counts.depth_capped = log.depth_capped;
+  o.seconds.heuristic = o.local_depth_extra + seconds_since(o.heuristic_start);
+  report_loop(s, o, 1.0);
 }
 
 void merge(MeshState& s) {
   check_cancel(s);
-  if (!full(s)) {
-    s.labels = s.initial.parts;
-    s.part_info = summarize_parts(s.topo, s.labels, s.initial.num_parts);
-    s.premerge_labels = s.labels;
-    s.premerge_parts = s.initial.num_parts;
-    return;
+  const Clock::time_point t0 = Clock::now();
+  const size_t nf = static_cast<size_t>(s.repaired.mesh.num_faces());
+  // The file's labels before the merge, in order of each part's smallest face, and each
+  // object's labels in that numbering.
+  std::vector<std::vector<int32_t>> global(s.objects.size());
+  std::vector<int32_t> object_of(nf, 0), local(nf, 0);
+  for (size_t k = 0; k < s.objects.size(); ++k) {
+    const ObjectState& o = *s.objects[k];
+    global[k].assign(o.records.size(), -1);
+    for (size_t i = 0; i < o.faces.size(); ++i) {
+      object_of[static_cast<size_t>(o.faces[i])] = static_cast<int32_t>(k);
+      local[static_cast<size_t>(o.faces[i])] = o.labels[i];
+    }
   }
-  HeuristicLog log;
-  s.labels = s.parts->finish(&log);
-  s.parts.reset();
-  if (s.params.crease.enabled) {
-    check_cancel(s);
-    s.labels = split_at_creases(s.topo, s.labels, crease_regions(s.topo, s.params.crease),
-                                s.params.crease);
-    log.parts = cut_part_records(s.topo, s.labels, log.parts);
+  s.premerge_labels.assign(nf, 0);
+  int32_t labels = 0;
+  for (size_t f = 0; f < nf; ++f) {
+    int32_t& g = global[static_cast<size_t>(object_of[f])][static_cast<size_t>(local[f])];
+    if (g < 0) g = labels++;
+    s.premerge_labels[f] = g;
   }
-  if (s.params.refine.enabled && s.params.merge.enabled) {
-    check_cancel(s);
-    s.labels = refine_boundaries(s.repaired.mesh, s.topo, s.labels, s.params.refine);
-    log.parts = cut_part_records(s.topo, s.labels, log.parts);
+  s.premerge_parts = labels;
+  // The part records in the file's numbering, their faces the file's.
+  std::vector<HeuristicPart> records(static_cast<size_t>(labels));
+  for (size_t k = 0; k < s.objects.size(); ++k) {
+    ObjectState& o = *s.objects[k];
+    for (size_t l = 0; l < o.records.size(); ++l) {
+      HeuristicPart& r = records[static_cast<size_t>(global[k][l])];
+      r = std::move(o.records[l]);
+      for (int32_t& f : r.faces) f = o.faces[static_cast<size_t>(f)];
+    }
+    const HeuristicCounts& c = o.counts;
+    s.counts.generations = std::max(s.counts.generations, c.generations);
+    s.counts.splits_tried += c.splits_tried;
+    s.counts.splits_kept += c.splits_kept;
+    s.counts.splits_rejected += c.splits_rejected;
+    s.counts.depth_capped += c.depth_capped;
+    add_seconds(s.seconds, o.seconds);
   }
-  s.premerge_labels = s.labels;
-  s.premerge_parts = static_cast<int32_t>(log.parts.size());
-  if (s.params.merge.enabled) {
-    check_cancel(s);
-    MergeResult merged = merge_parts(s.repaired.mesh, s.topo, s.labels, s.local_depth, s.params,
-                                     [&s] { check_cancel(s); });
-    log.parts = join_merged_parts(std::move(log.parts), merged);
+  s.labels = s.premerge_labels;
+  if (full(s) && s.params.merge.enabled) {
+    MergeResult merged =
+        finish_merge(s.repaired.mesh, s.topo, s.premerge_labels,
+                     file_boundary_merges(s, global, labels), s.params, [&s] { check_cancel(s); });
+    records = join_merged_parts(std::move(records), merged);
     s.labels = std::move(merged.labels);
     s.counts.merges = merged.merges;
     s.hierarchy = std::move(merged.hierarchy);
     s.threshold_merges = merged.default_merges;
     for (std::string& w : merged.warnings) s.warnings.push_back(std::move(w));
   }
-  judge_unjudged(s.repaired.mesh, s.topo, s.params, log.parts);
-  s.part_info.reserve(log.parts.size());
-  for (const HeuristicPart& p : log.parts) {
+  if (full(s)) judge_unjudged(s.repaired.mesh, s.topo, s.params, records);
+  s.part_info.reserve(records.size());
+  for (const HeuristicPart& p : records) {
     s.part_info.push_back({static_cast<int32_t>(p.faces.size()), p.area, p.convexity, p.depth});
   }
-  s.counts.generations = log.generations;
-  s.counts.splits_tried = log.splits_tried;
-  s.counts.splits_kept = log.splits_kept;
-  s.counts.splits_rejected = log.splits_rejected;
-  s.counts.depth_capped = log.depth_capped;
-  s.seconds.heuristic = s.local_depth_extra + seconds_since(s.heuristic_start);
-  report(s, "merge", 0.98);
+  for (const auto& o : s.objects) {
+    for (const std::string& w : o->warnings) s.warnings.push_back(w);
+  }
+  if (full(s)) s.seconds.heuristic += seconds_since(t0);
+  report(s, "merge", 0.0, 0.98);
 }
 
 Segmentation result(MeshState& s) {
@@ -326,11 +563,17 @@ Segmentation result(MeshState& s) {
   out.triangle_labels = labels_to_input(*in.geometry, s.repaired.face_origin, s.labels);
   out.labels = face_labels(*in.face_origin, in.faces, out.triangle_labels);
   out.num_parts = static_cast<int32_t>(s.part_info.size());
-  out.initial_parts = s.initial.num_parts;
-  out.clusters = s.initial.clusters;
+  out.objects = static_cast<int32_t>(s.objects.size());
+  size_t largest = 0;
+  for (size_t k = 0; k < s.objects.size(); ++k) {
+    out.initial_parts += s.objects[k]->initial.num_parts;
+    if (s.objects[k]->faces.size() > s.objects[largest]->faces.size()) largest = k;
+  }
+  out.clusters = s.objects.empty() ? 0 : s.objects[largest]->initial.clusters;
   out.parts = std::move(s.part_info);
-  out.sdf_raw = to_input_triangles(s.sdf.raw, s.repaired.face_origin, triangles);
-  out.sdf_normalized = to_input_triangles(s.sdf.normalized, s.repaired.face_origin, triangles);
+  const auto [raw, normalized] = file_sdf(s);
+  out.sdf_raw = to_input_triangles(raw, s.repaired.face_origin, triangles);
+  out.sdf_normalized = to_input_triangles(normalized, s.repaired.face_origin, triangles);
   out.heuristic = s.counts;
   out.premerge_triangle_labels =
       labels_to_input(*in.geometry, s.repaired.face_origin, s.premerge_labels);
@@ -338,39 +581,67 @@ Segmentation result(MeshState& s) {
   out.threshold_merges = s.threshold_merges;
   out.merges.reserve(s.hierarchy.size());
   for (const MergeStep& m : s.hierarchy) {
-    out.merges.push_back({m.a, m.b, m.score,
-                          m.kind == MergeStep::Kind::kBoundary ? Merge::Kind::kBoundary
-                                                               : Merge::Kind::kProximity,
-                          m.parts});
+    out.merges.push_back(
+        {m.a, m.b, m.score,
+         m.kind == MergeStep::Kind::kBoundary ? Merge::Kind::kBoundary : Merge::Kind::kProximity,
+         m.parts});
   }
   if (in.faces != static_cast<int64_t>(triangles)) out.triangle_faces = *in.face_origin;
   out.warnings = std::move(s.warnings);
   out.seconds = s.seconds;
   out.seconds.total = seconds_since(s.start);
-  report(s, "merge", 1.0);
+  if (s.progress) {
+    std::lock_guard<std::mutex> lock(s.progress_mutex);
+    s.progress_done = 1.0;
+    s.progress(Progress{"merge", 1.0});
+  }
   return out;
 }
 
 SdfValues sdf_values(MeshState& s) {
   const size_t triangles = static_cast<size_t>(s.input.geometry->num_faces());
   SdfValues out;
-  out.raw = to_input_triangles(s.sdf.raw, s.repaired.face_origin, triangles);
-  out.normalized = to_input_triangles(s.sdf.normalized, s.repaired.face_origin, triangles);
-  out.faces_without_hits = s.sdf.faces_without_hits;
+  const auto [raw, normalized] = file_sdf(s);
+  out.raw = to_input_triangles(raw, s.repaired.face_origin, triangles);
+  out.normalized = to_input_triangles(normalized, s.repaired.face_origin, triangles);
   out.warnings = std::move(s.warnings);
+  for (const auto& o : s.objects) {
+    out.faces_without_hits += o->sdf.faces_without_hits;
+    for (const std::string& w : o->warnings) out.warnings.push_back(w);
+  }
   return out;
+}
+
+void run_object(MeshState& s, ObjectState& o) {
+  object_prepare(s, o);
+  shape_diameter(s, o);
+  initial_segmentation(s, o);
+  std::vector<PartTask> tasks = open_parts(s, o);
+  if (!tasks.empty()) {
+    parallel_for_each_fed(std::move(tasks), [&s, &o](PartTask& task, const auto& feed) {
+      for (PartTask& piece : o.parts->advance(std::move(task))) feed(std::move(piece));
+      part_done(s, o);
+    });
+  }
+  object_merge(s, o);
 }
 
 Segmentation run(MeshState& s) {
   prepare(s);
-  shape_diameter(s);
-  initial_segmentation(s);
-  std::vector<PartTask> tasks = open_parts(s);
-  if (!tasks.empty()) {
-    parallel_for_each_fed(std::move(tasks), [&s](PartTask& task, const auto& feed) {
-      for (PartTask& piece : s.parts->advance(std::move(task))) feed(std::move(piece));
-      part_done(s);
-    });
+  // The objects side by side; a failure is kept and raised after the loop (the first
+  // object's that failed), never thrown across it.
+  std::vector<std::exception_ptr> failed(s.objects.size());
+  parallel_for(s.objects.size(), 1, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      try {
+        run_object(s, *s.objects[k]);
+      } catch (...) {
+        failed[k] = std::current_exception();
+      }
+    }
+  });
+  for (const std::exception_ptr& e : failed) {
+    if (e) std::rethrow_exception(e);
   }
   merge(s);
   return result(s);

@@ -1,13 +1,17 @@
 // The CEFM method written once, as named steps over one mesh's state (docs/METHOD.md).
 //
-//   prepare -> sdf -> initial -> (per part: check -> split -> settle, until none is open)
-//           -> merge -> result
+//   prepare (repair, orient, objects)
+//     -> per object: object_prepare -> sdf -> initial
+//                    -> (per part: check -> split -> settle, until none is open)
+//                    -> object_merge (creases, refinement, boundary merges)
+//     -> merge (across the file: proximity, the cut, numbering) -> result
 //
-// cefm::segment() runs the steps in order on the calling thread (the parts through
-// cefm::parallel_for_each_fed); the flow graph of src/batch runs the same steps as nodes
-// across meshes and parts. Everything a result carries (labels, part info, warnings, seconds
-// per stage, the loop's counters) is built here and nowhere else, so every path gives the
-// same Segmentation. Each step records its own wall-clock time into the state.
+// cefm::segment() runs the steps in order on the calling thread (the objects and their parts
+// through cefm::parallel_for and parallel_for_each_fed); the flow graph of src/batch runs the
+// same steps as nodes across meshes, objects and parts. Everything a result carries (labels,
+// part info, warnings, seconds per stage, the loop's counters) is built here and nowhere
+// else, so every path gives the same Segmentation. Each step records its own wall-clock time
+// into the state.
 #pragma once
 
 #include <cefm/params.h>
@@ -24,6 +28,7 @@
 #include "core/topology.h"
 #include "core/tri_mesh.h"
 #include "geometry/ray_caster.h"
+#include "method/concavity.h"
 #include "method/heuristic.h"
 #include "method/merge.h"
 #include "method/sdf.h"
@@ -33,7 +38,7 @@ namespace cefm::steps {
 // GMM, cut and connected parts of Sec. 3.1.
 struct InitialLabels {
   int clusters = 0;
-  std::vector<int32_t> parts;  // per repaired face, 0..num_parts-1 in order of first face
+  std::vector<int32_t> parts;  // per object face, 0..num_parts-1 in order of first face
   int32_t num_parts = 0;
 };
 
@@ -46,6 +51,41 @@ struct InputMesh {
   const std::vector<int32_t>* face_origin = nullptr;  // per triangle: its input face
   int64_t faces = 0;                                  // faces as the input counts them
   const std::vector<std::string>* warnings = nullptr;
+};
+
+// One object of the file (method/objects.h) and everything the method carries for it, in
+// the order the steps fill it. An object that is the whole file reads the file's mesh and
+// topology; any other has a mesh of its own faces (vertices renumbered, face order kept).
+struct ObjectState {
+  ObjectState();
+  ~ObjectState();
+
+  std::vector<int32_t> faces;  // in the file's repaired mesh, ascending
+  // object_prepare
+  const TriMesh* mesh = nullptr;
+  const Topology* topo = nullptr;
+  std::unique_ptr<TriMesh> own_mesh;
+  std::unique_ptr<Topology> own_topo;
+  SurfaceScale surface;               // ConcavityParams' normals, edge angles and concavity
+  std::unique_ptr<RayCaster> caster;  // freed by the sdf step
+  // sdf
+  SdfResult sdf;
+  // initial
+  InitialLabels initial;
+  std::vector<double> local_depth;  // per object vertex (full method only)
+  // parts (full method only)
+  std::unique_ptr<PartLoop> parts;
+  // object_merge: per object face the labels before the final merge (0..n-1 by first face),
+  // each label's record (faces in the object's numbering), and the merge's boundary half.
+  std::vector<int32_t> labels;
+  std::vector<HeuristicPart> records;
+  BoundaryMerges boundary;
+  HeuristicCounts counts;
+  std::vector<std::string> warnings;  // the method's, about this object
+  StageSeconds seconds;
+  std::chrono::steady_clock::time_point heuristic_start;
+  double local_depth_extra = 0.0;  // what local depth added to the initial step's wall time
+  double loop_reported = 0.0;      // the part loop's progress reported so far (progress mutex)
 };
 
 // Everything one mesh carries from step to step, in the order the steps fill it.
@@ -63,17 +103,13 @@ struct MeshState {
   // prepare
   Repaired repaired;                  // the mesh the method runs on, face map to the input
   std::vector<std::string> warnings;  // reader's, repairs', then the method's
-  Topology topo;
-  std::unique_ptr<RayCaster> caster;  // freed by the sdf step
-  // sdf
-  SdfResult sdf;
-  // initial
-  InitialLabels initial;
-  std::vector<double> local_depth;  // per repaired vertex (full method only)
-  // parts (full method only)
-  std::unique_ptr<PartLoop> parts;
+  Topology topo;                      // of the whole repaired mesh
+  std::vector<std::unique_ptr<ObjectState>> objects;
+  // The file is one object and the repaired mesh is already in its frame (object_mesh): the
+  // object reads the file's mesh and topology.
+  bool file_is_object = false;
   // merge
-  std::vector<int32_t> labels;  // per repaired face
+  std::vector<int32_t> labels;           // per repaired face
   std::vector<int32_t> premerge_labels;  // per repaired face, before the final merge
   int32_t premerge_parts = 0;
   std::vector<MergeStep> hierarchy;  // the final merge's, every step down to one part
@@ -83,38 +119,45 @@ struct MeshState {
   // Time.
   StageSeconds seconds;
   std::chrono::steady_clock::time_point start;
-  std::chrono::steady_clock::time_point heuristic_start;
-  double local_depth_extra = 0.0;  // what local depth added to the initial step's wall time
   std::mutex progress_mutex;
+  double progress_done = 0.0;  // under progress_mutex
 };
 
 // Throws cefm::Error (kCancelled) when the state's cancel flag is raised. The steps call it
 // on entry, between parts, and per face while casting the SDF's rays.
 void check_cancel(const MeshState& state);
 
-// Repairs the input for segmentation (RepairParams, then core/tri_mesh.h's repairs), gathers
-// the warnings, and builds the topology beside the SDF's ray-casting scene. Throws
-// cefm::Error (kInvalidInput) when there is nothing to segment.
+// Repairs the input for segmentation (RepairParams, then core/tri_mesh.h's repairs), turns
+// every component to face outward and finds the objects (method/objects.h), gathers the
+// warnings and builds the file's topology. Throws cefm::Error (kInvalidInput) when there is
+// nothing to segment.
 void prepare(MeshState& state);
+// One object's mesh, topology, surface at the scale of parts and ray-casting scene.
+void object_prepare(MeshState& state, ObjectState& object);
 // Sec. 3.1: the shape diameter function, raw and normalised; frees the ray-casting scene.
-void shape_diameter(MeshState& state);
+void shape_diameter(MeshState& state, ObjectState& object);
 // Sec. 3.1: GMM over the normalised SDF, the alpha-expansion cut of Eqs. 1-4 and connected
 // parts (small ones merged); for the full method, local depth (Eq. 7) beside them.
-void initial_segmentation(MeshState& state);
-// Sec. 3.2: the initial parts, each to be judged (state.parts->check / split / settle, or
-// advance); empty for the initial stage.
-std::vector<PartTask> open_parts(MeshState& state);
+void initial_segmentation(MeshState& state, ObjectState& object);
+// Sec. 3.2: the object's initial parts, each to be judged (object.parts->check / split /
+// settle, or advance); empty for the initial stage.
+std::vector<PartTask> open_parts(MeshState& state, ObjectState& object);
 // After a part settled: progress, and the cancel check before the next part.
-void part_done(MeshState& state);
-// The labels from the final parts (or the initial ones), then cefm's final merge of parts
-// whose shared boundary is not a concave crease (MergeParams), cut where MergeParams asks,
-// with its whole hierarchy and the labels before it, and the per-part info.
+void part_done(MeshState& state, ObjectState& object);
+// The object's final parts, cut along closed concave creases (CreaseParams), their
+// boundaries refined (RefineParams), and the final merge's steps over its shared boundaries
+// (MergeParams); for the initial stage, its initial parts.
+void object_merge(MeshState& state, ObjectState& object);
+// Across the file: the objects' labels and boundary merges in the file's numbering, then the
+// final merge's merges by proximity, the cut MergeParams asks for, with the whole hierarchy,
+// the labels before it, and the per-part info.
 void merge(MeshState& state);
 // The public result: labels carried back to the input's triangles and faces, SDF per input
 // triangle, warnings, counters and seconds.
 Segmentation result(MeshState& state);
 
-// The SDF alone (after prepare and shape_diameter), per input triangle.
+// The SDF alone (after prepare, and object_prepare and shape_diameter of every object), per
+// input triangle.
 SdfValues sdf_values(MeshState& state);
 
 // Runs `body`, turning any exception other than cefm::Error into cefm::Error (kInternal)
@@ -122,7 +165,9 @@ SdfValues sdf_values(MeshState& state);
 template <typename Body>
 auto guarded(const std::string& name, Body&& body) -> decltype(body());
 
-// The full sequence on the calling thread (the parts in parallel): what segment() runs.
+// One object's steps on the calling thread (its parts in parallel).
+void run_object(MeshState& state, ObjectState& object);
+// The full sequence (the objects side by side): what segment() runs.
 Segmentation run(MeshState& state);
 
 // The final parts as the merge joined them: for each merged label, faces joined (ascending),

@@ -39,7 +39,8 @@ def test_dumbbell_has_its_three_parts(dumbbell, dumbbell_segmentation):
     areas = [p["area"] for p in s.part_info]
     a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     total_area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum()
-    assert sum(areas) == pytest.approx(total_area, rel=1e-9)
+    # The method reads the mesh in its own frame, rounded to 2^-26 of its diagonal.
+    assert sum(areas) == pytest.approx(total_area, rel=1e-6)
     assert [p["faces"] for p in s.part_info] == np.bincount(s.labels).tolist()
     assert all(0.0 <= p["convexity"] <= 1.0 and p["depth"] >= 0 for p in s.part_info)
     assert set(s.seconds) == {"total", "topology", "sdf", "gmm", "graph_cut", "parts",
@@ -101,7 +102,7 @@ def test_sdf_of_spheres():
     raw, normalized, missed, warnings = one
     assert raw.shape == (len(F),) and missed == 0 and warnings == []
     assert 1.0 < raw.mean() < 2.0 and raw.std() < 0.02 * raw.mean()
-    np.testing.assert_allclose(wide.raw, 1.5 * raw, rtol=1e-9)
+    np.testing.assert_allclose(wide.raw, 1.5 * raw, rtol=1e-6)  # up to the 2^-26 grid
     assert normalized.min() >= 0 and normalized.max() <= 1
     np.testing.assert_array_equal(cefm.segment(V, F).sdf_raw, raw)
     steps = []
@@ -110,18 +111,19 @@ def test_sdf_of_spheres():
 
 
 def test_sdf_shared_ray_sets():
-    """With a budget of casting faces, unsmoothed values come from at most that many faces,
-    and two spheres of radii 1 and 2 keep their own values (the ratio of their diameters)."""
+    """With a budget of casting faces, unsmoothed values come from at most that many faces
+    of each object, and two spheres of radii 1 and 2 keep their own values (the ratio of
+    their diameters)."""
     small, faces = shapes.icosphere(3)
     V = np.vstack([small, 2.0 * small + [10.0, 0.0, 0.0]])
     F = np.vstack([faces, faces + len(small)])
-    params = {"sdf.max_casting_faces": 50, "sdf.smoothing_rings": 0}
+    params = {"sdf.max_casting_faces": 50, "sdf.smoothing_radius": 0}
     raw = cefm.sdf(V, F, params=params).raw
-    assert len(np.unique(raw)) <= 50
     half = len(faces)
+    assert len(np.unique(raw[:half])) <= 50 and len(np.unique(raw[half:])) <= 50
     ratio = raw[half:].mean() / raw[:half].mean()
     assert ratio == pytest.approx(2.0, rel=0.02)
-    every = cefm.sdf(V, F, params={"sdf.max_casting_faces": 0, "sdf.smoothing_rings": 0}).raw
+    every = cefm.sdf(V, F, params={"sdf.max_casting_faces": 0, "sdf.smoothing_radius": 0}).raw
     assert len(np.unique(every)) > 50
     np.testing.assert_allclose(raw.mean(), every.mean(), rtol=0.02)
 

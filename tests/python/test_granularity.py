@@ -115,9 +115,10 @@ def test_min_parts_on_a_model_that_merges_to_few(data):
 
 def test_cli_json_merges_replay_to_a_parts_run(data, cli, tmp_path):
     mesh = data("psb/off/341.off")
-    cli("segment", mesh, "--param", "merge.enabled=false", "-o", tmp_path / "pre.seg")
     record = json.loads(cli("segment", mesh, "--json", "--parts", "4",
                             "-o", tmp_path / "four.seg").stdout)
+    # The labels before the merge: the cut that applies none of its steps.
+    cli("segment", mesh, "--parts", str(record["premerge_parts"]), "-o", tmp_path / "pre.seg")
     premerge = np.loadtxt(tmp_path / "pre.seg", dtype=np.int64)
     four = np.loadtxt(tmp_path / "four.seg", dtype=np.int32)
     assert record["parts"] == 4 and count(four) == 4
