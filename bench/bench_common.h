@@ -10,6 +10,7 @@
 #include "core/tri_mesh.h"
 #include <cefm/params.h>
 #include "api/mesh_data.h"
+#include "testing/variants.h"
 #include <cefm/segment.h>
 
 #include <benchmark/benchmark.h>
@@ -41,7 +42,8 @@ struct BenchMesh {
 
 inline std::string psb_off_dir() {
   const char* dir = std::getenv("CEFM_BENCH_PSB_DIR");
-  return dir != nullptr && *dir != '\0' ? std::string(dir) : std::string(CEFM_DATA_DIR) + "/psb/off";
+  return dir != nullptr && *dir != '\0' ? std::string(dir)
+                                        : std::string(CEFM_DATA_DIR) + "/psb/off";
 }
 
 // Face count from an OFF header without reading the body; -1 when the header is unreadable.
@@ -195,30 +197,6 @@ inline const BenchMesh& revolution_mesh(int64_t faces) {
   return *slot;
 }
 
-// Midpoint 1-to-4 subdivision (same shape, 4x faces; orientation kept).
-inline TriMesh subdivide_midpoint(const TriMesh& mesh) {
-  std::vector<Vec3> positions = mesh.positions();
-  std::vector<Tri> triangles;
-  triangles.reserve(4 * static_cast<size_t>(mesh.num_faces()));
-  std::unordered_map<uint64_t, int32_t> midpoints;
-  midpoints.reserve(3 * static_cast<size_t>(mesh.num_faces()) / 2 + 16);
-  auto midpoint = [&](int32_t a, int32_t b) {
-    const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) |
-                         static_cast<uint32_t>(std::max(a, b));
-    auto [it, inserted] = midpoints.try_emplace(key, static_cast<int32_t>(positions.size()));
-    if (inserted) positions.push_back(0.5 * (mesh.position(a) + mesh.position(b)));
-    return it->second;
-  };
-  for (const Tri& t : mesh.triangles()) {
-    const int32_t ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
-    triangles.push_back({t[0], ab, ca});
-    triangles.push_back({ab, t[1], bc});
-    triangles.push_back({ca, bc, t[2]});
-    triangles.push_back({ab, bc, ca});
-  }
-  return TriMesh(std::move(positions), std::move(triangles));
-}
-
 // The PSB mesh nearest `faces` faces subdivided `levels` times (cached).
 inline const BenchMesh& psb_subdivided(int64_t faces, int levels) {
   static std::map<std::pair<int64_t, int>, std::unique_ptr<BenchMesh>> cache;
@@ -229,7 +207,7 @@ inline const BenchMesh& psb_subdivided(int64_t faces, int levels) {
   slot->name = psb_mesh_near(faces).name + " x4^" + std::to_string(levels);
   slot->error = base.error;
   if (slot->error.empty()) {
-    slot->mesh = levels == 0 ? base.mesh : subdivide_midpoint(base.mesh);
+    slot->mesh = levels == 0 ? base.mesh : subdivided(base.mesh).mesh;
     slot->input = detail::to_mesh(slot->mesh, slot->name);
   }
   return *slot;

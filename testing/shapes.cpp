@@ -240,4 +240,25 @@ TriMesh transformed(const TriMesh& mesh, const Eigen::Matrix3d& rotation, double
   return TriMesh(std::move(p), mesh.triangles());
 }
 
+std::vector<Eigen::Vector2d> collar_profile() {
+  return {{0.3, 0.0}, {0.3, 1.0}, {0.6, 1.0}, {0.6, 1.3}, {0.3, 1.3}, {0.3, 2.3}};
+}
+
+std::vector<Eigen::Vector2d> table_profile() {
+  return {{0.5, 0.0}, {0.5, 0.1}, {0.08, 0.1}, {0.08, 1.0}, {1.0, 1.0}, {1.0, 1.1}, {0.0, 1.1}};
+}
+
+int collar_part(const Vec3& c) {
+  if (c.z() < 1.0 - 1e-9 || (c.z() < 1.0 + 1e-9 && std::hypot(c.x(), c.y()) < 0.3)) return 0;
+  if (c.z() > 1.3 + 1e-9 || (c.z() > 1.3 - 1e-9 && std::hypot(c.x(), c.y()) < 0.3)) return 2;
+  return 1;
+}
+
+int table_part(const Vec3& c) {
+  const double r = std::hypot(c.x(), c.y());
+  if (c.z() < 0.1 - 1e-9 || (c.z() < 0.1 + 1e-9 && r > 0.08)) return 0;
+  if (c.z() < 1.0 - 1e-9) return 1;
+  return 2;
+}
+
 }  // namespace cefm

@@ -23,6 +23,17 @@ TriMesh cylinder(double radius, double height, int segments, int rings);
 // longer than `max_step`. An end with r = 0 is a pole; an end with r > 0 is closed by a flat
 // fan to the axis. Outward normals when the profile runs upwards on the outside.
 TriMesh lathe(const std::vector<Eigen::Vector2d>& profile, int segments, double max_step);
+// Profiles for `lathe` with parts that meet at concave 90-degree creases. A shaft of radius
+// 0.3 from z = 0 to 2.3 with a collar of radius 0.6 over z in [1, 1.3]: three parts. A
+// table: a foot (radius 0.5, z in [0, 0.1]), a column (radius 0.08, up to z = 1) and a top
+// (radius 1, z in [1, 1.1]).
+std::vector<Eigen::Vector2d> collar_profile();
+std::vector<Eigen::Vector2d> table_profile();
+// Which of the collar's three parts (0 lower shaft, 1 collar, 2 upper shaft) a point of its
+// surface lies on, and which of the table's (0 foot, 1 column, 2 top).
+int collar_part(const Vec3& p);
+int table_part(const Vec3& p);
+
 // Flat sheet [0,sx]x[0,sy] at z = 0 with n x m quads, normals +z (open).
 TriMesh grid(double sx, double sy, int n, int m);
 // L-shaped prism: the L of [0,2]x[0,2] minus [1,2]x[1,2], extruded to height 1 (volume 3,

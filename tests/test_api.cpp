@@ -331,7 +331,7 @@ TEST_F(Api, JsonRecordHasTheCommandLinesKeys) {
   std::set<std::string> keys;
   for (const auto& [k, v] : j.items()) keys.insert(k);
   EXPECT_EQ(keys, (std::set<std::string>{"input", "faces", "triangles", "stage", "objects",
-                                         "clusters", "initial_parts", "parts", "seconds",
+                                         "objects_at_scale", "clusters", "initial_parts", "parts", "seconds",
                                          "part_list", "warnings", "parameters", "premerge_parts",
                                          "threshold_merges", "merges_applied", "merges"}));
   EXPECT_EQ(j.at("input"), "spheres");

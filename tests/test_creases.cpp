@@ -28,14 +28,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kSegments = 48;
 using P = Eigen::Vector2d;
 
-// Shaft of radius 0.3 from z = 0 to 2.3 with a collar of radius 0.6 over z in [1, 1.3]: the
-// shaft meets the collar's two annuli at concave 90-degree rings.
-const std::vector<P> kCollar{{0.3, 0.0}, {0.3, 1.0}, {0.6, 1.0}, {0.6, 1.3}, {0.3, 1.3},
-                             {0.3, 2.3}};
-// Foot (radius 0.5, z in [0, 0.1]), column (radius 0.08, up to z = 1), top (radius 1, z in
-// [1, 1.1]): concave rings where the column meets the foot and the top.
-const std::vector<P> kTable{{0.5, 0.0}, {0.5, 0.1}, {0.08, 0.1}, {0.08, 1.0},
-                            {1.0, 1.0}, {1.0, 1.1}, {0.0, 1.1}};
+// The shaft meets the collar's two annuli at concave 90-degree rings; the table's column meets
+// its foot and its top at concave rings (testing/shapes.h).
+const std::vector<P> kCollar = collar_profile();
+const std::vector<P> kTable = table_profile();
 
 // A disc of radius 1, z in [0, 0.5], and a hemisphere of radius 0.5 on its top face.
 std::vector<P> dome_profile() {
@@ -107,17 +103,8 @@ std::vector<int32_t> split_at_height(const TriMesh& m, double z) {
   return labels;
 }
 
-int collar_side(const Vec3& c) {
-  if (c.z() < 1.0 - 1e-9 || (c.z() < 1.0 + 1e-9 && std::hypot(c.x(), c.y()) < 0.3)) return 0;
-  if (c.z() > 1.3 + 1e-9 || (c.z() > 1.3 - 1e-9 && std::hypot(c.x(), c.y()) < 0.3)) return 2;
-  return 1;
-}
-int table_side(const Vec3& c) {
-  const double r = std::hypot(c.x(), c.y());
-  if (c.z() < 0.1 - 1e-9 || (c.z() < 0.1 + 1e-9 && r > 0.08)) return 0;
-  if (c.z() < 1.0 - 1e-9) return 1;
-  return 2;
-}
+int collar_side(const Vec3& c) { return collar_part(c); }
+int table_side(const Vec3& c) { return table_part(c); }
 int dome_side(const Vec3& c) {
   return c.z() > 0.5 + 1e-9 ? 1 : 0;  // the annulus at z = 0.5 belongs to the disc
 }
@@ -264,6 +251,7 @@ TEST(Refine, BoundaryBesideACreaseMovesOntoIt) {
   const Topology topo = build_topology(m);
   const std::vector<int32_t> labels = split_at_height(m, 0.9);
   RefineParams params;
+  params.band_rings = 0;  // the geodesic band
   params.band_width = band_of(topo, 0.2);
   const std::vector<int32_t> out = refine_boundaries(m, topo, own_angles(topo), labels, params);
   EXPECT_TRUE(labels_follow(m, out, [](const Vec3& c) { return collar_side(c) == 0 ? 0 : 1; },
@@ -275,6 +263,15 @@ TEST(Refine, BoundaryBesideACreaseMovesOntoIt) {
   EXPECT_THROW(refine_boundaries(m, topo, own_angles(topo), std::vector<int32_t>(3, 0), params),
                std::invalid_argument);
   params.band_width = 0.0;
+  EXPECT_THROW(refine_boundaries(m, topo, own_angles(topo), labels, params), std::invalid_argument);
+  // Counted in face rings, as on a surface read at its own edges: one ring cannot reach the
+  // crease either, the default eight do.
+  params.band_rings = 1;
+  EXPECT_EQ(refine_boundaries(m, topo, own_angles(topo), labels, params), labels);
+  params.band_rings = 8;
+  EXPECT_TRUE(labels_follow(m, refine_boundaries(m, topo, own_angles(topo), labels, params),
+                            [](const Vec3& c) { return collar_side(c) == 0 ? 0 : 1; }, true));
+  params.band_rings = -1;
   EXPECT_THROW(refine_boundaries(m, topo, own_angles(topo), labels, params), std::invalid_argument);
 }
 
@@ -318,6 +315,7 @@ TEST(Refine, BoundaryOnASmoothFlankMovesToTheNeck) {
   const Topology topo = build_topology(m);
   const std::vector<int32_t> labels = split_at_height(m, 0.85);
   RefineParams params;
+  params.band_rings = 0;  // the geodesic band
   params.band_width = band_of(topo, 0.2);
   const std::vector<int32_t> out = refine_boundaries(m, topo, own_angles(topo), labels, params);
   EXPECT_EQ(*std::max_element(out.begin(), out.end()), 1);

@@ -308,9 +308,7 @@ TEST(Orient, RepairFlipsAndSaysSo) {
 // The whole method on a shaft with a collar, and on the same mesh inside out: one answer,
 // and a warning for the turned one.
 TEST(Orient, InsideOutMeshSegmentsLikeTheOriginal) {
-  const TriMesh shaft = lathe({{0.3, 0.0}, {0.3, 1.0}, {0.6, 1.0}, {0.6, 1.3}, {0.3, 1.3},
-                               {0.3, 2.3}},
-                              48, 0.05);
+  const TriMesh shaft = lathe(collar_profile(), 48, 0.05);
   const Segmentation plain = segment(detail::to_mesh(shaft));
   const Segmentation flipped =
       segment(detail::to_mesh(with_flipped(shaft, [](size_t) { return true; })));

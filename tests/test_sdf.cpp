@@ -22,6 +22,7 @@ namespace {
 // The raw values before bilateral smoothing: the fill rules are defined on them.
 SdfParams unsmoothed() {
   SdfParams p;
+  p.smoothing_rings = 0;
   p.smoothing_radius = 0.0;
   return p;
 }
@@ -291,6 +292,7 @@ TEST(Sdf, ThreadCountDoesNotChangeResults) {
   const TriMesh mesh = torus(1.0, 0.3, 64, 32);
   const Topology topo = build_topology(mesh);
   SdfParams p;
+  p.smoothing_rings = 0;  // the geodesic disk's walk, the longer of the two
   p.smoothing_radius = 0.05;
   SdfResult one, two;
   {
@@ -414,11 +416,13 @@ TEST(Sdf, SharedRaySetsFollowTheShape) {
 TEST(Sdf, SmoothingKeepsRangeAndReducesNoise) {
   const TriMesh mesh = torus(1.0, 0.3, 48, 24);
   const Topology topo = build_topology(mesh);
-  // Over the faces, and with shared ray sets over the casting faces.
-  for (int budget : {0, mesh.num_faces() / 3}) {
+  // Over the faces, and with shared ray sets over the casting faces; over two face rings and
+  // over a geodesic disk.
+  for (int budget : {0, mesh.num_faces() / 3}) for (int rings : {2, 0}) {
     SdfParams p = unsmoothed();
     p.max_casting_faces = budget;
     const SdfResult raw = compute_sdf(mesh, topo, p);
+    p.smoothing_rings = rings;
     p.smoothing_radius = 0.05;
     const SdfResult smooth = compute_sdf(mesh, topo, p);
     expect_finite(smooth);
@@ -433,7 +437,7 @@ TEST(Sdf, SmoothingKeepsRangeAndReducesNoise) {
         rough_smooth += std::abs(smooth.raw[f] - smooth.raw[g]);
       }
     }
-    EXPECT_LT(rough_smooth, rough_raw) << "budget " << budget;
+    EXPECT_LT(rough_smooth, rough_raw) << "budget " << budget << ", rings " << rings;
   }
 }
 

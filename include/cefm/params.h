@@ -37,9 +37,11 @@ struct SdfParams {
   // values on thin slabs depend on this phase); kFarthestCorner, the direction centroid -> the
   // corner farthest from it (ties: the first listed), which neither rigid motion nor the
   // corners' order or winding changes (cefm's own). Face vertex by PSB score over world axes
-  // (0.347 / 0.232 / 0.229, CD / HD / 1-RI); farthest corner for invariance (docs/METHOD.md).
+  // (0.347 / 0.232 / 0.229, CD / HD / 1-RI), and over the farthest corner by the quality
+  // protocol (five-phase 1-RI A / B 0.1060 / 0.1244 against 0.1121 / 0.1265); a reversed or
+  // reordered file moves the scores by less than the pattern's phase does (docs/METHOD.md).
   enum class ConeFrame { kFaceVertex, kWorldAxes, kFarthestCorner };
-  ConeFrame cone_frame = ConeFrame::kFarthestCorner;
+  ConeFrame cone_frame = ConeFrame::kFaceVertex;
   // Turns every face's pattern about its axis by this many degrees (0 = as above), as listing
   // a face's corners from another vertex turns it; varying it measures how much a score owes
   // to the pattern's phase (cefm's own; docs/METHOD.md, "Quality protocol").
@@ -55,14 +57,17 @@ struct SdfParams {
   bool inverse_angle_weights = true;  // weight rays by 1 / angle to the axis (Shapira 2008)
   double weight_angle_floor_deg = 30.0;  // weights 1 / max(angle, this) (cefm's own, by CGAL r)
   double normalize_alpha = 4.0;     // nsdf = log(x * alpha + 1) / log(alpha + 1) (Shapira 2008)
-  // Bilateral smoothing of the raw SDF (Shapira 2008) over the faces within this geodesic
-  // distance of each face (and its edge neighbours), times the square root of the mesh's
-  // area; 0 = off. One face ring, what the paper's stages read before, reaches about 0.01 on
-  // the benchmark's meshes of 20K faces; a distance keeps the filter when the same surface is
-  // meshed finer (cefm's own). With one ring, dev-set 1-RI 0.229 against 0.248 unsmoothed.
+  // Bilateral smoothing of the raw SDF (Shapira 2008). On a surface read at its own edges
+  // (ConcavityParams::noise_angle_deg), over the faces within smoothing_rings face rings
+  // (1 by PSB score: dev-set 1-RI 0.229 against 0.248 unsmoothed); with smoothing_rings 0, or
+  // on a surface read at the scale, over the faces within smoothing_radius (geodesic, times
+  // the square root of the mesh's area; one ring reaches about 0.01 on the benchmark's meshes
+  // of 20K faces) and their edge neighbours, so the filter keeps its reach on a scan however
+  // finely it is meshed (cefm's own). Both 0 = off.
+  int smoothing_rings = 1;
   double smoothing_radius = 0.01;
   double smoothing_range_sigma = 0.1;  // bilateral range sigma, relative to the SDF range
-  double smoothing_spatial_sigma = 0.5;  // x smoothing_radius (cefm's own)
+  double smoothing_spatial_sigma = 0.5;  // x rings x mean edge length, or x radius (cefm's own)
   // Shared ray sets (cefm's own): on a mesh with more faces than this, only this many cast
   // rays, spread evenly along the Morton curve; every other face takes the value of the
   // casting face nearest it along the surface, and the smoothing runs over the casting faces
@@ -129,10 +134,13 @@ struct ConvexityParams {
 
 // Local depth (paper Eq. 7; Lin et al. 2010).
 struct LocalDepthParams {
-  // N(v): the vertices within this geodesic distance of v along edges (and v's one-ring),
-  // times the square root of the mesh's area. The paper's N3(v), three edge rings (Sec.
-  // 3.2.2), reaches about 0.03 on the benchmark's meshes of 20K faces; a distance keeps the
-  // neighbourhood when the same surface is meshed finer (cefm's own).
+  // N(v). On a surface read at its own edges (ConcavityParams::noise_angle_deg), the paper's
+  // N3(v): the vertices within `rings` edge rings of v (Sec. 3.2.2). With rings 0, or on a
+  // surface read at the scale, the vertices reached from v along edges through vertices
+  // within `radius` of it (and v's one-ring), times the square root of the mesh's area: three
+  // rings reach about 0.03 on the benchmark's meshes of 20K faces, and a distance keeps the
+  // neighbourhood on a scan however finely it is meshed (cefm's own).
+  int rings = 3;
   double radius = 0.03;
   // A vertex with more neighbours than this (the apex of a huge fan, the first corner of a
   // fan-triangulated polygon of thousands of corners) is a hub: N_k(v) enters it but does not
@@ -196,16 +204,33 @@ struct IterationParams {
 };
 
 // The surface at the scale of parts (cefm's own; not in the paper): src/method/concavity.h.
-// The crease cut, the boundary refinement, the final merge and the SDF's ray cones read the
-// surface over geodesic disks of `radius` times the square root of its area: face normals
-// filtered with bilateral weights (Zheng, Fu, Au, Tai, IEEE TVCG 2011), so that noise far below
-// the radius averages out while sharp creases stay sharp, and each face's most concave
-// principal curvature over its disk. radius 0: each face's own normal and each edge's own
-// angle, as the method read them before.
+// On a rough surface (a scan) or a very finely meshed one, the crease cut, the boundary
+// refinement, the final merge and the SDF's ray cones read the surface over geodesic disks of
+// `radius` times the square root of its area: face normals filtered with bilateral weights
+// (Zheng, Fu, Au, Tai, IEEE TVCG 2011), so that noise far below the radius averages out while
+// sharp creases stay sharp, and each face's most concave principal curvature over its disk;
+// the stages then use their `_at_scale` thresholds and geodesic sizes. Elsewhere, and with
+// radius 0, each face's own normal and each edge's own angle, with ring counts. Noisy dev
+// halves (sigma 0.1% of the diagonal), five-phase 1-RI A / B: 0.28 / 0.30 read at their own
+// edges, 0.1333 / 0.1406 with these defaults (0.1060 / 0.1244 as shipped; docs/METHOD.md).
 struct ConcavityParams {
   double radius = 0.02;     // disk radius, x sqrt(area); 0 = each face's own
   double range_deg = 20.0;  // bilateral range sigma between two normals (degrees)
   int iterations = 3;       // filter passes, each over the last one's normals
+  // The surface is read at the scale only where it is rough: where the median over its
+  // manifold edges of |own signed dihedral angle - the angle at the scale| (degrees) is at
+  // least this. Below it the surface reads as with radius 0, with the stages' own-edge
+  // thresholds; at or above it, with their `_at_scale` ones. 0: always at the scale; 180:
+  // never. On the dev models the median is 0-5.7 degrees as the benchmark ships them and
+  // 7.5-20 with scan noise of sigma 0.1% of the diagonal (1.6-5.4 on the bearings, whose
+  // faces are large beside that noise); 6.5 lies between (docs/METHOD.md).
+  double noise_angle_deg = 6.5;
+  // A surface so finely meshed that its median disk holds at least this many faces is read at
+  // the scale too: the own-edge settings count face rings, which shrink with its faces. The
+  // benchmark's densest dev mesh holds 78 (a bust of 49K faces), their subdivided versions
+  // 19-160: subdivided, the dev halves score 1-RI 0.1454 / 0.1493 read at their own edges
+  // and 0.1289 / 0.1250 with this (five phases; clean 0.1060 / 0.1244). 0 = by roughness alone.
+  int fine_disk_faces = 80;
 };
 
 // Cuts along closed concave creases before the final merge (cefm's own; not in the paper):
@@ -220,7 +245,10 @@ struct ConcavityParams {
 struct CreaseParams {
   bool enabled = true;
   double angle_deg = 30.0;      // a crease edge is concave by more than this (dihedral angle)
-  double weak_angle_deg = 15.0;  // ...or by more than this, next to a crease face (hysteresis)
+  double weak_angle_deg = 5.0;  // ...or by more than this, next to a crease face (hysteresis)
+  // The same on a surface read at the scale (ConcavityParams): noisy dev halves, phases 0
+  // and 144, 10 / 15 / 20: A 0.1151 / 0.1223 / 0.1280, B 0.1389 / 0.1296 / 0.1329.
+  double weak_angle_at_scale_deg = 15.0;
   double min_region_fraction = 0.01;  // smaller crease regions join a neighbour (area fraction)
   double min_piece_fraction = 0.01;   // smaller pieces of a cut part join a neighbour
 };
@@ -238,9 +266,13 @@ struct CreaseParams {
 // docs/METHOD.md.
 struct RefineParams {
   bool enabled = true;
-  // Faces within this geodesic distance of a boundary (centroid to centroid), times the
-  // square root of the mesh's area, move; eight face rings, the band's width before, reach
-  // about 0.05 on the benchmark's meshes of 20K faces (cefm's own).
+  // The faces that may move. On a surface read at its own edges (ConcavityParams::
+  // noise_angle_deg), those within band_rings face rings of a boundary; with band_rings 0, or
+  // on a surface read at the scale, those within band_width (geodesic, centroid to centroid,
+  // times the square root of the mesh's area; eight rings reach about 0.05 on the
+  // benchmark's meshes of 20K faces), the same on the surface however finely it is meshed
+  // (cefm's own).
+  int band_rings = 8;
   double band_width = 0.05;
   double convex_eta = 0.1;                // convex and flat edges' angle weight (Katz and Tal)
   int max_cycles = 5;                     // alpha-expansion sweeps at most
@@ -278,7 +310,10 @@ struct MergeParams {
   // 0.1064 / 0.1268, 0.1065 / 0.1248 (B's HD 0.133 / 0.128); at 0.04, 0.45 / 0.48: 0.1072 /
   // 0.1247, 0.1068 / 0.1279 (B's CD 0.206 / 0.214). Without the refinement 0.18 is best
   // (0.16 / 0.20 lose).
-  double max_concave_fraction = 0.35;
+  double max_concave_fraction = 0.45;
+  // The same on a surface read at the scale (ConcavityParams::noise_angle_deg), whose
+  // filtered angles are smaller across a crease and larger across smooth seams.
+  double max_concave_fraction_at_scale = 0.35;
   // Which edges count as concave for kConcaveFraction. kAngle: dihedral angle above
   // concave_angle_deg (dev set 0.143 / 0.143 / 0.197 with 0.18); refining a smooth concave
   // seam shrinks every edge's angle, so a finely meshed smooth model merges into one part
@@ -291,7 +326,10 @@ struct MergeParams {
   // 0.22: 0.147 / 0.151. Curvature by robustness, at 0.001 of kAngle's best 1-RI.
   enum class ConcaveTest { kAngle, kCurvature };
   ConcaveTest concave_test = ConcaveTest::kCurvature;
-  double concave_curvature = 8.0;
+  double concave_curvature = 16.0;
+  // The same on a surface read at the scale: noisy dev half A, phases 0 and 144, 6 / 8 / 10:
+  // 0.1236 / 0.1223 / 0.1231.
+  double concave_curvature_at_scale = 8.0;
   // With kCurvature, an edge concave by more than this angle counts as concave whatever its
   // curvature: a crease between large faces of a coarse mesh is still a crease (20, 30 and
   // 45 score the same on the dev set).

@@ -110,6 +110,9 @@ struct Segmentation {
   int32_t initial_parts = 0;    // parts after Sec. 3.1, over every object
   int clusters = 0;             // GMM components used (for the object of the most triangles)
   int32_t objects = 1;          // the file's objects, each segmented on its own
+  // Of those, the ones rough enough (scan noise) to be read at the scale of parts
+  // (ConcavityParams::noise_angle_deg).
+  int32_t objects_at_scale = 0;
   std::vector<PartInfo> parts;  // per label
   // Per triangle: the raw SDF (mesh units) and its normalised value in [0, 1]; 0 for
   // triangles the repair dropped.

@@ -70,6 +70,7 @@ void visit_params(Params& p, Visitor&& v) {
   v("sdf", "weight_angle_floor_deg", p.sdf.weight_angle_floor_deg, closed(0.0, 90.0));
   // Below 1e-6 the normalisation log(1 + alpha x) / log(1 + alpha) loses its precision.
   v("sdf", "normalize_alpha", p.sdf.normalize_alpha, closed(1e-6, 1e6));
+  v("sdf", "smoothing_rings", p.sdf.smoothing_rings, closed(0, 10));
   v("sdf", "smoothing_radius", p.sdf.smoothing_radius, closed(0.0, 1.0));
   v("sdf", "smoothing_range_sigma", p.sdf.smoothing_range_sigma, above(0.0, 1e6));
   v("sdf", "smoothing_spatial_sigma", p.sdf.smoothing_spatial_sigma, above(0.0, 1e6));
@@ -98,6 +99,7 @@ void visit_params(Params& p, Visitor&& v) {
   v("parts", "min_area_fraction", p.parts.min_area_fraction, closed(0.0, 1.0));
   v("convexity", "threshold", p.convexity.threshold, closed(0.0, 1.0));  // C(P) is in [0, 1]
   v("convexity", "degenerate_hull_ratio", p.convexity.degenerate_hull_ratio, closed(0.0, 1.0));
+  v("local_depth", "rings", p.local_depth.rings, closed(0, 10));
   v("local_depth", "radius", p.local_depth.radius, closed(0.0, 1.0));
   v("local_depth", "hub_valence", p.local_depth.hub_valence, closed(1, kIntMax));
   v("split", "samples", p.split.samples, closed(2, 1000));
@@ -115,12 +117,16 @@ void visit_params(Params& p, Visitor&& v) {
   v("concavity", "radius", p.concavity.radius, closed(0.0, 1.0));
   v("concavity", "range_deg", p.concavity.range_deg, above(0.0, 180.0));
   v("concavity", "iterations", p.concavity.iterations, closed(0, 100));
+  v("concavity", "noise_angle_deg", p.concavity.noise_angle_deg, closed(0.0, 180.0));
+  v("concavity", "fine_disk_faces", p.concavity.fine_disk_faces, closed(0, 1000000));
   v("crease", "enabled", p.crease.enabled, kBool);
   v("crease", "angle_deg", p.crease.angle_deg, closed(0.0, 180.0));
   v("crease", "weak_angle_deg", p.crease.weak_angle_deg, closed(0.0, 180.0));
+  v("crease", "weak_angle_at_scale_deg", p.crease.weak_angle_at_scale_deg, closed(0.0, 180.0));
   v("crease", "min_region_fraction", p.crease.min_region_fraction, closed(0.0, 1.0));
   v("crease", "min_piece_fraction", p.crease.min_piece_fraction, closed(0.0, 1.0));
   v("refine", "enabled", p.refine.enabled, kBool);
+  v("refine", "band_rings", p.refine.band_rings, closed(0, 64));
   v("refine", "band_width", p.refine.band_width, above(0.0, 1.0));
   v("refine", "convex_eta", p.refine.convex_eta, closed(0.0, 1e6));
   v("refine", "max_cycles", p.refine.max_cycles, closed(1, 10000));
@@ -130,9 +136,12 @@ void visit_params(Params& p, Visitor&& v) {
              "0 (concave fraction), 1 (local depth), 2 (signed angle)");
   v("merge", "concave_angle_deg", p.merge.concave_angle_deg, closed(0.0, 180.0));
   v("merge", "max_concave_fraction", p.merge.max_concave_fraction, closed(0.0, 1.0));
+  v("merge", "max_concave_fraction_at_scale", p.merge.max_concave_fraction_at_scale,
+    closed(0.0, 1.0));
   visit_enum(v, "merge", "concave_test", p.merge.concave_test, 2,
              "0 (angle), 1 (curvature, resolution-independent)");
   v("merge", "concave_curvature", p.merge.concave_curvature, closed(0.0, 1e6));
+  v("merge", "concave_curvature_at_scale", p.merge.concave_curvature_at_scale, closed(0.0, 1e6));
   v("merge", "sharp_concave_deg", p.merge.sharp_concave_deg, closed(0.0, 180.0));
   v("merge", "max_local_depth", p.merge.max_local_depth, closed(-1e6, 1e6));
   v("merge", "max_signed_angle_deg", p.merge.max_signed_angle_deg, closed(-180.0, 180.0));

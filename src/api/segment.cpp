@@ -106,6 +106,7 @@ std::string to_json(const Segmentation& s, int indent) {
   j["triangles"] = s.triangles;
   j["stage"] = stage_name(s.stage);
   j["objects"] = s.objects;
+  j["objects_at_scale"] = s.objects_at_scale;
   j["clusters"] = s.clusters;
   j["initial_parts"] = s.initial_parts;
   j["parts"] = s.num_parts;

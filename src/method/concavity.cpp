@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <functional>
 #include <stdexcept>
 
@@ -95,14 +96,44 @@ std::vector<Vec3> filter_pass(const Disks& disks, const std::vector<Vec3>& norma
       for (int32_t k = disks.faces.offsets[f]; k < disks.faces.offsets[f + 1]; ++k) {
         const Vec3& n = normals[static_cast<size_t>(disks.faces.items[static_cast<size_t>(k)])];
         if (!has_normal(n)) continue;
-        sum +=
-            disks.weights[static_cast<size_t>(k)] * std::exp(-(n - own).squaredNorm() * inv_r) * n;
+        // A weight needs no more than float's precision, and float's exp is the cheaper.
+        const float range = std::exp(static_cast<float>(-(n - own).squaredNorm() * inv_r));
+        sum += disks.weights[static_cast<size_t>(k)] * static_cast<double>(range) * n;
       }
       const double len = sum.norm();
       out[f] = len > 0.0 ? Vec3(sum / len) : own;
     }
   });
   return out;
+}
+
+// The median over manifold edges of |own signed angle - `at_scale` signed angle| (degrees).
+double roughness_deg(const Topology& topo, const EdgeAngles& at_scale) {
+  std::vector<double> gaps;
+  gaps.reserve(static_cast<size_t>(topo.num_edges()));
+  auto signed_angle = [](EdgeKind kind, double angle) {
+    return kind == EdgeKind::kConcave ? angle : kind == EdgeKind::kConvex ? -angle : 0.0;
+  };
+  for (size_t e = 0; e < static_cast<size_t>(topo.num_edges()); ++e) {
+    if (topo.edge_face_count[e] != 2) continue;
+    gaps.push_back(std::fabs(signed_angle(topo.edge_kinds[e], topo.edge_angles[e]) -
+                             signed_angle(at_scale.kinds[e], at_scale.angles[e])));
+  }
+  if (gaps.empty()) return 0.0;
+  const auto mid = gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2);
+  std::nth_element(gaps.begin(), mid, gaps.end());
+  return *mid * 180.0 / kPi;
+}
+
+// The median number of faces in a disk.
+int32_t median_disk_faces(const Disks& disks) {
+  const size_t nf = disks.faces.offsets.size() - 1;
+  if (nf == 0) return 0;
+  std::vector<int32_t> sizes(nf);
+  for (size_t f = 0; f < nf; ++f) sizes[f] = disks.faces.offsets[f + 1] - disks.faces.offsets[f];
+  const auto mid = sizes.begin() + static_cast<std::ptrdiff_t>(nf / 2);
+  std::nth_element(sizes.begin(), mid, sizes.end());
+  return *mid;
 }
 
 // The angle and kind of every manifold edge between `normals`.
@@ -131,10 +162,25 @@ EdgeAngles angles_between(const Topology& topo, const std::vector<Vec3>& normals
   return out;
 }
 
+// The largest concave angle of face f's own edges: its concavity at radius 0, and where its
+// disk is too small to fit a curvature.
+double own_concavity(const Topology& topo, size_t f) {
+  double out = 0.0;
+  for (int32_t e : topo.face_edges[f]) {
+    const size_t ue = static_cast<size_t>(e);
+    if (topo.edge_kinds[ue] == EdgeKind::kConcave) out = std::max(out, topo.edge_angles[ue]);
+  }
+  return out;
+}
+
+// A disk of fewer faces than this (the mesh is coarse beside the radius) reads the face's own
+// edges instead: a face and its edge neighbours are four.
+constexpr int32_t kMinDiskFaces = 7;
+
 // The crease angle of face f's disk's most concave principal curvature (header).
 double disk_concavity(const Topology& topo, const Disks& disks, size_t f, double radius) {
   const int32_t begin = disks.faces.offsets[f], end = disks.faces.offsets[f + 1];
-  if (end - begin < 3) return 0.0;
+  if (end - begin < kMinDiskFaces) return own_concavity(topo, f);
   double total = 0.0;
   Vec3 mean_n = Vec3::Zero(), mean_c = Vec3::Zero();
   for (int32_t k = begin; k < end; ++k) {
@@ -187,40 +233,52 @@ SurfaceScale surface_at_scale(const TriMesh& mesh, const Topology& topo,
     throw std::invalid_argument("surface_at_scale: topology does not match the mesh");
   }
   if (!(params.radius >= 0.0) || !std::isfinite(params.radius) || !(params.range_deg > 0.0) ||
-      params.iterations < 0) {
+      params.iterations < 0 ||
+      !(params.noise_angle_deg >= 0.0 && params.noise_angle_deg <= 180.0)) {
     throw std::invalid_argument(
-        "surface_at_scale: need radius >= 0 (finite), range_deg > 0 and iterations >= 0");
+        "surface_at_scale: need radius >= 0 (finite), range_deg > 0, iterations >= 0 and "
+        "noise_angle_deg in [0, 180]");
   }
   const size_t nf = static_cast<size_t>(topo.num_faces());
   SurfaceScale out;
-  out.radius = params.radius * std::sqrt(topo.total_area);
-  if (!(out.radius > 0.0)) {
-    out.radius = 0.0;
-    out.face_normals = topo.face_normals;
-    out.edges = own_angles(topo);
-    out.face_concavity.assign(nf, 0.0);
-    for (size_t f = 0; f < nf; ++f) {
-      for (int32_t e : topo.face_edges[f]) {
-        const size_t ue = static_cast<size_t>(e);
-        if (topo.edge_kinds[ue] == EdgeKind::kConcave) {
-          out.face_concavity[f] = std::max(out.face_concavity[f], topo.edge_angles[ue]);
-        }
-      }
-    }
+  const double radius = params.radius * std::sqrt(topo.total_area);
+  auto own = [&](SurfaceScale& s) {
+    s.radius = 0.0;
+    s.at_scale = false;
+    s.face_normals = topo.face_normals;
+    s.edges = own_angles(topo);
+    s.face_concavity.resize(nf);
+    for (size_t f = 0; f < nf; ++f) s.face_concavity[f] = own_concavity(topo, f);
+  };
+  if (!(radius > 0.0)) {
+    own(out);
     return out;
   }
-  const Disks disks = build_disks(topo, out.radius, interrupt);
+  const Disks disks = build_disks(topo, radius, interrupt);
   out.face_normals = topo.face_normals;
   const double sigma_r = params.range_deg * kPi / 180.0;  // |n - m| is about their angle
   for (int i = 0; i < params.iterations; ++i) {
     out.face_normals = filter_pass(disks, out.face_normals, sigma_r, interrupt);
   }
   out.edges = angles_between(topo, out.face_normals);
+  out.roughness_deg = roughness_deg(topo, out.edges);
+  out.disk_faces = median_disk_faces(disks);
+  const bool fine = params.fine_disk_faces > 0 && out.disk_faces >= params.fine_disk_faces;
+  if (out.roughness_deg < params.noise_angle_deg && !fine) {
+    const double roughness = out.roughness_deg;
+    const int32_t disk_faces = out.disk_faces;
+    own(out);
+    out.roughness_deg = roughness;
+    out.disk_faces = disk_faces;
+    return out;
+  }
+  out.radius = radius;
+  out.at_scale = true;
   out.face_concavity.assign(nf, 0.0);
   parallel_for(nf, 4096, [&](size_t begin, size_t end) {
     if (interrupt) interrupt();
     for (size_t f = begin; f < end; ++f) {
-      out.face_concavity[f] = disk_concavity(topo, disks, f, out.radius);
+      out.face_concavity[f] = disk_concavity(topo, disks, f, radius);
     }
   });
   return out;

@@ -22,7 +22,17 @@
 //   in the disk's tangent plane, m = S x, whose symmetric part's smaller eigenvalue k (< 0
 //   where some direction bends concavely) gives -k * 4 r / 3, the angle of a crease through
 //   the disk's centre that fits the same slope. It does not depend on how the faces' edges
-//   run across the crease.
+//   run across the crease. A disk of fewer than seven faces (a mesh coarse beside the
+//   radius) reads the face's own edges instead, as radius 0 does.
+//
+// Read at the scale only where it is rough. The filter also measures how rough the surface
+// is: the median over manifold edges of |own signed angle - filtered signed angle|. Where it
+// is below ConcavityParams::noise_angle_deg (a surface as a modeller or the benchmark makes
+// it, whose own edges already say where it bends), the reading is the one of radius 0 and
+// `at_scale` is false; the stages then use their own-edge thresholds. A scan's noise turns
+// that median into several degrees, and the surface is read at the scale. So is a surface
+// meshed so finely that its median disk holds ConcavityParams::fine_disk_faces faces or more,
+// finer than the meshes the own-edge settings (counted in face rings) were chosen on.
 //
 // A disk holds at most 160 faces, nearest to the walk first: on a mesh so fine that a disk
 // would hold more (about 80,000 faces at the default radius), the reading is taken over a
@@ -57,6 +67,9 @@ struct SurfaceScale {
   std::vector<Vec3> face_normals;      // per face, unit (zero for a zero-area face)
   EdgeAngles edges;                    // between the filtered normals
   std::vector<double> face_concavity;  // per face, radians >= 0
+  bool at_scale = false;    // read at the scale (rough enough); else each face's own
+  double roughness_deg = 0.0;  // median |own - at-scale signed edge angle| (0 with radius 0)
+  int32_t disk_faces = 0;      // median faces per disk (0 with radius 0)
 };
 
 // Each edge's own dihedral angle and kind, as the topology has them.

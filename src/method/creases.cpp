@@ -43,6 +43,38 @@ std::vector<int32_t> components_off(const Topology& topo, const std::vector<uint
   return comp;
 }
 
+bool concave_by(const EdgeAngles& edges, const Topology& topo, size_t e, double degrees) {
+  return topo.edge_face_count[e] == 2 && edges.kinds[e] == EdgeKind::kConcave &&
+         edges.angles[e] > degrees * kPi / 180.0;
+}
+
+// Face components over manifold edges that are not crease edges, 0..n-1 by smallest face.
+std::vector<int32_t> components_between(const Topology& topo, const std::vector<uint8_t>& cut) {
+  const int32_t nf = topo.num_faces();
+  std::vector<int32_t> comp(static_cast<size_t>(nf), -1);
+  std::vector<int32_t> stack;
+  int32_t next = 0;
+  for (int32_t seed = 0; seed < nf; ++seed) {
+    if (comp[static_cast<size_t>(seed)] >= 0) continue;
+    comp[static_cast<size_t>(seed)] = next;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const size_t f = static_cast<size_t>(stack.back());
+      stack.pop_back();
+      for (int s = 0; s < 3; ++s) {
+        const int32_t g = topo.face_neighbors[f][static_cast<size_t>(s)];
+        const size_t e = static_cast<size_t>(topo.face_edges[f][static_cast<size_t>(s)]);
+        if (g < 0 || topo.edge_face_count[e] != 2 || cut[e]) continue;
+        if (comp[static_cast<size_t>(g)] >= 0) continue;
+        comp[static_cast<size_t>(g)] = next;
+        stack.push_back(g);
+      }
+    }
+    ++next;
+  }
+  return comp;
+}
+
 // Every face without a component (-1) takes the one nearest to it along the surface (Dijkstra
 // from all labelled faces over manifold edges, steps of centroid distance; ties: the face
 // settled first). Faces no labelled face reaches share one new component.
@@ -155,6 +187,50 @@ std::vector<int32_t> crease_regions(const Topology& topo, const std::vector<doub
   small.min_faces = 0;
   small.min_area_fraction = params.min_region_fraction;
   return merge_small_parts(topo, regions, small);
+}
+
+std::vector<uint8_t> crease_edges(const Topology& topo, const EdgeAngles& edges,
+                                  const CreaseParams& params) {
+  const size_t ne = static_cast<size_t>(topo.num_edges());
+  if (edges.angles.size() != ne || edges.kinds.size() != ne) {
+    throw std::invalid_argument("crease_edges: the angles need one value per edge");
+  }
+  std::vector<uint8_t> crease(ne, 0);
+  std::vector<int32_t> queue;
+  for (size_t e = 0; e < ne; ++e) {
+    if (concave_by(edges, topo, e, params.angle_deg)) {
+      crease[e] = 1;
+      queue.push_back(static_cast<int32_t>(e));
+    }
+  }
+  if (!(params.weak_angle_deg < params.angle_deg)) return crease;
+  // Hysteresis: weakly concave edges that meet a crease edge at a vertex join it, and so on.
+  while (!queue.empty()) {
+    const size_t e = static_cast<size_t>(queue.back());
+    queue.pop_back();
+    for (int32_t v : topo.edge_vertices[e]) {
+      for (const int32_t* f = topo.vertex_faces.begin(v); f != topo.vertex_faces.end(v); ++f) {
+        for (int32_t g : topo.face_edges[static_cast<size_t>(*f)]) {
+          const size_t ug = static_cast<size_t>(g);
+          if (crease[ug] || !concave_by(edges, topo, ug, params.weak_angle_deg)) continue;
+          const auto& ev = topo.edge_vertices[ug];
+          if (ev[0] != v && ev[1] != v) continue;
+          crease[ug] = 1;
+          queue.push_back(g);
+        }
+      }
+    }
+  }
+  return crease;
+}
+
+std::vector<int32_t> crease_regions(const Topology& topo, const EdgeAngles& edges,
+                                    const CreaseParams& params) {
+  PartsParams small;
+  small.min_faces = 0;
+  small.min_area_fraction = params.min_region_fraction;
+  return merge_small_parts(topo, components_between(topo, crease_edges(topo, edges, params)),
+                           small);
 }
 
 std::vector<int32_t> split_at_creases(const Topology& topo, const std::vector<int32_t>& labels,

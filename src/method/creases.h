@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "core/topology.h"
+#include "method/concavity.h"
 
 namespace cefm {
 
@@ -38,6 +39,17 @@ std::vector<uint8_t> crease_faces(const Topology& topo, const std::vector<double
 // Per face: its crease region, 0..n-1 in the order of each region's smallest face. Throws
 // std::invalid_argument when `concavity` does not hold one value per face.
 std::vector<int32_t> crease_regions(const Topology& topo, const std::vector<double>& concavity,
+                                    const CreaseParams& params);
+
+// On a surface read at its own edges (SurfaceScale::at_scale false), the creases are edges: a
+// manifold edge concave by more than angle_deg, or by more than weak_angle_deg when it meets
+// a crease edge at a vertex, and so on; the regions are the faces' components when crease
+// edges are not crossed, small ones joined as above. A crease one edge wide needs no band,
+// and the edges of a clean mesh say exactly where it runs. Throws std::invalid_argument when
+// `edges` does not hold one value per edge.
+std::vector<uint8_t> crease_edges(const Topology& topo, const EdgeAngles& edges,
+                                  const CreaseParams& params);
+std::vector<int32_t> crease_regions(const Topology& topo, const EdgeAngles& edges,
                                     const CreaseParams& params);
 
 // Per face: labels 0..m-1 (in the order of each part's smallest face) of the parts of

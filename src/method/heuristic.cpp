@@ -127,7 +127,11 @@ PartCheck check_part(const TriMesh& mesh, const Topology& topo, const PartTask& 
     return out;
   }
   const size_t min_faces = static_cast<size_t>(std::max(1, it.min_part_faces));
-  out.split_wanted = task.faces.size() >= 2 * min_faces;
+  // Both sides of a kept split need the minimum area: a part with less than twice that
+  // cannot be split (the split would be computed only to be rejected).
+  out.split_wanted =
+      task.faces.size() >= 2 * min_faces &&
+      !(faces_area(topo, task.faces) < 2.0 * it.min_part_area_fraction * topo.total_area);
   return out;
 }
 

@@ -18,6 +18,7 @@ void check_inputs(const TriMesh& mesh, const Topology& topo, const LocalDepthPar
     throw std::invalid_argument("local_depth: topology does not match the mesh");
   if (!(params.radius >= 0.0) || !std::isfinite(params.radius))
     throw std::invalid_argument("local_depth: radius must be finite and >= 0");
+  if (params.rings < 0) throw std::invalid_argument("local_depth: rings must be >= 0");
 }
 
 // max over u in ball, u != v, of n . (u - v); 0 when the ball holds only v.
@@ -34,45 +35,40 @@ double depth_over(int32_t v, const Vec3& n, const Vec3& pv, const std::vector<in
   return any ? best : 0.0;
 }
 
-// The geodesic ball of v: the vertices whose shortest path along edges from v is at most
-// `radius`, and v's one-ring whatever its length, found by Dijkstra over `adj` (row u: u's
-// neighbours), not passing through vertices of more than `pass_limit` neighbours other than
-// v. `dist` (one entry per vertex, +inf on entry) is restored on exit; `ball` gets the
+// The geodesic ball of v: the vertices reached from v over edges through vertices within
+// `radius` of it (straight-line distance; on the small scales of local depth the connected
+// piece of a ball is the geodesic disk), and v's one-ring whatever its length, not passing
+// through vertices of more than `pass_limit` neighbours other than v. `mark` (one entry per
+// vertex, never equal to v on entry) is left marking the ball with v; `ball` gets the
 // vertices, v first.
+// With rings > 0, the vertices within `rings` edge rings of v instead (the paper's N3(v)),
+// by the same walk. `depth` is scratch.
 template <typename PositionOf>
-void geodesic_ball(const Csr& adj, int32_t v, double radius, int32_t pass_limit,
-                   const PositionOf& position_of, std::vector<double>& dist,
-                   std::vector<int32_t>& ball) {
-  using Item = std::pair<double, int32_t>;
-  std::vector<Item> heap;  // a min-heap by (distance, vertex)
-  ball.clear();
-  dist[static_cast<size_t>(v)] = 0.0;
-  heap.emplace_back(0.0, v);
-  std::vector<int32_t> touched{v};
-  while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end(), std::greater<Item>());
-    const auto [d, u] = heap.back();
-    heap.pop_back();
-    if (d > dist[static_cast<size_t>(u)]) continue;
-    ball.push_back(u);
-    if (u != v && adj.size(u) > pass_limit) continue;
-    const Vec3& pu = position_of(u);
+void geodesic_ball(const Csr& adj, int32_t v, int rings, double radius, int32_t pass_limit,
+                   const PositionOf& position_of, std::vector<int32_t>& mark,
+                   std::vector<int32_t>& ball, std::vector<int32_t>& depth) {
+  const double r2 = radius * radius;
+  const Vec3& pv = position_of(v);
+  ball.assign(1, v);
+  depth.assign(1, 0);
+  mark[static_cast<size_t>(v)] = v;
+  for (size_t head = 0; head < ball.size(); ++head) {
+    const int32_t u = ball[head];
+    const int32_t d = depth[head];
+    if (head > 0 && adj.size(u) > pass_limit) continue;
+    if (rings > 0 && d >= rings) continue;
     for (const int32_t* w = adj.begin(u); w != adj.end(u); ++w) {
-      const double dw = d + (position_of(*w) - pu).norm();
-      if (!(dw <= radius) && u != v) continue;
-      if (dw < dist[static_cast<size_t>(*w)]) {
-        if (std::isinf(dist[static_cast<size_t>(*w)])) touched.push_back(*w);
-        dist[static_cast<size_t>(*w)] = dw;
-        heap.emplace_back(dw, *w);
-        std::push_heap(heap.begin(), heap.end(), std::greater<Item>());
-      }
+      if (mark[static_cast<size_t>(*w)] == v) continue;
+      if (rings == 0 && head > 0 && (position_of(*w) - pv).squaredNorm() > r2) continue;
+      mark[static_cast<size_t>(*w)] = v;
+      ball.push_back(*w);
+      depth.push_back(d + 1);
     }
   }
-  for (int32_t u : touched) dist[static_cast<size_t>(u)] = std::numeric_limits<double>::infinity();
 }
 
 // Chunks large enough that the per-chunk scratch (#V distances) stays small beside the work.
-size_t grain_for(size_t n) { return std::max<size_t>(1024, n / 64); }
+size_t grain_for(size_t n) { return std::max<size_t>(1024, n / 16); }
 
 }  // namespace
 
@@ -84,12 +80,11 @@ std::vector<double> local_depth(const TriMesh& mesh, const Topology& topo,
   const double radius = params.radius * std::sqrt(topo.total_area);
   auto position_of = [&mesh](int32_t u) -> const Vec3& { return mesh.position(u); };
   parallel_for(nv, grain_for(nv), [&](size_t begin, size_t end) {
-    std::vector<double> dist(nv, std::numeric_limits<double>::infinity());
-    std::vector<int32_t> ball;
+    std::vector<int32_t> mark(nv, -1), ball, depth;
     for (size_t i = begin; i < end; ++i) {
       const auto v = static_cast<int32_t>(i);
-      geodesic_ball(topo.vertex_neighbors, v, radius, params.hub_valence, position_of, dist,
-                    ball);
+      geodesic_ball(topo.vertex_neighbors, v, params.rings, radius, params.hub_valence,
+                    position_of, mark, ball, depth);
       out[i] = depth_over(v, topo.vertex_normals[i], mesh.position(v), ball, position_of);
     }
   });
@@ -140,11 +135,11 @@ std::vector<double> local_depth_in_part(const TriMesh& mesh, const Topology& top
   auto position_of = [&](int32_t u) -> const Vec3& { return mesh.position(verts[u]); };
   const auto count = static_cast<size_t>(n);
   parallel_for(count, grain_for(count), [&](size_t begin, size_t end) {
-    std::vector<double> dist(count, std::numeric_limits<double>::infinity());
-    std::vector<int32_t> ball;
+    std::vector<int32_t> mark(count, -1), ball, depth;
     for (size_t i = begin; i < end; ++i) {
       const auto v = static_cast<int32_t>(i);
-      geodesic_ball(adj, v, radius, params.hub_valence, position_of, dist, ball);
+      geodesic_ball(adj, v, params.rings, radius, params.hub_valence, position_of, mark, ball,
+                    depth);
       const int32_t g = verts[i];
       out[static_cast<size_t>(g)] =
           depth_over(v, topo.vertex_normals[static_cast<size_t>(g)], mesh.position(g), ball,

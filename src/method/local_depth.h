@@ -1,11 +1,11 @@
 // Local depth of every vertex (Lin et al. 2010; paper Eq. 7, Sec. 3.2.2).
 //
 // LD(v) = max over u in N(v), u != v, of n_v . (u - v), where n_v is the area-weighted
-// unit vertex normal (Eq. 6, Topology::vertex_normals) and N(v) the vertices whose shortest
-// path along edges from v is at most LocalDepthParams::radius times the square root of the
-// mesh's area, and v's one-ring (the paper's N3(v) is three edge rings: a geodesic distance
-// keeps the neighbourhood when the same surface is meshed finer). The paper's n_u . uv is
-// read with v's own normal so that LD > 0 at a concave vertex (some neighbour lies above v's
+// unit vertex normal (Eq. 6, Topology::vertex_normals) and N(v) the paper's N3(v), the
+// vertices within LocalDepthParams::rings edge rings of v, or with rings 0 the geodesic disk of
+// v: the vertices reached from v along edges through vertices within LocalDepthParams::radius
+// times the square root of the mesh's area of it, and v's one-ring (a distance keeps the
+// neighbourhood when the same surface is meshed finer). The paper's n_u . uv is read with v's own normal so that LD > 0 at a concave vertex (some neighbour lies above v's
 // tangent plane) and LD < 0 at a vertex convex in every direction (a tip); v itself is
 // excluded, else LD could never be negative. On a flat region and along a straight convex
 // crease LD = 0 (the neighbours on the crease lie in the tangent plane). Output: one value

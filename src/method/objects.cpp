@@ -358,13 +358,17 @@ TriMesh flipped(const TriMesh& mesh, const std::vector<uint8_t>& flip) {
 }
 
 TriMesh object_mesh(const TriMesh& whole, const std::vector<int32_t>& faces) {
-  std::vector<int32_t> used;
-  used.reserve(faces.size() * 3);
+  // Each vertex's number in the object (-1: unused), in the order of its index in `whole`.
+  std::vector<int32_t> index(static_cast<size_t>(whole.num_vertices()), -1);
   for (int32_t f : faces) {
-    for (int32_t v : whole.triangle(f)) used.push_back(v);
+    for (int32_t v : whole.triangle(f)) index[static_cast<size_t>(v)] = 0;
   }
-  std::sort(used.begin(), used.end());
-  used.erase(std::unique(used.begin(), used.end()), used.end());
+  std::vector<int32_t> used;
+  for (int32_t v = 0; v < whole.num_vertices(); ++v) {
+    if (index[static_cast<size_t>(v)] < 0) continue;
+    index[static_cast<size_t>(v)] = static_cast<int32_t>(used.size());
+    used.push_back(v);
+  }
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (int32_t v : used) {
     lo = lo.cwiseMin(whole.position(v));
@@ -381,10 +385,7 @@ TriMesh object_mesh(const TriMesh& whole, const std::vector<int32_t>& faces) {
   std::vector<Tri> tris(faces.size());
   for (size_t i = 0; i < faces.size(); ++i) {
     const Tri& t = whole.triangle(faces[i]);
-    for (size_t k = 0; k < 3; ++k) {
-      tris[i][k] =
-          static_cast<int32_t>(std::lower_bound(used.begin(), used.end(), t[k]) - used.begin());
-    }
+    for (size_t k = 0; k < 3; ++k) tris[i][k] = index[static_cast<size_t>(t[k])];
   }
   return TriMesh(std::move(positions), std::move(tris));
 }

@@ -35,10 +35,17 @@ std::vector<int32_t> boundary_faces(const Topology& topo, const std::vector<int3
   return out;
 }
 
+// One step from face f to its neighbour g: the distance between their centroids, or one ring.
+double step(const Topology& topo, int32_t f, int32_t g, bool rings) {
+  if (rings) return 1.0;
+  return (topo.face_centroids[static_cast<size_t>(g)] - topo.face_centroids[static_cast<size_t>(f)])
+      .norm();
+}
+
 // Geodesic distance from the part boundaries (Dijkstra over manifold edges, steps of centroid
-// distance): 0 on the boundary faces, up to `width`; -1 beyond.
+// distance, or of one with `rings`: face rings): 0 on the boundary faces, up to `width`; -1 beyond.
 std::vector<double> band_distance(const Topology& topo, const std::vector<int32_t>& boundary,
-                                  double width) {
+                                  double width, bool rings) {
   std::vector<double> dist(static_cast<size_t>(topo.num_faces()), -1.0);
   using Item = std::pair<double, int32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
@@ -53,9 +60,7 @@ std::vector<double> band_distance(const Topology& topo, const std::vector<int32_
     for (int s = 0; s < 3; ++s) {
       const int32_t g = manifold_neighbor(topo, f, s);
       if (g < 0) continue;
-      const double dg = d + (topo.face_centroids[static_cast<size_t>(g)] -
-                             topo.face_centroids[static_cast<size_t>(f)])
-                                .norm();
+      const double dg = d + step(topo, f, g, rings);
       double& at = dist[static_cast<size_t>(g)];
       if (dg <= width && (at < 0.0 || dg < at)) {
         at = dg;
@@ -69,7 +74,7 @@ std::vector<double> band_distance(const Topology& topo, const std::vector<int32_
 // A part the band covers whole keeps its core: its faces at least half its deepest distance
 // from a boundary leave the band (dist -1), so that the cut, which has no cost for a label,
 // cannot remove the part to save its boundaries, and may move them at most halfway in.
-void keep_cores(const std::vector<int32_t>& labels, std::vector<double>& dist) {
+void keep_cores(const std::vector<int32_t>& labels, bool rings, std::vector<double>& dist) {
   const int32_t n = labels.empty() ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
   std::vector<double> deepest(static_cast<size_t>(n), 0.0);
   std::vector<uint8_t> covered(static_cast<size_t>(n), 1);
@@ -80,7 +85,7 @@ void keep_cores(const std::vector<int32_t>& labels, std::vector<double>& dist) {
   }
   for (size_t f = 0; f < labels.size(); ++f) {
     const size_t l = static_cast<size_t>(labels[f]);
-    if (covered[l] && deepest[l] > 0.0 && dist[f] >= 0.5 * deepest[l]) dist[f] = -1.0;
+    if (covered[l] && (rings || deepest[l] > 0.0) && dist[f] >= 0.5 * deepest[l]) dist[f] = -1.0;
   }
 }
 
@@ -112,7 +117,8 @@ std::vector<std::vector<int32_t>> band_components(const Topology& topo,
 std::vector<std::vector<int32_t>> nearby_labels(const Topology& topo,
                                                 const std::vector<int32_t>& labels,
                                                 const std::vector<int32_t>& boundary,
-                                                const std::vector<double>& dist, double width) {
+                                                const std::vector<double>& dist, double width,
+                                                bool rings) {
   const int32_t nf = topo.num_faces();
   const int32_t n = nf == 0 ? 0 : *std::max_element(labels.begin(), labels.end()) + 1;
   std::vector<std::vector<int32_t>> seeds(static_cast<size_t>(n));
@@ -144,9 +150,7 @@ std::vector<std::vector<int32_t>> nearby_labels(const Topology& topo,
       for (int s = 0; s < 3; ++s) {
         const int32_t g = manifold_neighbor(topo, h, s);
         if (g < 0 || labels[static_cast<size_t>(g)] == l) continue;
-        const double dg = d + (topo.face_centroids[static_cast<size_t>(g)] -
-                               topo.face_centroids[static_cast<size_t>(h)])
-                                  .norm();
+        const double dg = d + step(topo, h, g, rings);
         if (!(dg <= width) || !(dg < reach[static_cast<size_t>(g)])) continue;
         if (std::isinf(reach[static_cast<size_t>(g)])) {
           touched.push_back(g);
@@ -273,19 +277,23 @@ std::vector<int32_t> refine_boundaries(const TriMesh& mesh, const Topology& topo
   for (int32_t l : labels) {
     if (l < 0) throw std::invalid_argument("refine_boundaries: negative label");
   }
-  if (!(params.band_width > 0.0) || !std::isfinite(params.band_width) || params.max_cycles < 1 ||
-      !(params.convex_eta >= 0.0)) {
+  if (params.band_rings < 0 ||
+      (params.band_rings == 0 &&
+       (!(params.band_width > 0.0) || !std::isfinite(params.band_width))) ||
+      params.max_cycles < 1 || !(params.convex_eta >= 0.0)) {
     throw std::invalid_argument(
-        "refine_boundaries: need band_width > 0, max_cycles >= 1, eta >= 0");
+        "refine_boundaries: need band_rings >= 0 (0: band_width > 0), max_cycles >= 1, eta >= 0");
   }
-  const double width = params.band_width * std::sqrt(topo.total_area);
+  const bool rings = params.band_rings > 0;
+  const double width = rings ? static_cast<double>(params.band_rings)
+                             : params.band_width * std::sqrt(topo.total_area);
   const std::vector<int32_t> boundary = boundary_faces(topo, labels);
-  std::vector<double> dist = band_distance(topo, boundary, width);
-  keep_cores(labels, dist);
+  std::vector<double> dist = band_distance(topo, boundary, width, rings);
+  keep_cores(labels, rings, dist);
   const std::vector<std::vector<int32_t>> pieces = band_components(topo, dist);
   const std::vector<double> cost = crease_cut_costs(topo, angles, params);
   const std::vector<std::vector<int32_t>> nearby =
-      nearby_labels(topo, labels, boundary, dist, width);
+      nearby_labels(topo, labels, boundary, dist, width, rings);
   std::vector<std::vector<int32_t>> refined(pieces.size());
   parallel_for(pieces.size(), 1, [&](size_t begin, size_t end) {
     for (size_t p = begin; p < end; ++p) {

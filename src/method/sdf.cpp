@@ -35,7 +35,10 @@ void validate(const TriMesh& mesh, const Topology& topo, const SdfParams& p) {
   if (!(p.smoothing_radius >= 0.0) || !std::isfinite(p.smoothing_radius)) {
     throw std::invalid_argument("compute_sdf: smoothing_radius must be finite and >= 0");
   }
-  if (p.smoothing_radius > 0.0 &&
+  if (p.smoothing_rings < 0) {
+    throw std::invalid_argument("compute_sdf: smoothing_rings must be >= 0");
+  }
+  if ((p.smoothing_radius > 0.0 || p.smoothing_rings > 0) &&
       !(p.smoothing_range_sigma > 0.0 && p.smoothing_spatial_sigma > 0.0)) {
     throw std::invalid_argument("compute_sdf: smoothing sigmas must be > 0");
   }
@@ -296,41 +299,60 @@ RaySources shared_ray_sources(const Topology& topo, const std::vector<int32_t>& 
   return out;
 }
 
+// How far the SDF's smoothing reaches: `rings` steps over the graph when rings > 0 (sigma_s =
+// smoothing_spatial_sigma x rings x `spacing`, the mean distance between neighbours), else
+// the nodes within `radius` reached through such nodes, and the direct neighbours (sigma_s =
+// smoothing_spatial_sigma x radius).
+struct Reach {
+  int rings = 0;
+  double radius = 0.0;
+  double spacing = 0.0;
+  bool any() const { return rings > 0 || radius > 0.0; }
+  double sigma(const SdfParams& p) const {
+    return rings > 0 ? p.smoothing_spatial_sigma * rings *
+                           std::max(spacing, std::numeric_limits<double>::min())
+                     : p.smoothing_spatial_sigma * radius;
+  }
+};
+
 // Bilateral filter over a graph: node i (at `at[i]`) takes the weighted mean of the values of
-// the nodes within `radius` of it, reached from it through such nodes, and of its direct
-// neighbours (`each_neighbour(i, fn)` calls fn on i's neighbours; -1 is no neighbour), weights
-// exp(-d^2 / 2 sigma_s^2 - dv^2 / 2 sigma_r^2) with sigma_s = smoothing_spatial_sigma x
-// radius and sigma_r = smoothing_range_sigma x the range of the values.
+// the nodes `reach` holds (`each_neighbour(i, fn)` calls fn on i's neighbours; -1 is no
+// neighbour), weights exp(-d^2 / 2 sigma_s^2 - dv^2 / 2 sigma_r^2) with sigma_r =
+// smoothing_range_sigma x the range of the values.
 template <typename EachNeighbour>
 std::vector<double> bilateral_smooth(const std::vector<Vec3>& at, const std::vector<double>& raw,
-                                     double radius, const SdfParams& p,
+                                     const Reach& reach, const SdfParams& p,
                                      EachNeighbour&& each_neighbour) {
   const size_t n = raw.size();
   if (n == 0) return raw;
   const auto [lo, hi] = std::minmax_element(raw.begin(), raw.end());
   const double range = *hi - *lo;
-  if (!(range > 0.0) || !(radius > 0.0)) return raw;
+  if (!(range > 0.0) || !reach.any()) return raw;
   const double sigma_r = p.smoothing_range_sigma * range;
-  const double sigma_s = p.smoothing_spatial_sigma * radius;
+  const double sigma_s = reach.sigma(p);
   const double inv_r = 1.0 / (2.0 * sigma_r * sigma_r);
   const double inv_s = 1.0 / (2.0 * sigma_s * sigma_s);
-  const double r2 = radius * radius;
+  const double r2 = reach.radius * reach.radius;
   std::vector<double> out(raw.size());
   // Chunks of at least 1/16 of the nodes, so each chunk's marks cost little beside the walks.
   const size_t grain = std::max<size_t>(1024, n / 16);
   parallel_for(n, grain, [&](size_t begin, size_t end) {
-    std::vector<int32_t> mark(n, -1), disk;
+    std::vector<int32_t> mark(n, -1), disk, depth;
     for (size_t fi = begin; fi < end; ++fi) {
       const int32_t f = static_cast<int32_t>(fi);
       disk.assign(1, f);
+      depth.assign(1, 0);
       mark[fi] = f;
       for (size_t head = 0; head < disk.size(); ++head) {
-        const bool first = head == 0;
+        const int32_t d = depth[head];
+        if (reach.rings > 0 && d >= reach.rings) continue;
         each_neighbour(disk[head], [&](int32_t b) {
           if (b < 0 || mark[static_cast<size_t>(b)] == f) return;
-          if (!first && (at[static_cast<size_t>(b)] - at[fi]).squaredNorm() > r2) return;
+          if (reach.rings == 0 && d > 0 && (at[static_cast<size_t>(b)] - at[fi]).squaredNorm() > r2)
+            return;
           mark[static_cast<size_t>(b)] = f;
           disk.push_back(b);
+          depth.push_back(d + 1);
         });
       }
       std::sort(disk.begin(), disk.end());  // a fixed summation order
@@ -348,19 +370,21 @@ std::vector<double> bilateral_smooth(const std::vector<Vec3>& at, const std::vec
   return out;
 }
 
-// Bilateral filter over the faces within `radius` of each face (and its edge neighbours).
+// Bilateral filter over the faces `reach` holds around each face.
 std::vector<double> smooth_faces(const Topology& topo, const std::vector<double>& raw,
-                                 double radius, const SdfParams& p) {
-  return bilateral_smooth(topo.face_centroids, raw, radius, p, [&](int32_t f, auto&& fn) {
+                                 Reach reach, const SdfParams& p) {
+  reach.spacing = topo.mean_edge_length;
+  return bilateral_smooth(topo.face_centroids, raw, reach, p, [&](int32_t f, auto&& fn) {
     for (int32_t g : topo.face_neighbors[static_cast<size_t>(f)]) fn(g);
   });
 }
 
 // With shared ray sets, the same filter over the casting faces, two of them neighbours when
-// faces they give values to share an edge: the smoothing a mesh with only the casting faces
-// would get. Returns the casting faces' values (indexed like `sources.casting`).
+// faces they give values to share an edge, with the mean distance between neighbours as the
+// spacing: the smoothing a mesh with only the casting faces would get. Returns the casting
+// faces' values (indexed like `sources.casting`).
 std::vector<double> smooth_casting(const Topology& topo, const RaySources& sources,
-                                   const std::vector<double>& raw, double radius,
+                                   const std::vector<double>& raw, Reach reach,
                                    const SdfParams& p) {
   const size_t m = sources.casting.size();
   std::vector<Vec3> at(m);
@@ -381,9 +405,15 @@ std::vector<double> smooth_casting(const Topology& topo, const RaySources& sourc
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   std::vector<size_t> offsets(m + 1, 0);
-  for (const auto& [a, b] : pairs) ++offsets[static_cast<size_t>(a) + 1];
+  double spacing = 0.0;
+  for (const auto& [a, b] : pairs) {
+    ++offsets[static_cast<size_t>(a) + 1];
+    spacing += (at[a] - at[b]).norm();
+  }
+  if (!pairs.empty()) spacing /= static_cast<double>(pairs.size());
+  reach.spacing = spacing;
   for (size_t i = 0; i < m; ++i) offsets[i + 1] += offsets[i];
-  return bilateral_smooth(at, value, radius, p, [&](int32_t a, auto&& fn) {
+  return bilateral_smooth(at, value, reach, p, [&](int32_t a, auto&& fn) {
     for (size_t k = offsets[a]; k < offsets[a + 1]; ++k) fn(pairs[k].second);
   });
 }
@@ -529,15 +559,16 @@ SdfResult compute_sdf(const TriMesh& mesh, const Topology& topo, const SdfParams
     if (!has[f]) ++result.faces_without_hits;
   }
   fill_missing(topo, result.raw, has);
-  const double smoothing = params.smoothing_radius * std::sqrt(topo.total_area);
-  if (smoothing > 0.0 && sharing) {
-    const std::vector<double> smoothed =
-        smooth_casting(topo, shared, result.raw, smoothing, params);
+  Reach reach;
+  reach.rings = params.smoothing_rings;
+  reach.radius = params.smoothing_radius * std::sqrt(topo.total_area);
+  if (reach.any() && sharing) {
+    const std::vector<double> smoothed = smooth_casting(topo, shared, result.raw, reach, params);
     for (int32_t f = 0; f < n; ++f) {
       if (shared.source[f] >= 0) result.raw[f] = smoothed[shared.source[f]];
     }
-  } else if (smoothing > 0.0) {
-    result.raw = smooth_faces(topo, result.raw, smoothing, params);
+  } else if (reach.any()) {
+    result.raw = smooth_faces(topo, result.raw, reach, params);
   }
   result.normalized = normalize_sdf(result.raw, params.normalize_alpha);
   return result;

@@ -290,6 +290,21 @@ BoundaryMerges file_boundary_merges(const MeshState& s,
   return out;
 }
 
+// The parameters for the way the object's surface was read (ConcavityParams::noise_angle_deg):
+// at the scale, the stages' `_at_scale` thresholds and geodesic sizes instead of ring counts.
+Params reading_params(const Params& params, const SurfaceScale& surface) {
+  Params out = params;
+  if (surface.at_scale) {
+    out.crease.weak_angle_deg = params.crease.weak_angle_at_scale_deg;
+    out.merge.max_concave_fraction = params.merge.max_concave_fraction_at_scale;
+    out.merge.concave_curvature = params.merge.concave_curvature_at_scale;
+    out.sdf.smoothing_rings = 0;
+    out.local_depth.rings = 0;
+    out.refine.band_rings = 0;
+  }
+  return out;
+}
+
 }  // namespace
 
 ObjectState::ObjectState() = default;
@@ -391,6 +406,7 @@ void object_prepare(MeshState& s, ObjectState& o) {
             surface_at_scale(*o.mesh, *o.topo, s.params.concavity, [&s] { check_cancel(s); });
       },
       [&] { o.caster = std::make_unique<RayCaster>(*o.mesh, sdf_caster_options(s.params.sdf)); });
+  o.reading = reading_params(s.params, o.surface);
   o.seconds.topology = seconds_since(t0);
   check_cancel(s);
 }
@@ -404,8 +420,8 @@ void shape_diameter(MeshState& s, ObjectState& o) {
     check_cancel(s);
     caster.intersect(r, n, h, Facing::kFirstHitInside);
   };
-  o.sdf = compute_sdf(*o.mesh, *o.topo, s.params.sdf, cast,
-                      s.params.sdf.smoothed_axis ? &o.surface.face_normals : nullptr);
+  o.sdf = compute_sdf(*o.mesh, *o.topo, o.reading.sdf, cast,
+                      o.reading.sdf.smoothed_axis ? &o.surface.face_normals : nullptr);
   o.caster.reset();
   if (o.sdf.faces_without_hits == o.mesh->num_faces())
     o.warnings.push_back(about(s, o, kNoSdfWarning));
@@ -419,9 +435,9 @@ void initial_segmentation(MeshState& s, ObjectState& o) {
   // Local depth (Sec. 3.2.2, needed by the splits and the final merge) depends on the mesh
   // only, so it runs beside the GMM, the cut and the parts.
   parallel_invoke(
-      [&] { o.initial = initial_labels_from_sdf(*o.topo, o.sdf.normalized, s.params, o.seconds); },
+      [&] { o.initial = initial_labels_from_sdf(*o.topo, o.sdf.normalized, o.reading, o.seconds); },
       [&] {
-        if (full(s)) o.local_depth = local_depth(*o.mesh, *o.topo, s.params.local_depth);
+        if (full(s)) o.local_depth = local_depth(*o.mesh, *o.topo, o.reading.local_depth);
       });
   // What local depth added to the wall clock (nothing when a thread was free for it).
   o.local_depth_extra =
@@ -433,7 +449,7 @@ std::vector<PartTask> open_parts(MeshState& s, ObjectState& o) {
   check_cancel(s);
   o.heuristic_start = Clock::now();
   if (!full(s)) return {};
-  o.parts = std::make_unique<PartLoop>(*o.mesh, *o.topo, o.sdf.normalized, o.local_depth, s.params,
+  o.parts = std::make_unique<PartLoop>(*o.mesh, *o.topo, o.sdf.normalized, o.local_depth, o.reading,
                                        [&s] { check_cancel(s); });
   return o.parts->open(o.initial.parts);
 }
@@ -457,16 +473,18 @@ void object_merge(MeshState& s, ObjectState& o) {
   HeuristicLog log;
   o.labels = o.parts->finish(&log);
   o.parts.reset();
+  const Params& reading = o.reading;
   if (s.params.crease.enabled) {
     check_cancel(s);
-    o.labels = split_at_creases(*o.topo, o.labels,
-                                crease_regions(*o.topo, o.surface.face_concavity, s.params.crease),
-                                s.params.crease);
+    const std::vector<int32_t> regions =
+        o.surface.at_scale ? crease_regions(*o.topo, o.surface.face_concavity, reading.crease)
+                           : crease_regions(*o.topo, o.surface.edges, reading.crease);
+    o.labels = split_at_creases(*o.topo, o.labels, regions, reading.crease);
     log.parts = cut_part_records(*o.topo, o.labels, log.parts);
   }
   if (s.params.refine.enabled && s.params.merge.enabled) {
     check_cancel(s);
-    o.labels = refine_boundaries(*o.mesh, *o.topo, o.surface.edges, o.labels, s.params.refine);
+    o.labels = refine_boundaries(*o.mesh, *o.topo, o.surface.edges, o.labels, reading.refine);
     log.parts = cut_part_records(*o.topo, o.labels, log.parts);
   }
   o.records = std::move(log.parts);
@@ -475,7 +493,7 @@ void object_merge(MeshState& s, ObjectState& o) {
   if (s.params.merge.enabled) {
     check_cancel(s);
     o.boundary = boundary_merges(*o.mesh, *o.topo, o.surface.edges, o.labels, o.local_depth,
-                                 s.params, [&s] { check_cancel(s); });
+                                 reading, [&s] { check_cancel(s); });
   }
   o.counts.generations = log.generations;
   o.counts.splits_tried = log.splits_tried;
@@ -567,6 +585,7 @@ Segmentation result(MeshState& s) {
   size_t largest = 0;
   for (size_t k = 0; k < s.objects.size(); ++k) {
     out.initial_parts += s.objects[k]->initial.num_parts;
+    if (s.objects[k]->surface.at_scale) ++out.objects_at_scale;
     if (s.objects[k]->faces.size() > s.objects[largest]->faces.size()) largest = k;
   }
   out.clusters = s.objects.empty() ? 0 : s.objects[largest]->initial.clusters;

@@ -67,6 +67,7 @@ struct ObjectState {
   std::unique_ptr<TriMesh> own_mesh;
   std::unique_ptr<Topology> own_topo;
   SurfaceScale surface;               // ConcavityParams' normals, edge angles and concavity
+  Params reading;  // the parameters for the way `surface` was read (reading_params)
   std::unique_ptr<RayCaster> caster;  // freed by the sdf step
   // sdf
   SdfResult sdf;
