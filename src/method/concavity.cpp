@@ -39,6 +39,7 @@ Disks build_disks(const Topology& topo, double radius, const std::function<void(
       if (interrupt && (fi - begin) % 4096 == 0) interrupt();
       const int32_t f = static_cast<int32_t>(fi);
       std::vector<int32_t>& row = rows[fi];
+      row.reserve(48);
       row.push_back(f);
       mark[fi] = f;
       const Vec3& c = topo.face_centroids[fi];
