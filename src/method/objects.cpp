@@ -192,52 +192,57 @@ void unite_touching(const TriMesh& mesh, const Topology& topo, const Components&
     }
   }
   // Vertices within the tolerance: cells of that size, each point against its own cell and
-  // the 26 around it.
+  // the 26 around it. With tolerance 0 only shared vertices and crossing edges touch (the
+  // repair has welded vertices at identical positions); a cell is at least 2^-40 of the
+  // diagonal, so that the cell keys stay far inside int64.
   using Key = std::array<int64_t, 3>;
   const Vec3 lo = mesh.check().bbox.min;
-  const double cell = std::max(tolerance, std::numeric_limits<double>::min());
-  std::vector<std::pair<Key, int32_t>> points;
-  points.reserve(nv);
-  for (size_t v = 0; v < nv; ++v) {
-    if (owner[v] < 0) continue;
-    const Vec3 x = (mesh.position(static_cast<int32_t>(v)) - lo) / cell;
-    points.emplace_back(
-        Key{static_cast<int64_t>(std::floor(x.x())), static_cast<int64_t>(std::floor(x.y())),
-            static_cast<int64_t>(std::floor(x.z()))},
-        static_cast<int32_t>(v));
-  }
-  std::sort(points.begin(), points.end());
-  auto range_of = [&](const Key& key) {
-    const auto first = std::lower_bound(points.begin(), points.end(),
-                                        std::make_pair(key, std::numeric_limits<int32_t>::min()));
-    auto last = first;
-    while (last != points.end() && last->first == key) ++last;
-    return std::make_pair(first, last);
-  };
-  for (size_t i = 0; i < points.size();) {
-    size_t j = i;
-    while (j < points.size() && points[j].first == points[i].first) ++j;
-    const Key key = points[i].first;
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const Key other{key[0] + dx, key[1] + dy, key[2] + dz};
-          if (other < key) continue;
-          const auto [first, last] = range_of(other);
-          for (size_t a = i; a < j; ++a) {
-            const int32_t va = points[a].second;
-            for (auto b = first; b != last; ++b) {
-              const int32_t vb = b->second;
-              const int32_t ca = owner[static_cast<size_t>(va)],
-                            cb = owner[static_cast<size_t>(vb)];
-              if (ca == cb || groups.find(ca) == groups.find(cb)) continue;
-              if ((mesh.position(va) - mesh.position(vb)).norm() <= tolerance) groups.unite(ca, cb);
+  const double cell = std::max(tolerance, mesh.check().bbox.diagonal() * 0x1p-40);
+  if (tolerance > 0.0 && cell > 0.0) {
+    std::vector<std::pair<Key, int32_t>> points;
+    points.reserve(nv);
+    for (size_t v = 0; v < nv; ++v) {
+      if (owner[v] < 0) continue;
+      const Vec3 x = (mesh.position(static_cast<int32_t>(v)) - lo) / cell;
+      points.emplace_back(
+          Key{static_cast<int64_t>(std::floor(x.x())), static_cast<int64_t>(std::floor(x.y())),
+              static_cast<int64_t>(std::floor(x.z()))},
+          static_cast<int32_t>(v));
+    }
+    std::sort(points.begin(), points.end());
+    auto range_of = [&](const Key& key) {
+      const auto first = std::lower_bound(points.begin(), points.end(),
+                                          std::make_pair(key, std::numeric_limits<int32_t>::min()));
+      auto last = first;
+      while (last != points.end() && last->first == key) ++last;
+      return std::make_pair(first, last);
+    };
+    for (size_t i = 0; i < points.size();) {
+      size_t j = i;
+      while (j < points.size() && points[j].first == points[i].first) ++j;
+      const Key key = points[i].first;
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            const Key other{key[0] + dx, key[1] + dy, key[2] + dz};
+            if (other < key) continue;
+            const auto [first, last] = range_of(other);
+            for (size_t a = i; a < j; ++a) {
+              const int32_t va = points[a].second;
+              for (auto b = first; b != last; ++b) {
+                const int32_t vb = b->second;
+                const int32_t ca = owner[static_cast<size_t>(va)],
+                              cb = owner[static_cast<size_t>(vb)];
+                if (ca == cb || groups.find(ca) == groups.find(cb)) continue;
+                if ((mesh.position(va) - mesh.position(vb)).norm() <= tolerance)
+                  groups.unite(ca, cb);
+              }
             }
           }
         }
       }
+      i = j;
     }
-    i = j;
   }
   // Edges through other components' faces, and vertices on or near them: a ray along each
   // edge, and rays of the tolerance's length either way along each vertex's normal.
