@@ -20,27 +20,12 @@ constexpr double kPi = 3.14159265358979323846;
 // Per face, the component over manifold edges of the faces off the creases, 0..n-1 by
 // smallest face; -1 on a crease.
 std::vector<int32_t> components_off(const Topology& topo, const std::vector<uint8_t>& crease) {
-  const int32_t nf = topo.num_faces();
-  std::vector<int32_t> comp(static_cast<size_t>(nf), -1);
-  std::vector<int32_t> stack;
-  int32_t next = 0;
-  for (int32_t seed = 0; seed < nf; ++seed) {
-    if (crease[static_cast<size_t>(seed)] || comp[static_cast<size_t>(seed)] >= 0) continue;
-    comp[static_cast<size_t>(seed)] = next;
-    stack.assign(1, seed);
-    while (!stack.empty()) {
-      const int32_t f = stack.back();
-      stack.pop_back();
-      for (int s = 0; s < 3; ++s) {
-        const int32_t g = manifold_neighbor(topo, f, s);
-        if (g < 0 || crease[static_cast<size_t>(g)] || comp[static_cast<size_t>(g)] >= 0) continue;
-        comp[static_cast<size_t>(g)] = next;
-        stack.push_back(g);
-      }
-    }
-    ++next;
+  std::vector<int32_t> comp =
+      connected_parts(topo, std::vector<int32_t>(crease.begin(), crease.end()));
+  for (size_t f = 0; f < comp.size(); ++f) {
+    if (crease[f]) comp[f] = -1;
   }
-  return comp;
+  return compact_labels(comp);
 }
 
 bool concave_by(const EdgeAngles& edges, const Topology& topo, size_t e, double degrees) {
