@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "api/mesh_data.h"
+#include "core/labels.h"
 #include "core/tri_mesh.h"
 #include "io/mesh_io.h"
 #include "test_data.h"
@@ -72,16 +73,6 @@ struct Shape {
 std::vector<Shape> shapes() {
   return {{"collar", lathe(collar_profile(), 48, 0.05), &collar_part},
           {"table", lathe(table_profile(), 64, 0.04), &table_part}};
-}
-
-// Labels numbered by first face, so that labellings of two copies compare equal.
-std::vector<int32_t> by_first_face(const std::vector<int32_t>& labels) {
-  std::map<int32_t, int32_t> number;
-  std::vector<int32_t> out(labels.size());
-  for (size_t f = 0; f < labels.size(); ++f) {
-    out[f] = number.emplace(labels[f], static_cast<int32_t>(number.size())).first->second;
-  }
-  return out;
 }
 
 Segmentation segment_of(const TriMesh& m, const std::string& name) {
@@ -153,7 +144,7 @@ TEST(Metamorphic, DevelopmentModelsAreLabelledAsThemselves) {
         for (int k = 1; k < 3; ++k) {
           const std::vector<int32_t> other(s.labels.begin() + k * n,
                                            s.labels.begin() + (k + 1) * n);
-          EXPECT_EQ(by_first_face(other), by_first_face(back)) << id << ": copy " << k;
+          EXPECT_EQ(compact_labels(other), compact_labels(back)) << id << ": copy " << k;
         }
       }
     }

@@ -6,11 +6,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <functional>
-#include <map>
 #include <numeric>
 #include <vector>
 
 #include "api/mesh_data.h"
+#include "core/labels.h"
 #include "core/topology.h"
 #include "geometry/ray_caster.h"
 #include "method/objects.h"
@@ -157,16 +157,6 @@ TEST(Objects, ASmallLoosePieceJoinsTheObjectNearIt) {
   EXPECT_EQ(analyse(file, every).objects.faces.size(), 3u);
 }
 
-// Labels numbered by first face, so that two labellings of one shape compare equal.
-std::vector<int32_t> by_first_face(const std::vector<int32_t>& labels) {
-  std::map<int32_t, int32_t> number;
-  std::vector<int32_t> out(labels.size());
-  for (size_t f = 0; f < labels.size(); ++f) {
-    out[f] = number.emplace(labels[f], static_cast<int32_t>(number.size())).first->second;
-  }
-  return out;
-}
-
 // A shaft with a collar: three parts meeting at concave rings.
 TriMesh collar() { return lathe(collar_profile(), 48, 0.05); }
 
@@ -183,11 +173,11 @@ TEST(Objects, CopiesInOneFileArePartitionedAsOneAlone) {
   EXPECT_EQ(s.objects, 3);
   EXPECT_EQ(s.num_parts, 3 * alone.num_parts);
   const size_t n = static_cast<size_t>(one.num_faces());
-  const std::vector<int32_t> expected = by_first_face(alone.labels);
+  const std::vector<int32_t> expected = compact_labels(alone.labels);
   for (size_t copy = 0; copy < 3; ++copy) {
     const std::vector<int32_t> labels(s.labels.begin() + copy * n,
                                       s.labels.begin() + (copy + 1) * n);
-    EXPECT_EQ(by_first_face(labels), expected) << "copy " << copy;
+    EXPECT_EQ(compact_labels(labels), expected) << "copy " << copy;
   }
   bool said = false;
   for (const std::string& w : s.warnings)
@@ -206,7 +196,7 @@ TEST(Objects, AnObjectsPartsDoNotDependOnItsNeighbours) {
   const size_t first = static_cast<size_t>(icosphere(3).num_faces());
   const std::vector<int32_t> labels(s.labels.begin() + first,
                                     s.labels.begin() + first + alone.labels.size());
-  EXPECT_EQ(by_first_face(labels), by_first_face(alone.labels));
+  EXPECT_EQ(compact_labels(labels), compact_labels(alone.labels));
   // The hierarchy spans the file: down to one part, by proximity across the objects.
   EXPECT_EQ(static_cast<int32_t>(s.merges.size()), s.premerge_parts - 1);
   Params one_part;
