@@ -26,8 +26,13 @@ build=${CEFM_TSAN_BUILD_DIR:-$root/build-tsan}
 jobs=${CEFM_JOBS:-$(nproc)}
 tests=(test_sdf test_stage1 test_fast_marching test_stage2_geom test_mesh test_render test_merge
        test_api test_psb test_flow)
-# test_flow's tests that call segment() alone, not segment_files or batch.
-declare -A filter=([test_flow]="Shard.*:FlowTest.CancelFlagStopsSegment")
+# test_flow's tests that call segment() alone, not segment_files or batch. test_mesh's
+# whole-method test is left out: there a graph-cut solver built on the main thread's stack is
+# reported against an atomic write oneTBB's uninstrumented wait made to the same stack slot
+# in an earlier parallel call (isolate_within_arena), one run in two; test_api covers
+# segment() itself.
+declare -A filter=([test_flow]="Shard.*:FlowTest.CancelFlagStopsSegment"
+                   [test_mesh]="-Orient.InsideOutMeshSegmentsLikeTheOriginal")
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCEFM_WERROR=ON \
   -DCEFM_BUILD_BENCH=OFF -DCEFM_TSAN=ON "$@"
 cmake --build "$build" -j "$jobs" --target tsan_canary "${tests[@]}"
