@@ -10,6 +10,7 @@
 #include <cefm/mesh.h>
 #include <cefm/segment.h>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -41,6 +42,11 @@ void write(const std::string& path, const Mesh& mesh, const Segmentation& segmen
 // `.seg` then gets one label per input face. `.json` needs a Segmentation: kUsage here.
 void write(const std::string& path, const Mesh& mesh, const std::vector<int32_t>& triangle_labels,
            const WriteOptions& options = {});
+
+// The colour every writer gives `label` (PLY, OBJ/MTL, glTF, the viewer): 8-bit sRGB. Labels
+// 0..19 take a fixed palette of distinct hues, higher labels walk the hue circle; a negative
+// label (no part) is mid grey.
+std::array<uint8_t, 3> part_color(int32_t label);
 
 // One label a line, newline-terminated (what read_labels reads).
 void write_labels(const std::string& path, const std::vector<int32_t>& labels);

@@ -45,6 +45,7 @@ __all__ = [
     "evaluate",
     "inspect",
     "param_names",
+    "part_colors",
     "read_labels",
     "read_mesh",
     "sdf",
@@ -388,7 +389,7 @@ def read_mesh(path):
 
 
 def segment(V, F, *, stage="full", clusters="auto", threads=None, params=None, progress=None,
-            name="mesh", parts=None, min_parts=None, max_parts=None):
+            name="mesh", parts=None, min_parts=None, max_parts=None, cancel=None):
     """Segment the mesh (V, F) into parts with the CEFM method.
 
     Args:
@@ -417,6 +418,9 @@ def segment(V, F, *, stage="full", clusters="auto", threads=None, params=None, p
             elsewhere (Segmentation.merges); max_parts also joins separate pieces, the
             nearest relative to their size first. `parts` cannot be combined with the other
             two. No effect for the initial stage or with merge.enabled False.
+        cancel: None or an object with is_set() (a threading.Event), for a caller that runs
+            segment() on a thread of its own and stops it from another: once it is set, the
+            computation stops within a fraction of a second and KeyboardInterrupt is raised.
 
     Returns a Segmentation; `.labels` has one int32 label per row of F.
 
@@ -432,8 +436,10 @@ def segment(V, F, *, stage="full", clusters="auto", threads=None, params=None, p
     threads, p = _threads(threads), _params(params)
     _part_counts(p, parts, min_parts, max_parts)
     mesh = _mesh(V, F, name)
+    if cancel is not None and not callable(getattr(cancel, "is_set", None)):
+        raise TypeError(f"cancel must have an is_set() method (threading.Event), not {cancel!r}")
     result = _cefm.segment(mesh, p, stage, clusters, threads,
-                           _callable_or_none(progress, "progress"))
+                           _callable_or_none(progress, "progress"), cancel)
     return Segmentation(result)
 
 
@@ -687,6 +693,16 @@ def default_params():
     `cefm segment --print-params` (enums as their integer values). Any of these names may be
     given to segment(params=...)."""
     return _flatten_json(json.loads(_cefm.Params().to_json()))
+
+
+def part_colors(count):
+    """The colours cefm's outputs give labels 0..count-1 (PLY, OBJ/MTL, glTF, `cefm view`):
+    a uint8 array (count, 3) of sRGB values. Raises ValueError for a negative count."""
+    if isinstance(count, (bool, np.bool_)) or not isinstance(count, numbers.Integral):
+        raise ValueError(f"count must be a number of labels, not {count!r}")
+    if not 0 <= int(count) <= 2**31 - 1:
+        raise ValueError(f"count must be between 0 and 2^31-1, not {count}")
+    return _cefm.part_colors(int(count))
 
 
 def param_names():

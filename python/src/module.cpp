@@ -127,6 +127,9 @@ class Runner {
 
   const std::atomic<bool>* cancel_flag() const { return &cancel_; }
   bool cancelled() const { return cancel_.load(); }
+  // An object with is_set() (threading.Event), looked at in every slice: once set, the cancel
+  // flag is raised and the call ends as cancelled. None watches nothing.
+  void watch(py::object event) { event_ = std::move(event); }
 
   // From any thread. The event may throw py::error_already_set.
   void post(std::function<void()> event) {
@@ -169,6 +172,7 @@ class Runner {
         try {
           for (const std::function<void()>& event : events) event();
           if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          if (!event_.is_none() && event_.attr("is_set")().cast<bool>()) cancel_.store(true);
         } catch (py::error_already_set& e) {
           raised_.emplace(std::move(e));
           cancel_.store(true);
@@ -188,6 +192,7 @@ class Runner {
   std::vector<std::function<void()>> events_;
   bool done_ = false;
   std::optional<py::error_already_set> raised_;
+  py::object event_ = py::none();
 };
 
 // SegmentOptions::progress for `callback(step, fraction)` (none when it is None).
@@ -307,8 +312,9 @@ struct Result {
 };
 
 Result segment(const cefm::Mesh& mesh, const cefm::Params& params, const std::string& stage,
-               int clusters, int threads, const py::object& progress) {
+               int clusters, int threads, const py::object& progress, const py::object& cancel) {
   Runner runner;
+  runner.watch(cancel);
   cefm::SegmentOptions options = options_of(stage, clusters, threads);
   options.cancel = runner.cancel_flag();
   options.progress = progress_to(runner, progress);
@@ -609,6 +615,18 @@ PYBIND11_MODULE(_cefm, m) {
   m.def("version", [] { return std::string(cefm::version()); });
   m.def("param_names", &cefm::param_names);
   m.def(
+      "part_colors",
+      [](int32_t count) {
+        py::array_t<uint8_t> out({static_cast<py::ssize_t>(count), static_cast<py::ssize_t>(3)});
+        auto rows = out.mutable_unchecked<2>();
+        for (int32_t label = 0; label < count; ++label) {
+          const std::array<uint8_t, 3> c = cefm::part_color(label);
+          for (py::ssize_t k = 0; k < 3; ++k) rows(label, k) = c[static_cast<size_t>(k)];
+        }
+        return out;
+      },
+      py::arg("count"));
+  m.def(
       "read_mesh",
       [](const std::string& path) {
         py::gil_scoped_release release;
@@ -618,7 +636,7 @@ PYBIND11_MODULE(_cefm, m) {
   m.def("mesh_from_arrays", &mesh_from_arrays, py::arg("positions"), py::arg("triangles"),
         py::arg("name"));
   m.def("segment", &segment, py::arg("mesh"), py::arg("params"), py::arg("stage"),
-        py::arg("clusters"), py::arg("threads"), py::arg("progress"));
+        py::arg("clusters"), py::arg("threads"), py::arg("progress"), py::arg("cancel"));
   m.def("sdf", &sdf, py::arg("mesh"), py::arg("params"), py::arg("threads"), py::arg("progress"));
   m.def("segment_file", &segment_file, py::arg("path"), py::arg("outputs"), py::arg("params"),
         py::arg("stage"), py::arg("clusters"), py::arg("threads"), py::arg("color_parts"),

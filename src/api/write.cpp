@@ -9,6 +9,7 @@
 #include "api/mesh_data.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
+#include "io/palette.h"
 #include "io/writers.h"
 #include "method/steps.h"
 
@@ -92,6 +93,8 @@ void write(const std::string& path, const Mesh& mesh, const std::vector<int32_t>
           : std::vector<int32_t>{};
   write_labelled(path, ext, mesh, triangle_labels, faces, options);
 }
+
+std::array<uint8_t, 3> part_color(int32_t label) { return io::part_color(label); }
 
 void write_labels(const std::string& path, const std::vector<int32_t>& labels) {
   check(io::write_seg(path, labels));

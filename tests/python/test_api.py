@@ -230,3 +230,28 @@ def test_batch(dumbbell, tmp_path):
     halves = [cefm.batch(src, tmp_path / f"shard{i}", shard=(i, 2)) for i in range(2)]
     assert sorted(r["input"] for h in halves for r in h) == sorted(cefm.collect_inputs(src))
     assert {len(h) for h in halves} == {2}
+
+
+def test_part_colors_are_the_colours_the_files_get(tmp_path):
+    count = 30  # the fixed palette (20) and the hue walk beyond it
+    V = np.array([[i, 0, 0] for i in range(count)] + [[i, 1, 0] for i in range(count)] +
+                 [[i, 0, 1] for i in range(count)], float)
+    F = np.array([[i, count + i, 2 * count + i] for i in range(count)], np.int32)
+    cefm.write(tmp_path / "t.obj", V, F, np.arange(count, dtype=np.int32))
+    kd = {}
+    name = None
+    for line in (tmp_path / "t.mtl").read_text().splitlines():
+        if line.startswith("newmtl part_"):
+            name = int(line.split("_")[1])
+        elif line.startswith("Kd "):
+            kd[name] = [float(x) for x in line.split()[1:]]
+    colors = cefm.part_colors(count)
+    assert colors.dtype == np.uint8 and colors.shape == (count, 3)
+    assert sorted(kd) == list(range(count))
+    np.testing.assert_allclose(np.array([kd[k] for k in range(count)]) * 255, colors, atol=1e-6)
+    # The palette begins with red, green, blue and yellow, and no two labels share a colour.
+    assert colors[:4].tolist() == [[230, 25, 75], [60, 180, 75], [0, 130, 200], [255, 225, 25]]
+    assert len({tuple(c) for c in colors.tolist()}) == count
+    assert cefm.part_colors(0).shape == (0, 3)
+    with pytest.raises(ValueError):
+        cefm.part_colors(-1)

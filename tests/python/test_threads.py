@@ -11,6 +11,7 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
 import cefm
 import shapes
@@ -119,3 +120,42 @@ def test_ctrl_c_stops_segment_file_without_output(tmp_path):
     print(f"segment_file: KeyboardInterrupt {latency:.3f} s after SIGINT")
     assert 0 <= latency < 1.5
     assert sorted(os.listdir(tmp_path)) == ["big.ply"], "an interrupted call left output"
+
+
+def test_a_set_cancel_event_stops_a_segmentation_on_another_thread():
+    V, F = shapes.icosphere(6)
+    cancel = threading.Event()
+    outcome = {}
+
+    def work():
+        start = time.monotonic()
+        try:
+            cefm.segment(V, F, cancel=cancel)
+            outcome["result"] = "finished"
+        except KeyboardInterrupt:
+            outcome["result"] = "cancelled"
+        outcome["seconds"] = time.monotonic() - start
+
+    full = time.monotonic()
+    cefm.segment(V, F)
+    full = time.monotonic() - full
+    worker = threading.Thread(target=work)
+    worker.start()
+    time.sleep(0.05)
+    set_at = time.monotonic()
+    cancel.set()
+    worker.join()
+    latency = time.monotonic() - set_at
+    assert outcome["result"] == "cancelled"
+    # The whole segmentation takes `full` seconds; a cancelled one ends well before it.
+    assert latency < max(0.5 * full, 0.5), f"stopped {latency:.3f} s after the event (full {full:.3f} s)"
+    # A clear event changes nothing.
+    V, F = shapes.dumbbell()
+    np.testing.assert_array_equal(cefm.segment(V, F, cancel=threading.Event()).labels,
+                                  cefm.segment(V, F).labels)
+
+
+def test_cancel_must_be_an_event():
+    V, F = shapes.icosphere(1)
+    with pytest.raises(TypeError, match="is_set"):
+        cefm.segment(V, F, cancel=True)
