@@ -40,12 +40,47 @@ foreach(f ${CEFM_PYTHON_FILES})
                      COMMENT "Copying cefm/${f} into the build tree's package")
   list(APPEND copied ${CEFM_PYTHON_BUILD_DIR}/cefm/${f})
 endforeach()
+# The Blender add-on (cefm_blender/) beside the package, so PYTHONPATH=BUILD/python also
+# imports it (its tests do, in and outside Blender).
+set(CEFM_BLENDER_FILES __init__.py blend.py labels.py locate.py operators.py ui.py)
+foreach(f ${CEFM_BLENDER_FILES})
+  add_custom_command(OUTPUT ${CEFM_PYTHON_BUILD_DIR}/cefm_blender/${f}
+                     COMMAND ${CMAKE_COMMAND} -E copy_if_different
+                             ${CMAKE_CURRENT_SOURCE_DIR}/cefm_blender/${f}
+                             ${CEFM_PYTHON_BUILD_DIR}/cefm_blender/${f}
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cefm_blender/${f}
+                     COMMENT "Copying cefm_blender/${f} into the build tree")
+  list(APPEND copied ${CEFM_PYTHON_BUILD_DIR}/cefm_blender/${f})
+endforeach()
 add_custom_target(cefm_python_files ALL DEPENDS ${copied})
 add_dependencies(cefm_python cefm_python_files)
 
 install(TARGETS cefm_python LIBRARY DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm)
 list(TRANSFORM CEFM_PYTHON_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cefm/ OUTPUT_VARIABLE sources)
 install(FILES ${sources} DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm)
+
+# The add-on: P/share/cefm/blender/cefm_blender/, with install_paths.py naming the folder the
+# cefm package went to (so a copy installed elsewhere by Blender still finds it), and
+# cefm_blender.zip of the same files for Preferences > Add-ons > Install.
+set(CEFM_BLENDER_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/cefm/blender)
+list(TRANSFORM CEFM_BLENDER_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cefm_blender/
+     OUTPUT_VARIABLE blender_sources)
+install(FILES ${blender_sources} DESTINATION ${CEFM_BLENDER_INSTALL_DIR}/cefm_blender)
+install(CODE "
+  set(prefix \"\${CMAKE_INSTALL_PREFIX}\")
+  set(root \"\$ENV{DESTDIR}\${prefix}/${CEFM_BLENDER_INSTALL_DIR}\")
+  file(WRITE \"\${root}/cefm_blender/install_paths.py\"
+       \"# Written by cmake --install: where the cefm package was installed.\\n\"
+       \"PYTHON_DIR = r'\${prefix}/${CEFM_PYTHON_INSTALL_DIR}'\\n\")
+  file(REMOVE \"\${root}/cefm_blender.zip\")
+  execute_process(COMMAND \"${CMAKE_COMMAND}\" -E tar cf cefm_blender.zip --format=zip
+                          cefm_blender
+                  WORKING_DIRECTORY \"\${root}\" RESULT_VARIABLE failed)
+  if(failed)
+    message(FATAL_ERROR \"could not write \${root}/cefm_blender.zip\")
+  endif()
+  message(STATUS \"Installing: \${root}/cefm_blender.zip\")
+")
 
 if(CEFM_BUILD_TESTS)
   set(env PYTHONPATH=${CEFM_PYTHON_BUILD_DIR} PYTHONDONTWRITEBYTECODE=1

@@ -16,6 +16,9 @@ packages=(
   # Tests: the Khronos glTF-Validator runs on Node.js; libFuzzer comes with clang. The
   # pages of `cefm view` embed three.js (npm) and are tested in headless Chromium.
   nodejs npm clang libclang-rt-14-dev chromium
+  # The Blender add-on's tests: Debian's Blender (3.4, on Debian's Python 3.11), headless and,
+  # for the window test, under a virtual X server.
+  blender xvfb xauth
   # Benchmarks: peak memory by /usr/bin/time, summaries by jq.
   time jq
   # Clusters: the Slurm job-array test runs a private one-node cluster; GNU parallel is the

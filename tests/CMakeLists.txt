@@ -108,3 +108,39 @@ else()
            COMMAND bash -c "source '${PROJECT_SOURCE_DIR}/tests/require.sh'; cefm_missing 'node (Debian package nodejs)'")
 endif()
 set_tests_properties(browser_view PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 1800)
+
+# The Blender add-on inside Debian's headless Blender (tests/blender, pytest in Blender's
+# Python): labels equal to the command line's on OBJ, PLY and GLB files, the Parts slider,
+# separate, undo, error reports, cancel, the panel, and the zip through Blender's installer.
+find_program(CEFM_BLENDER blender)
+find_program(CEFM_XVFB_RUN xvfb-run)
+set(blender_env
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;CEFM_CLI=$<TARGET_FILE:cefm>;CEFM_BINARY_DIR=${PROJECT_BINARY_DIR};CEFM_DATA_DIR=${CEFM_DATA_DIR};CMAKE_COMMAND=${CMAKE_COMMAND}")
+if(CEFM_BLENDER)
+  add_test(NAME blender_addon
+           COMMAND ${CEFM_BLENDER} -b --factory-startup --python-exit-code 1
+                   --python ${PROJECT_SOURCE_DIR}/tests/blender/run.py)
+  set_tests_properties(blender_addon PROPERTIES ENVIRONMENT
+    "${blender_env};CEFM_BLENDER_OUT=${CMAKE_BINARY_DIR}/blender")
+else()
+  add_test(NAME blender_addon
+           COMMAND bash -c "source '${PROJECT_SOURCE_DIR}/tests/require.sh'; cefm_missing 'blender (Debian package blender)'")
+endif()
+# The same with Blender's window, under Xvfb (tests/blender/window.py): the operator invoked
+# as the button does, its progress, Esc, the panel opened by a click, and the viewport's
+# pixels. Screenshots go to build/blender-window.
+if(CEFM_BLENDER AND CEFM_XVFB_RUN)
+  add_test(NAME blender_window
+           COMMAND ${CEFM_XVFB_RUN} -a -s "-screen 0 1280x800x24"
+                   ${CEFM_BLENDER} --factory-startup --enable-event-simulate
+                   --python ${PROJECT_SOURCE_DIR}/tests/blender/window.py)
+  set_tests_properties(blender_window PROPERTIES ENVIRONMENT
+    "${blender_env};CEFM_BLENDER_OUT=${CMAKE_BINARY_DIR}/blender-window")
+else()
+  add_test(NAME blender_window
+           COMMAND bash -c "source '${PROJECT_SOURCE_DIR}/tests/require.sh'; cefm_missing 'blender and xvfb-run (Debian packages blender, xvfb)'")
+endif()
+set_tests_properties(blender_addon blender_window PROPERTIES
+                     LABELS blender SKIP_RETURN_CODE 77 TIMEOUT 900)
+# Esc must stop a run within two seconds: nothing else competes for the cores meanwhile.
+set_tests_properties(blender_window PROPERTIES RUN_SERIAL ON)

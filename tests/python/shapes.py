@@ -94,3 +94,46 @@ def signed_volume(V, F):
     """The enclosed volume, positive when the triangles face outwards."""
     a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def quad_dumbbell(rings=60, around=24):
+    """The dumbbell's bulbs and neck as polygons: quads around, and each end closed by one
+    polygon of `around` corners (for polygon readers and fans). Returns V (float32 values, so
+    that text written with repr() reads back exactly in float32 and float64 alike) and the
+    polygons as lists of vertex indices."""
+    def radius(t):
+        left = np.where(t < 0.4, np.sin(np.pi * t / 0.4), 0.0)
+        right = np.where(t > 0.6, np.sin(np.pi * (t - 0.6) / 0.4), 0.0)
+        return 0.15 + 0.85 * (left + right)
+    t = np.linspace(0.02, 0.98, rings)
+    a = 2 * np.pi * np.arange(around) / around
+    r = radius(t)
+    V = np.stack([np.repeat(6.0 * t, around), np.outer(r, np.cos(a)).ravel(),
+                  np.outer(r, np.sin(a)).ravel()], axis=1).astype(np.float32)
+    polygons = [list(range(around - 1, -1, -1))]
+    for i in range(rings - 1):
+        for k in range(around):
+            k1 = (k + 1) % around
+            polygons.append([i * around + k, i * around + k1, (i + 1) * around + k1,
+                             (i + 1) * around + k])
+    polygons.append([(rings - 1) * around + k for k in range(around)])
+    return V, polygons
+
+
+def write_obj(path, V, polygons):
+    """An OBJ of the polygons, coordinates written so that they read back exactly."""
+    lines = ["v %r %r %r" % tuple(float(c) for c in v) for v in np.asarray(V)]
+    lines += ["f " + " ".join(str(i + 1) for i in p) for p in polygons]
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def write_ply(path, V, polygons):
+    """An ASCII PLY of the polygons, coordinates written so that they read back exactly."""
+    head = ["ply", "format ascii 1.0", f"element vertex {len(V)}", "property float x",
+            "property float y", "property float z", f"element face {len(polygons)}",
+            "property list uchar int vertex_indices", "end_header"]
+    lines = head + ["%r %r %r" % tuple(float(c) for c in v) for v in np.asarray(V)]
+    lines += [" ".join(str(x) for x in [len(p)] + list(p)) for p in polygons]
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
