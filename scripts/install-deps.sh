@@ -11,6 +11,8 @@ packages=(
   # The Python package (for Debian's /usr/bin/python3): bindings, arrays, its tests, and the
   # meshio example.
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-meshio
+  # cefm.batch(executor=...) on a Dask cluster, and its test on a LocalCluster.
+  python3-distributed
   # Data: CGAL's example meshes (the demo's default input) and assimp's test models.
   libcgal-demo assimp-testmodels
   # Tests: the Khronos glTF-Validator runs on Node.js; libFuzzer comes with clang. The

@@ -588,7 +588,8 @@ def write(path, *args, color_parts=False, primitive_per_part=False):
 
 def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stage="full",
           params=None, shard=(0, 1), skip_existing=False, report=None, max_in_flight=4,
-          color_parts=False, primitive_per_part=False, progress=None):
+          color_parts=False, primitive_per_part=False, progress=None, executor=None,
+          task_size=1):
     """Segment many mesh files at once, as `cefm batch` does, writing each one's outputs.
 
     Args:
@@ -608,6 +609,17 @@ def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stag
         progress: None or a callable(record: dict, done: int, total: int), called on the
             calling thread as each input finishes; `total` is the number of inputs this run
             segments (its shard, less the skipped ones).
+        executor: None (this process), a concurrent.futures.Executor (a
+            ProcessPoolExecutor, say) or a dask.distributed.Client: one task per
+            `task_size` inputs, each a batch() of its own in the executor's worker, writing
+            into out_dir (which every worker must see: a shared folder on a cluster). The
+            outputs, the records and skip_existing are those of a local run; the report is
+            written here as the tasks finish. A task that fails as a whole (its worker lost
+            beyond the engine's retries) gives each of its inputs a failed record (exit_code
+            5) and the other tasks go on; writes are atomic, so a killed worker leaves no
+            partial file, and its retry (Dask retries a task whose worker died) removes the
+            temporary files the killed one left.
+        task_size: inputs per task with an executor (1: one task per mesh).
 
     Meshes are processed concurrently, largest first; each mesh's labels equal segment()'s.
     A failing input does not stop the others: it becomes a record with status "failed".
@@ -642,6 +654,14 @@ def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stag
     report = "" if report is None else _path(report, "report")
     progress = _callable_or_none(progress, "progress")
 
+    if executor is not None:
+        return _batch_on(executor, inputs, manifest or None, out, formats, (index, count),
+                         bool(skip_existing), report, progress, int(task_size), {
+                             "threads": threads, "stage": stage, "params": params,
+                             "max_in_flight": int(max_in_flight),
+                             "color_parts": bool(color_parts),
+                             "primitive_per_part": bool(primitive_per_part)})
+
     on_record = None
     if progress is not None:
         todo = collect_inputs(inputs, manifest or None)[index::count]
@@ -661,6 +681,75 @@ def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stag
                         report, p, stage, bool(color_parts), bool(primitive_per_part),
                         int(max_in_flight), threads, on_record)
     return [json.loads(line) for line in lines]
+
+
+def _batch_task(inputs, out_dir, formats, skip_existing, options):
+    """One task of batch(executor=...): a local batch() of `inputs`, its records returned."""
+    return batch(inputs, out_dir, formats, skip_existing=skip_existing, **options)
+
+
+def _is_dask_client(executor):
+    return type(executor).__module__.split(".")[0] == "distributed"
+
+
+def _batch_on(executor, inputs, manifest, out, formats, shard, skip_existing, report, progress,
+              task_size, options):
+    """batch() over an executor's workers (see batch())."""
+    if task_size < 1:
+        raise ValueError(f"task_size must be at least 1, not {task_size}")
+    if not callable(getattr(executor, "submit", None)):
+        raise TypeError(f"executor must be a concurrent.futures.Executor or a "
+                        f"dask.distributed.Client, not {executor!r}")
+    index, count = shard
+    os.makedirs(out, exist_ok=True)
+    todo = collect_inputs(inputs, manifest)[index::count]
+    if skip_existing:
+        def done_already(p):
+            stem = os.path.splitext(os.path.basename(p))[0]
+            return all(os.path.exists(os.path.join(out, f"{stem}.{f}")) for f in formats)
+        todo = [p for p in todo if not done_already(p)]
+    # Largest files first, as a local run orders them, so that a big mesh does not start last.
+    todo.sort(key=lambda p: -(os.path.getsize(p) if os.path.isfile(p) else 0))
+    chunks = [todo[i:i + task_size] for i in range(0, len(todo), task_size)]
+    dask = _is_dask_client(executor)
+    futures = {}
+    for chunk in chunks:
+        args = (_batch_task, chunk, out, list(formats), skip_existing, options)
+        # Dask: a task is retried when its worker dies (pure=False: never shared or cached).
+        f = executor.submit(*args, pure=False, retries=2) if dask else executor.submit(*args)
+        futures[f] = chunk
+    if dask:
+        from distributed import as_completed
+    else:
+        from concurrent.futures import as_completed
+    report_file = open(report, "a", encoding="utf-8") if report else None
+    records, done = [], 0
+    try:
+        for f in as_completed(list(futures)):
+            try:
+                got = f.result()
+            except KeyboardInterrupt:
+                raise
+            except BaseException as e:  # the task as a whole: its worker, pickling, the engine
+                got = [{"input": p, "outputs": [], "status": "failed", "exit_code": 5,
+                        "error": f"{p}: the task segmenting it failed: "
+                                 f"{type(e).__name__}: {e}"} for p in futures[f]]
+            for record in got:
+                records.append(record)
+                done += 1
+                if report_file is not None:
+                    report_file.write(json.dumps(record, separators=(",", ":")) + "\n")
+                    report_file.flush()
+                if progress is not None:
+                    progress(record, done, len(todo))
+    except KeyboardInterrupt:
+        for f in futures:
+            f.cancel()
+        raise
+    finally:
+        if report_file is not None:
+            report_file.close()
+    return records
 
 
 def collect_inputs(paths, manifest=None):

@@ -129,6 +129,8 @@ def batch(
     color_parts: bool = ...,
     primitive_per_part: bool = ...,
     progress: Optional[Callable[[dict[str, Any], int, int], object]] = ...,
+    executor: Optional[Any] = ...,
+    task_size: int = ...,
 ) -> list[dict[str, Any]]: ...
 def collect_inputs(
     paths: Union[_Path, Iterable[_Path]], manifest: Optional[_Path] = ...
