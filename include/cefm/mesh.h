@@ -202,4 +202,29 @@ struct MeshInfo {
 };
 MeshInfo inspect(const Mesh& mesh);
 
+// MeshInfo's fields by name, as the Python package's inspect() gives them: f(name, value)
+// once per field, in order (bbox_min and bbox_max as std::array<double, 3>).
+template <typename F>
+void for_each_field(const MeshInfo& i, F&& f) {
+  f("vertices", i.vertices);
+  f("triangles", i.triangles);
+  f("faces", i.faces);
+  f("edges", i.edges);
+  f("components", i.components);
+  f("boundary_edges", i.boundary_edges);
+  f("non_manifold_edges", i.non_manifold_edges);
+  f("non_manifold_vertices", i.non_manifold_vertices);
+  f("degenerate_faces", i.degenerate_faces);
+  f("duplicate_faces", i.duplicate_faces);
+  f("unreferenced_vertices", i.unreferenced_vertices);
+  f("euler_characteristic", i.euler_characteristic);
+  f("genus", i.genus);
+  f("closed", i.closed);
+  f("manifold", i.manifold);
+  f("bbox_min", i.bbox_min);
+  f("bbox_max", i.bbox_max);
+  f("bbox_diagonal", i.bbox_diagonal);
+  f("surface_area", i.surface_area);
+}
+
 }  // namespace cefm

@@ -163,6 +163,35 @@ struct SdfValues {
 };
 SdfValues sdf(const Mesh& mesh, const Params& params = {}, const SegmentOptions& options = {});
 
+// The fields of a segmentation's records by the names every front end uses (to_json below,
+// the Python package's dicts): f(name, value) once per field, in order.
+template <typename F>
+void for_each_field(const PartInfo& p, F&& f) {
+  f("faces", p.faces);
+  f("area", p.area);
+  f("convexity", p.convexity);
+  f("depth", p.depth);
+}
+template <typename F>
+void for_each_field(const StageSeconds& s, F&& f) {
+  f("total", s.total);
+  f("topology", s.topology);
+  f("sdf", s.sdf);
+  f("gmm", s.gmm);
+  f("graph_cut", s.graph_cut);
+  f("parts", s.parts);
+  f("heuristic", s.heuristic);
+}
+template <typename F>
+void for_each_field(const HeuristicCounts& h, F&& f) {
+  f("generations", h.generations);
+  f("splits_tried", h.splits_tried);
+  f("splits_kept", h.splits_kept);
+  f("splits_rejected", h.splits_rejected);
+  f("depth_capped", h.depth_capped);
+  f("merges", h.merges);
+}
+
 // The JSON record `cefm segment --json` prints and `.json` outputs hold: input, faces,
 // triangles, stage, clusters, initial_parts, parts, seconds per stage, part_list, warnings,
 // parameters, and the merge hierarchy: premerge_parts, threshold_merges, merges_applied and

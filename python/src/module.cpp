@@ -12,6 +12,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -24,6 +25,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -437,69 +439,35 @@ void write_result(const std::string& path, const Result& r, bool color_parts,
   about_file(path, true, [&] { cefm::write(path, r.mesh, r.segmentation, options); });
 }
 
+// A struct of the library as a dict, by the field names the library's records use
+// (for_each_field in <cefm/segment.h> and <cefm/mesh.h>); arrays become tuples.
+template <typename T>
+py::dict dict_of(const T& value) {
+  py::dict d;
+  for_each_field(value, [&d](const char* name, const auto& v) {
+    using V = std::decay_t<decltype(v)>;
+    if constexpr (std::is_same_v<V, std::array<double, 3>>) {
+      d[name] = py::make_tuple(v[0], v[1], v[2]);
+    } else {
+      d[name] = v;
+    }
+  });
+  return d;
+}
+
 py::dict inspect(const cefm::Mesh& mesh) {
   cefm::MeshInfo i;
   {
     py::gil_scoped_release release;
     i = cefm::inspect(mesh);
   }
-  py::dict d;
-  d["vertices"] = i.vertices;
-  d["triangles"] = i.triangles;
-  d["faces"] = i.faces;
-  d["edges"] = i.edges;
-  d["components"] = i.components;
-  d["boundary_edges"] = i.boundary_edges;
-  d["non_manifold_edges"] = i.non_manifold_edges;
-  d["non_manifold_vertices"] = i.non_manifold_vertices;
-  d["degenerate_faces"] = i.degenerate_faces;
-  d["duplicate_faces"] = i.duplicate_faces;
-  d["unreferenced_vertices"] = i.unreferenced_vertices;
-  d["euler_characteristic"] = i.euler_characteristic;
-  d["genus"] = i.genus;
-  d["closed"] = i.closed;
-  d["manifold"] = i.manifold;
-  d["bbox_min"] = py::make_tuple(i.bbox_min[0], i.bbox_min[1], i.bbox_min[2]);
-  d["bbox_max"] = py::make_tuple(i.bbox_max[0], i.bbox_max[1], i.bbox_max[2]);
-  d["bbox_diagonal"] = i.bbox_diagonal;
-  d["surface_area"] = i.surface_area;
-  return d;
+  return dict_of(i);
 }
 
 py::list part_list(const cefm::Segmentation& s) {
   py::list parts;
-  for (const cefm::PartInfo& p : s.parts) {
-    py::dict d;
-    d["faces"] = p.faces;
-    d["area"] = p.area;
-    d["convexity"] = p.convexity;
-    d["depth"] = p.depth;
-    parts.append(d);
-  }
+  for (const cefm::PartInfo& p : s.parts) parts.append(dict_of(p));
   return parts;
-}
-
-py::dict seconds_of(const cefm::StageSeconds& s) {
-  py::dict d;
-  d["total"] = s.total;
-  d["topology"] = s.topology;
-  d["sdf"] = s.sdf;
-  d["gmm"] = s.gmm;
-  d["graph_cut"] = s.graph_cut;
-  d["parts"] = s.parts;
-  d["heuristic"] = s.heuristic;
-  return d;
-}
-
-py::dict heuristic_of(const cefm::HeuristicCounts& h) {
-  py::dict d;
-  d["generations"] = h.generations;
-  d["splits_tried"] = h.splits_tried;
-  d["splits_kept"] = h.splits_kept;
-  d["splits_rejected"] = h.splits_rejected;
-  d["depth_capped"] = h.depth_capped;
-  d["merges"] = h.merges;
-  return d;
 }
 
 // The merge hierarchy's steps as (a, b, score, kind, parts) tuples.
@@ -585,9 +553,9 @@ PYBIND11_MODULE(_cefm, m) {
       .def_property_readonly(
           "sdf_normalized", [](const Result& r) { return to_numpy(r.segmentation.sdf_normalized); })
       .def_property_readonly("seconds",
-                             [](const Result& r) { return seconds_of(r.segmentation.seconds); })
+                             [](const Result& r) { return dict_of(r.segmentation.seconds); })
       .def_property_readonly("heuristic",
-                             [](const Result& r) { return heuristic_of(r.segmentation.heuristic); })
+                             [](const Result& r) { return dict_of(r.segmentation.heuristic); })
       .def_property_readonly("warnings", [](const Result& r) { return r.segmentation.warnings; })
       .def_property_readonly(
           "premerge_labels",

@@ -110,21 +110,14 @@ std::string to_json(const Segmentation& s, int indent) {
   j["clusters"] = s.clusters;
   j["initial_parts"] = s.initial_parts;
   j["parts"] = s.num_parts;
-  j["seconds"] = {{"total", s.seconds.total},
-                  {"topology", s.seconds.topology},
-                  {"sdf", s.seconds.sdf},
-                  {"gmm", s.seconds.gmm},
-                  {"graph_cut", s.seconds.graph_cut},
-                  {"parts", s.seconds.parts},
-                  {"heuristic", s.seconds.heuristic}};
+  json seconds = json::object();
+  for_each_field(s.seconds, [&](const char* name, double v) { seconds[name] = v; });
+  j["seconds"] = std::move(seconds);
   json parts = json::array();
   for (size_t i = 0; i < s.parts.size(); ++i) {
-    const PartInfo& p = s.parts[i];
-    parts.push_back({{"label", i},
-                     {"faces", p.faces},
-                     {"area", p.area},
-                     {"convexity", p.convexity},
-                     {"depth", p.depth}});
+    json part = {{"label", i}};
+    for_each_field(s.parts[i], [&](const char* name, const auto& v) { part[name] = v; });
+    parts.push_back(std::move(part));
   }
   j["part_list"] = parts;
   j["warnings"] = s.warnings;
