@@ -1,12 +1,13 @@
 // libFuzzer target: the GLB writer, write then read. The input bytes describe a labelled
-// triangle mesh: byte 0 holds the write options (bit 0 color_parts, bit 1 primitive_per_part),
+// triangle mesh: byte 0 holds the write options (bit 0 color_parts, bit 1 primitive_per_part,
+// bit 2 node_per_part unless bit 1 is set),
 // byte 1 the vertex count minus one, then that many float32 x, y, z triples (non-finite ones
 // become 0: the readers refuse them by design), then triangles as three bytes of vertex index
 // (modulo the vertex count) and one of label, to the end. The mesh is written as a plain GLB
 // (format_glb_plain), read back, which must give the same float positions and triangles; then
 // labelled (format_gltf_labelled), read back, which must give every triangle with its
-// corners' positions and its label, in the input order or, one primitive per part, in
-// another order but the same multiset.
+// corners' positions and its label, in the input order or, one primitive or node per part,
+// in another order but the same multiset.
 #include "fuzz/fuzz_gltf_common.h"
 
 #include <algorithm>
@@ -73,6 +74,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   cefm::io::GltfWriteOptions options;
   options.color_parts = (bits & 1u) != 0;
   options.primitive_per_part = (bits & 2u) != 0;
+  options.node_per_part = (bits & 6u) == 4u;
   const auto labelled =
       cefm::io::format_gltf_labelled(scene.value(), labels, options, /*binary=*/true);
   require(labelled.ok(), "a labelled GLB could not be written");
@@ -87,7 +89,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     want.push_back(seen(m, t, labels[t]));
     got.push_back(seen(back.mesh, t, back.feature_ids[t]));
   }
-  if (options.primitive_per_part) {
+  if (options.primitive_per_part || options.node_per_part) {
     std::sort(want.begin(), want.end());
     std::sort(got.begin(), got.end());
   }

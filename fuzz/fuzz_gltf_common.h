@@ -34,6 +34,7 @@ inline void check_scene_result(const io::Result<io::GltfScene>& r, const std::st
   io::GltfWriteOptions options;
   options.color_parts = (options_bits & 1u) != 0;
   options.primitive_per_part = (options_bits & 2u) != 0;
+  options.node_per_part = (options_bits & 6u) == 4u;  // the two exclude each other
   const auto written = io::format_gltf_labelled(scene, labels, options, /*binary=*/true);
   if (!written) {
     require(!written.error().reason.empty(), "a write error has no reason");

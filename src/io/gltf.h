@@ -17,6 +17,8 @@
 // labels as a `_FEATURE_ID_0` vertex attribute on every triangle primitive, described by the
 // EXT_mesh_features extension (listed in extensionsUsed, not extensionsRequired). Vertices
 // whose faces fall in different parts are split so that each face's corners carry its label.
+// GltfWriteOptions::node_per_part instead gives every part of every mesh instance its own
+// child node and mesh (see there).
 #pragma once
 
 #include "io/mesh_io.h"
@@ -85,6 +87,18 @@ struct GltfWriteOptions {
   // Writes one primitive per part, each with its own material of the part's colour, instead
   // of keeping the input's primitives and materials.
   bool primitive_per_part = false;
+  // Writes each part of each mesh instance as a node of its own: node N's mesh is replaced
+  // by child nodes named "<name>.part<L>" (N's name, else its mesh's name, else "node<N>";
+  // L the part's label), each with no transform of its own, N's skin and weights, and a mesh
+  // of that name. The part's mesh has, per input primitive holding faces of the part, that
+  // primitive (material, every attribute, morph targets) restricted to those faces and the
+  // vertices they use, with the label as a constant _FEATURE_ID_0; the mesh's weights and
+  // extras (target names) are kept. A mesh instanced by several nodes is split per instance.
+  // Animation channels of N's morph weights drive each child instead. N keeps its name,
+  // transform and children, and a mesh only of the primitives that had no triangles (other
+  // modes). Meshes no node instances any more are dropped. Excludes primitive_per_part
+  // (kInvalid when both are set).
+  bool node_per_part = false;
 };
 
 // The source document with labels added; `triangle_labels` has one non-negative label per
@@ -100,13 +114,16 @@ Result<std::string> format_gltf_labelled(const GltfScene& source,
                                          const GltfWriteOptions& options, bool binary);
 
 // A plain triangle mesh (e.g. read from OFF, OBJ or PLY) as a one-node glTF with labels, in
-// the same form as write_gltf_labelled. Positions are stored as float.
+// the same form as write_gltf_labelled. Positions are stored as float. The node and its mesh
+// are named `name` unless it is empty; with node_per_part that node is the one root and the
+// parts are its children, "<name>.part<L>" (or "node0.part<L>").
 Status write_glb_mesh(const std::string& path, const std::vector<Vec3>& positions,
                       const std::vector<Tri>& triangles, const std::vector<int32_t>& labels,
-                      const GltfWriteOptions& options = {});
+                      const GltfWriteOptions& options = {}, const std::string& name = "");
 // The one-node document write_glb_mesh starts from, as GLB bytes (positions as float,
-// UNSIGNED_INT indices, no labels).
+// UNSIGNED_INT indices, no labels; node and mesh named `name` unless it is empty).
 Result<std::string> format_glb_plain(const std::vector<Vec3>& positions,
-                                     const std::vector<Tri>& triangles);
+                                     const std::vector<Tri>& triangles,
+                                     const std::string& name = "");
 
 }  // namespace cefm::io

@@ -47,6 +47,7 @@ using nlohmann::json;
 constexpr int kArrayBuffer = TINYGLTF_TARGET_ARRAY_BUFFER;
 constexpr int kElementArrayBuffer = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
 constexpr const char* kFeatureExtension = "EXT_mesh_features";
+constexpr const char* kGpuInstancing = "EXT_mesh_gpu_instancing";
 
 // The binary buffer of the written file, appended to in 4-byte aligned pieces.
 class Bin {
@@ -309,6 +310,38 @@ struct Writer {
     return p;
   }
 
+  // The triangles of primitive `pi` of mesh `mi` as the reader expanded them, refused unless
+  // there are `count` of them (one per label given).
+  Result<std::vector<Corners>> primitive_triangles(int mi, int pi, size_t count) {
+    const tinygltf::Primitive& tp =
+        src.model.meshes[static_cast<size_t>(mi)].primitives[static_cast<size_t>(pi)];
+    const int pos = tp.attributes.at("POSITION");
+    const size_t vertices = src.model.accessors[static_cast<size_t>(pos)].count;
+    auto idx = primitive_indices(src, tp, vertices, mi, pi, name);
+    if (!idx) return idx.error();
+    std::vector<Corners> tris = expand_triangles(idx.value(), primitive_mode(tp));
+    if (tris.size() != count) {
+      return invalid_input(name, where_primitive(mi, pi),
+                           "the labels do not match the primitive's triangles");
+    }
+    return tris;
+  }
+
+  // Primitive `pi` of mesh `mi` with only the triangles labelled `label` (of `tris`, labelled
+  // by `labels`), as one part's primitive: compacted vertices, the label as a constant
+  // feature id.
+  Result<json> part_primitive(int mi, int pi, const std::vector<Corners>& tris,
+                              const int32_t* labels, int32_t label,
+                              const GltfWriteOptions& options) {
+    const tinygltf::Primitive& tp =
+        src.model.meshes[static_cast<size_t>(mi)].primitives[static_cast<size_t>(pi)];
+    const json& prim = src.doc.at("meshes")
+                           .at(static_cast<size_t>(mi))
+                           .at("primitives")
+                           .at(static_cast<size_t>(pi));
+    return reindexed(prim, tp, tris, labels, label, options);
+  }
+
   // The primitive(s) that replace primitive `pi` of mesh `mi` given its triangles' labels.
   Result<std::vector<json>> label_primitive(int mi, int pi, const int32_t* labels, size_t count,
                                             const GltfWriteOptions& options) {
@@ -320,13 +353,9 @@ struct Writer {
                            .at(static_cast<size_t>(pi));
     const int pos = tp.attributes.at("POSITION");
     const size_t vertices = src.model.accessors[static_cast<size_t>(pos)].count;
-    auto idx = primitive_indices(src, tp, vertices, mi, pi, name);
-    if (!idx) return idx.error();
-    const std::vector<Corners> tris = expand_triangles(idx.value(), primitive_mode(tp));
-    if (tris.size() != count) {
-      return invalid_input(name, where_primitive(mi, pi),
-                           "the labels do not match the primitive's triangles");
-    }
+    auto expanded = primitive_triangles(mi, pi, count);
+    if (!expanded) return expanded.error();
+    const std::vector<Corners>& tris = expanded.value();
     std::set<int32_t> distinct(labels, labels + count);
     std::vector<json> result;
     if (distinct.size() == 1) {
@@ -555,6 +584,247 @@ Status label_meshes(const std::vector<Run>& runs, const std::vector<int32_t>& tr
   return Ok{};
 }
 
+// ---------------------------------------------------------------------------------------
+// node_per_part: each mesh instance's parts as child nodes of their own.
+
+// The string member `key` of `j`, or "" when it is missing, empty or not a string.
+std::string string_member(const json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_string()) return {};
+  return j[key].get<std::string>();
+}
+
+// What part nodes of node `node` (instancing mesh `mesh`) are named after: the node's name,
+// else the mesh's, else "node<index>".
+std::string part_base_name(const json& doc, int32_t node, int32_t mesh) {
+  std::string base = string_member(doc.at("nodes").at(static_cast<size_t>(node)), "name");
+  if (base.empty()) base = string_member(doc.at("meshes").at(static_cast<size_t>(mesh)), "name");
+  if (base.empty()) base = "node" + std::to_string(node);
+  return base;
+}
+
+// Whether any primitive of mesh `m` (JSON) has morph targets.
+bool has_targets(const json& m) {
+  if (!m.contains("primitives") || !m["primitives"].is_array()) return false;
+  for (const json& p : m["primitives"]) {
+    if (p.contains("targets") && p["targets"].is_array() && !p["targets"].empty()) return true;
+  }
+  return false;
+}
+
+// What splitting did to one node: its part children, and whether it kept a mesh with morph
+// targets (then animations of its own weights stay valid).
+struct Split {
+  std::vector<int> children;
+  bool kept_morph_mesh = false;
+};
+
+// Replaces the instance of mesh `mi` by node `node` (its runs [r, r_end)) with one child node
+// and mesh per part. A part's mesh is the input mesh (weights, extras such as targetNames,
+// extensions) with, per primitive holding faces of the part, that primitive restricted to
+// them (part_primitive); the child has no transform of its own and takes the node's skin,
+// weights and GPU instancing. The node keeps the rest: its name, transform and children, and
+// a mesh only for primitives that had no triangles to label (other modes; none usually).
+Status split_instance(const std::vector<Run>& runs, size_t r, size_t r_end,
+                      const std::vector<int32_t>& triangle_labels, const GltfWriteOptions& options,
+                      Writer* w, Split* split) {
+  const tinygltf::Model& m = w->src.model;
+  json& out = w->out;
+  const int32_t node = runs[r].node;
+  const int32_t mi = runs[r].mesh;
+  if (mi < 0 || static_cast<size_t>(mi) >= m.meshes.size() || node < 0 ||
+      static_cast<size_t>(node) >= m.nodes.size()) {
+    return invalid_input(w->name, "", "the face origins do not match the document");
+  }
+  const json& mesh_in = w->src.doc.at("meshes").at(static_cast<size_t>(mi));
+  const size_t prim_count = mesh_in.at("primitives").size();
+  // Per primitive (in order), its run and triangles; the labels the instance has.
+  std::vector<const Run*> run_of(prim_count, nullptr);
+  std::vector<std::vector<Corners>> tris(prim_count);
+  std::set<int32_t> distinct;
+  for (size_t k = r; k < r_end; ++k) {
+    const Run& run = runs[k];
+    if (run.mesh != mi || run.primitive < 0 || static_cast<size_t>(run.primitive) >= prim_count ||
+        run_of[static_cast<size_t>(run.primitive)] != nullptr) {
+      return invalid_input(w->name, "", "the face origins do not match the document");
+    }
+    auto t = w->primitive_triangles(mi, run.primitive, run.end - run.begin);
+    if (!t) return t.error();
+    run_of[static_cast<size_t>(run.primitive)] = &run;
+    tris[static_cast<size_t>(run.primitive)] = std::move(t).value();
+    distinct.insert(triangle_labels.begin() + static_cast<std::ptrdiff_t>(run.begin),
+                    triangle_labels.begin() + static_cast<std::ptrdiff_t>(run.end));
+  }
+  const json& node_in = w->src.doc.at("nodes").at(static_cast<size_t>(node));
+  const std::string base = part_base_name(w->src.doc, node, mi);
+  for (int32_t label : distinct) {
+    json part = mesh_in;
+    part["name"] = base + ".part" + std::to_string(label);
+    part["primitives"] = json::array();
+    for (size_t pi = 0; pi < prim_count; ++pi) {
+      const Run* run = run_of[pi];
+      if (run == nullptr) continue;
+      const int32_t* labels = &triangle_labels[run->begin];
+      if (std::find(labels, labels + (run->end - run->begin), label) ==
+          labels + (run->end - run->begin)) {
+        continue;
+      }
+      auto p = w->part_primitive(mi, static_cast<int>(pi), tris[pi], labels, label, options);
+      if (!p) return p.error();
+      part["primitives"].push_back(std::move(p).value());
+    }
+    out["meshes"].push_back(std::move(part));
+    json child = {{"name", base + ".part" + std::to_string(label)},
+                  {"mesh", out["meshes"].size() - 1}};
+    for (const char* key : {"skin", "weights"}) {
+      if (node_in.contains(key)) child[key] = node_in[key];
+    }
+    // Instancing places the node's mesh many times: so it does each part's.
+    if (node_in.contains("extensions") && node_in["extensions"].is_object() &&
+        node_in["extensions"].contains(kGpuInstancing)) {
+      child["extensions"][kGpuInstancing] = node_in["extensions"][kGpuInstancing];
+    }
+    out["nodes"].push_back(std::move(child));
+    split->children.push_back(static_cast<int>(out["nodes"].size() - 1));
+  }
+  json& n = out["nodes"][static_cast<size_t>(node)];
+  if (!n.contains("children") || !n["children"].is_array()) n["children"] = json::array();
+  for (int c : split->children) n["children"].push_back(c);
+  json rest = json::array();
+  for (size_t pi = 0; pi < prim_count; ++pi) {
+    if (run_of[pi] == nullptr) rest.push_back(mesh_in["primitives"][pi]);
+  }
+  if (rest.empty()) {
+    n.erase("mesh");
+    n.erase("skin");
+    n.erase("weights");
+    if (n.contains("extensions") && n["extensions"].is_object()) {
+      n["extensions"].erase(kGpuInstancing);
+      if (n["extensions"].empty()) n.erase("extensions");
+    }
+  } else {
+    json kept = mesh_in;
+    kept["primitives"] = rest;
+    split->kept_morph_mesh = has_targets(kept);
+    out["meshes"].push_back(std::move(kept));
+    n["mesh"] = out["meshes"].size() - 1;
+  }
+  return Ok{};
+}
+
+// The node whose morph weights channel `c` drives, by target path "weights" or by a
+// KHR_animation_pointer "/nodes/<N>/weights..." (then `rest` is what follows the index); -1
+// for any other channel.
+int64_t weights_node(const json& c, std::string* rest) {
+  if (!c.is_object() || !c.contains("target") || !c["target"].is_object()) return -1;
+  const json& t = c["target"];
+  const std::string path = string_member(t, "path");
+  if (path == "weights") {
+    return t.contains("node") && t["node"].is_number_integer() ? t["node"].get<int64_t>() : -1;
+  }
+  if (path != "pointer" || !t.contains("extensions") || !t["extensions"].is_object()) return -1;
+  const std::string pointer =
+      string_member(t["extensions"].value("KHR_animation_pointer", json::object()), "pointer");
+  const std::string head = "/nodes/";
+  if (pointer.rfind(head, 0) != 0) return -1;
+  size_t end = head.size();
+  while (end < pointer.size() && pointer[end] >= '0' && pointer[end] <= '9') ++end;
+  if (end == head.size() || end - head.size() > 9) return -1;
+  *rest = pointer.substr(end);
+  if (rest->rfind("/weights", 0) != 0) return -1;
+  return std::stoll(pointer.substr(head.size(), end - head.size()));
+}
+
+// Animation channels that drive a split node's morph weights drive each of its part
+// children instead (copies sharing the sampler); the node's own channel stays only while it
+// keeps a mesh with morph targets.
+void retarget_weight_channels(const std::map<int32_t, Split>& splits, json* out) {
+  json& o = *out;
+  if (!o.contains("animations") || !o["animations"].is_array()) return;
+  for (json& animation : o["animations"]) {
+    if (!animation.is_object() || !animation.contains("channels") ||
+        !animation["channels"].is_array()) {
+      continue;
+    }
+    json channels = json::array();
+    for (const json& c : animation["channels"]) {
+      std::string rest;
+      const int64_t node = weights_node(c, &rest);
+      auto it = node >= 0 && node <= std::numeric_limits<int32_t>::max()
+                    ? splits.find(static_cast<int32_t>(node))
+                    : splits.end();
+      if (it == splits.end()) {
+        channels.push_back(c);
+        continue;
+      }
+      if (it->second.kept_morph_mesh) channels.push_back(c);
+      for (int child : it->second.children) {
+        json copy = c;
+        if (copy["target"].contains("node")) copy["target"]["node"] = child;
+        if (copy["target"]["path"] == "pointer") {
+          copy["target"]["extensions"]["KHR_animation_pointer"]["pointer"] =
+              "/nodes/" + std::to_string(child) + rest;
+        }
+        channels.push_back(std::move(copy));
+      }
+    }
+    animation["channels"] = std::move(channels);
+  }
+}
+
+// Drops the meshes that nodes used to instance and no node does now (the split ones), and
+// renumbers the nodes' references; meshes the input left unused stay.
+void drop_replaced_meshes(const Document& src, json* out) {
+  json& o = *out;
+  if (!o.contains("meshes") || !o["meshes"].is_array() || !o.contains("nodes")) return;
+  const size_t count = o["meshes"].size();
+  std::vector<char> used_before(count, 0), used_now(count, 0);
+  for (const tinygltf::Node& n : src.model.nodes) {
+    if (n.mesh >= 0 && static_cast<size_t>(n.mesh) < count) {
+      used_before[static_cast<size_t>(n.mesh)] = 1;
+    }
+  }
+  for (const json& n : o["nodes"]) {
+    if (n.contains("mesh") && n["mesh"].is_number_integer()) {
+      const auto mi = n["mesh"].get<int64_t>();
+      if (mi >= 0 && static_cast<size_t>(mi) < count) used_now[static_cast<size_t>(mi)] = 1;
+    }
+  }
+  std::vector<int64_t> new_index(count, -1);
+  json kept = json::array();
+  for (size_t i = 0; i < count; ++i) {
+    if (used_before[i] && !used_now[i]) continue;
+    new_index[i] = static_cast<int64_t>(kept.size());
+    kept.push_back(std::move(o["meshes"][i]));
+  }
+  o["meshes"] = std::move(kept);
+  for (json& n : o["nodes"]) {
+    if (n.contains("mesh") && n["mesh"].is_number_integer()) {
+      const auto mi = n["mesh"].get<int64_t>();
+      if (mi >= 0 && static_cast<size_t>(mi) < count) {
+        n["mesh"] = new_index[static_cast<size_t>(mi)];
+      }
+    }
+  }
+}
+
+// Splits every mesh instance of the scene into part nodes, one node's runs at a time.
+Status split_meshes(const std::vector<Run>& runs, const std::vector<int32_t>& triangle_labels,
+                    const GltfWriteOptions& options, Writer* w) {
+  std::map<int32_t, Split> splits;
+  for (size_t r = 0; r < runs.size();) {
+    size_t r_end = r;
+    while (r_end < runs.size() && runs[r_end].node == runs[r].node) ++r_end;
+    Split split;
+    auto done = split_instance(runs, r, r_end, triangle_labels, options, w, &split);
+    if (!done) return done.error();
+    splits[runs[r].node] = std::move(split);
+    r = r_end;
+  }
+  retarget_weight_channels(splits, &w->out);
+  drop_replaced_meshes(w->src, &w->out);
+  return Ok{};
+}
+
 // Lists EXT_mesh_features in the document's extensionsUsed, once.
 void declare_feature_extension(json* out) {
   json& o = *out;
@@ -599,7 +869,12 @@ Result<std::string> format_labelled(const GltfScene& source,
     w.out["accessors"] = json::array();
   }
   embed_images(src.model, &w);
-  auto labelled = label_meshes(triangle_runs(source.origins), triangle_labels, options, &w);
+  if (options.node_per_part && options.primitive_per_part) {
+    return invalid_input(name, "", "primitive_per_part and node_per_part exclude each other");
+  }
+  const std::vector<Run> runs = triangle_runs(source.origins);
+  auto labelled = options.node_per_part ? split_meshes(runs, triangle_labels, options, &w)
+                                        : label_meshes(runs, triangle_labels, options, &w);
   if (!labelled) return labelled.error();
   declare_feature_extension(&w.out);
   return finish_output(binary, &w);
@@ -631,8 +906,8 @@ Status write_gltf_labelled(const std::string& path, const GltfScene& source,
 }
 
 Result<std::string> format_glb_plain(const std::vector<Vec3>& positions,
-                                     const std::vector<Tri>& triangles) {
-  const std::string name = "glTF output";
+                                     const std::vector<Tri>& triangles, const std::string& name) {
+  const std::string where = "glTF output";
   std::vector<float> pos;
   pos.reserve(positions.size() * 3);
   std::array<float, 3> lo{}, hi{};
@@ -640,7 +915,7 @@ Result<std::string> format_glb_plain(const std::vector<Vec3>& positions,
     for (int c = 0; c < 3; ++c) {
       const float x = static_cast<float>(positions[v][c]);
       if (!std::isfinite(x)) {
-        return invalid_input(name, "vertex " + std::to_string(v), "position is not finite");
+        return invalid_input(where, "vertex " + std::to_string(v), "position is not finite");
       }
       pos.push_back(x);
       lo[static_cast<size_t>(c)] = v == 0 ? x : std::min(lo[static_cast<size_t>(c)], x);
@@ -652,12 +927,12 @@ Result<std::string> format_glb_plain(const std::vector<Vec3>& positions,
   for (size_t f = 0; f < triangles.size(); ++f) {
     for (int32_t v : triangles[f]) {
       if (v < 0 || static_cast<size_t>(v) >= positions.size()) {
-        return invalid_input(name, "triangle " + std::to_string(f), "vertex index out of range");
+        return invalid_input(where, "triangle " + std::to_string(f), "vertex index out of range");
       }
       idx.push_back(static_cast<uint32_t>(v));
     }
   }
-  if (idx.empty() || pos.empty()) return invalid_input(name, "", "the mesh has no faces");
+  if (idx.empty() || pos.empty()) return invalid_input(where, "", "the mesh has no faces");
   Bin bin;
   const size_t pos_offset = bin.append(pos.data(), pos.size() * sizeof(float));
   const size_t idx_offset = bin.append(idx.data(), idx.size() * sizeof(uint32_t));
@@ -689,17 +964,21 @@ Result<std::string> format_glb_plain(const std::vector<Vec3>& positions,
                                     {"byteLength", idx.size() * sizeof(uint32_t)},
                                     {"target", kElementArrayBuffer}}})},
       {"buffers", json::array({{{"byteLength", bin.bytes().size()}}})}};
+  if (!name.empty()) {
+    j["nodes"][0]["name"] = name;
+    j["meshes"][0]["name"] = name;
+  }
   return glb_bytes(j, bin.bytes());
 }
 
 Status write_glb_mesh(const std::string& path, const std::vector<Vec3>& positions,
                       const std::vector<Tri>& triangles, const std::vector<int32_t>& labels,
-                      const GltfWriteOptions& options) {
+                      const GltfWriteOptions& options, const std::string& name) {
   if (labels.size() != triangles.size()) {
     return invalid_input(path, "", std::to_string(labels.size()) + " labels for " +
                                        std::to_string(triangles.size()) + " triangles");
   }
-  auto plain = format_glb_plain(positions, triangles);
+  auto plain = format_glb_plain(positions, triangles, name);
   if (!plain) {
     IoError e = plain.error();
     e.file = path;
