@@ -217,6 +217,8 @@ Command batch_command(CLI::App& parent) {
   batch->add_flag("--color-parts", o.write.color_parts, "glTF output: COLOR_0 per part");
   batch->add_flag("--primitive-per-part", o.write.primitive_per_part,
                   "glTF output: one primitive per part");
+  batch->add_flag("--node-per-part", o.write.node_per_part,
+                  "glTF output: one child node and mesh per part; not with --primitive-per-part");
   add_read_options(batch, o.read);
   return {batch, [a] { return run_batch(*a); }};
 }

@@ -36,6 +36,7 @@ int run_segment(const SegmentArgs& a) {
   if (a.outputs.empty() && !a.json) {
     throw Error(Error::Kind::kUsage, "segment: give -o OUT (.seg .ply .obj .json) or --json");
   }
+  validate(a.write);  // before the work whose outputs it would refuse
   const auto control = limit_threads(a.threads);
   const Mesh mesh = read_mesh(a.input, a.read);
   SegmentOptions options;
@@ -53,9 +54,10 @@ int run_segment(const SegmentArgs& a) {
 Command segment_command(CLI::App& parent) {
   auto a = std::make_shared<SegmentArgs>();
   CLI::App* segment = parent.add_subcommand("segment", "Segment a mesh into parts");
-  segment->add_option("MESH", a->input, "Mesh file (.off .obj .ply)");
+  segment->add_option("MESH", a->input, "Mesh file (.off .obj .ply .gltf .glb)");
   segment->add_option("-o,--output", a->outputs,
-                      "Output file; format by extension: .seg .ply .obj .json (repeatable)");
+                      "Output file; format by extension: .seg .ply .obj .json .glb .gltf "
+                      "(repeatable)");
   segment->add_option("--stage", a->stage, "initial (Sec. 3.1 only) or full (default)")
       ->check(CLI::IsMember({"initial", "full"}));
   segment->add_option("--clusters", a->clusters, "GMM components: a number, or auto (BIC)");
@@ -71,6 +73,10 @@ Command segment_command(CLI::App& parent) {
                     "glTF output: add a COLOR_0 attribute with each part's colour");
   segment->add_flag("--primitive-per-part", a->write.primitive_per_part,
                     "glTF output: one primitive and coloured material per part");
+  segment->add_flag("--node-per-part", a->write.node_per_part,
+                    "glTF output: each part of each mesh instance as a child node and mesh "
+                    "'<node>.part<N>' (input materials, attributes, skin, morph targets kept); "
+                    "not with --primitive-per-part");
   add_read_options(segment, a->read);
   return {segment, [a] { return run_segment(*a); }};
 }

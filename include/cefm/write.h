@@ -23,7 +23,26 @@ struct WriteOptions {
   bool color_parts = false;
   // One primitive and one coloured material per part instead of the input's primitives.
   bool primitive_per_part = false;
+  // Each part of each mesh instance as a node of its own, so that an editor or engine can
+  // select, hide or move parts: a node's mesh is replaced by one child node per part, named
+  // "<node>.part<N>" (the node's name, else its mesh's name, else "node<index>"; N the part's
+  // label as in .seg), with no transform of its own (it sits where its parent puts it), the
+  // node's skin and morph weights, and a mesh of the same name. That mesh keeps, of every
+  // input primitive holding faces of the part, the material, every vertex attribute (normals,
+  // UVs, colours, joints and weights, custom ones) and the morph targets, for those faces'
+  // vertices only, plus the label as a constant _FEATURE_ID_0 (EXT_mesh_features), so cefm
+  // and other readers still see the labels. The node keeps its name, transform and children;
+  // animations of its morph weights drive the part nodes instead. A mesh instanced by several
+  // nodes gets its own part meshes per instance (labels are per instance). Other inputs (OFF,
+  // OBJ, PLY) give one root node named after the file with a child per part. Cannot be
+  // combined with primitive_per_part (kUsage); color_parts adds COLOR_0 as usual.
+  bool node_per_part = false;
 };
+
+// Throws cefm::Error (kUsage) when the options cannot be combined: primitive_per_part with
+// node_per_part. write() checks it; callers that write after a long computation can check
+// first.
+void validate(const WriteOptions& options);
 
 // Writes `segmentation` of `mesh` in the format the extension names (any case):
 //   .seg   one label per input face, one a line (the PSB format);
@@ -31,8 +50,10 @@ struct WriteOptions {
 //   .obj   one group and material per part, with `<stem>.mtl` beside it;
 //   .json  the record of to_json(segmentation);
 //   .glb / .gltf  the input's glTF scene with the labels as an EXT_mesh_features feature ID
-//          on every primitive (or, for other inputs, the mesh as one node).
-// Throws cefm::Error: kUsage for another extension, kIo when the file cannot be written,
+//          on every primitive (or, for other inputs, the mesh as one node named after the
+//          file); WriteOptions chooses colours, a primitive or a node per part.
+// Throws cefm::Error: kUsage for another extension or options that exclude each other
+// (validate()), kIo when the file cannot be written,
 // kInvalidInput when the segmentation is not of this mesh (label counts differ).
 void write(const std::string& path, const Mesh& mesh, const Segmentation& segmentation,
            const WriteOptions& options = {});

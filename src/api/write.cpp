@@ -40,6 +40,7 @@ void write_labelled(const std::string& path, const std::string& ext, const Mesh&
   io::GltfWriteOptions gltf;
   gltf.color_parts = options.color_parts;
   gltf.primitive_per_part = options.primitive_per_part;
+  gltf.node_per_part = options.node_per_part;
   if (ext == ".seg") {
     check(io::write_seg(path, face_labels));
   } else if (ext == ".ply") {
@@ -50,7 +51,8 @@ void write_labelled(const std::string& path, const std::string& ext, const Mesh&
     if (data.gltf) {
       check(io::write_gltf_labelled(path, *data.gltf, triangle_labels, gltf));
     } else {
-      check(io::write_glb_mesh(path, m.positions(), m.triangles(), triangle_labels, gltf));
+      const std::string root = std::filesystem::path(data.name).stem().string();
+      check(io::write_glb_mesh(path, m.positions(), m.triangles(), triangle_labels, gltf, root));
     }
   } else {
     throw Error(Error::Kind::kUsage, path + ": unknown output format '" + ext +
@@ -60,8 +62,17 @@ void write_labelled(const std::string& path, const std::string& ext, const Mesh&
 
 }  // namespace
 
+void validate(const WriteOptions& options) {
+  if (options.primitive_per_part && options.node_per_part) {
+    throw Error(Error::Kind::kUsage,
+                "primitive_per_part and node_per_part (--primitive-per-part, --node-per-part) "
+                "exclude each other: pick one (color_parts colours either)");
+  }
+}
+
 void write(const std::string& path, const Mesh& mesh, const Segmentation& segmentation,
            const WriteOptions& options) {
+  validate(options);
   const std::string ext = lower_extension(path);
   if (ext == ".json") {
     check(io::write_file_atomic(path, to_json(segmentation) + "\n"));
@@ -78,6 +89,7 @@ void write(const std::string& path, const Mesh& mesh, const Segmentation& segmen
 
 void write(const std::string& path, const Mesh& mesh, const std::vector<int32_t>& triangle_labels,
            const WriteOptions& options) {
+  validate(options);
   const std::string ext = lower_extension(path);
   if (ext == ".json") {
     throw Error(Error::Kind::kUsage, path + ": a .json record needs a Segmentation");

@@ -81,6 +81,7 @@ std::vector<std::string> shard_inputs(const std::vector<std::string>& all, const
 
 void check_batch_options(const BatchOptions& o) {
   validate(o.params);
+  validate(o.write);
   for (const std::string& f : o.formats) {
     if (f != "seg" && f != "ply" && f != "obj" && f != "glb" && f != "json") {
       throw Error(Error::Kind::kUsage,
