@@ -438,8 +438,8 @@ def segment(V, F, *, stage="full", clusters="auto", threads=None, params=None, p
 
 
 def segment_file(path, outputs=(), *, stage="full", clusters="auto", threads=None, params=None,
-                 progress=None, color_parts=False, primitive_per_part=False, parts=None,
-                 min_parts=None, max_parts=None):
+                 progress=None, color_parts=False, primitive_per_part=False, node_per_part=False,
+                 parts=None, min_parts=None, max_parts=None):
     """Read a mesh file, segment it and write the outputs, as `cefm segment PATH -o ...` does.
 
     The file is read by cefm's own reader (the formats of read_mesh()), so a .glb or .gltf
@@ -451,8 +451,9 @@ def segment_file(path, outputs=(), *, stage="full", clusters="auto", threads=Non
     Returns the Segmentation: `.labels` per triangle of read_mesh(path)'s F, `.face_labels`
     per face as the file counts them (what the .seg output holds).
 
-    Raises what read_mesh(), segment() and write() raise; an unknown output format or a
-    missing output folder is reported before anything is computed.
+    Raises what read_mesh(), segment() and write() raise; an unknown output format, a
+    missing output folder or primitive_per_part with node_per_part is reported before
+    anything is computed.
     """
     path = _path(path)
     outs = _check_outputs(outputs)
@@ -460,7 +461,8 @@ def segment_file(path, outputs=(), *, stage="full", clusters="auto", threads=Non
     threads, p = _threads(threads), _params(params)
     _part_counts(p, parts, min_parts, max_parts)
     result = _cefm.segment_file(path, outs, p, stage, clusters, threads, bool(color_parts),
-                                bool(primitive_per_part), _callable_or_none(progress, "progress"))
+                                bool(primitive_per_part), bool(node_per_part),
+                                _callable_or_none(progress, "progress"))
     return Segmentation(result)
 
 
@@ -539,7 +541,7 @@ def evaluate(labels, references, *, mesh=None):
     return {"references": [json.loads(s) for s in each], "mean": json.loads(mean)}
 
 
-def write(path, *args, color_parts=False, primitive_per_part=False):
+def write(path, *args, color_parts=False, primitive_per_part=False, node_per_part=False):
     """Write a segmentation to a file whose extension picks the format (any case).
 
         write(path, V, F, labels)      # one label per row of F (non-negative integers)
@@ -554,19 +556,23 @@ def write(path, *args, color_parts=False, primitive_per_part=False):
                primitive: for a segmentation of a glTF file (segment_file()), the input's
                scene; else the mesh as one node. color_parts adds a COLOR_0 per part;
                primitive_per_part writes one coloured primitive per part instead;
+               node_per_part writes each part of each mesh instance as a child node and
+               mesh of its own, named "<node>.part<N>" (N the label), keeping the input's
+               materials, attributes, skin and morph targets (see the README's glTF
+               section); primitive_per_part and node_per_part exclude each other;
         .json  the segmentation's record (needs a Segmentation, not labels).
 
     Every file is written atomically (a temporary file renamed over the target), so no
     reader ever sees a partial file.
 
-    Raises ValueError for an unknown extension, labels that do not fit the mesh or .json
-    without a Segmentation; FileNotFoundError when the folder does not exist; OSError when
-    the file cannot be written.
+    Raises ValueError for an unknown extension, labels that do not fit the mesh, .json
+    without a Segmentation or primitive_per_part with node_per_part; FileNotFoundError when
+    the folder does not exist; OSError when the file cannot be written.
     """
     path = _path(path)
-    color, per_part = bool(color_parts), bool(primitive_per_part)
+    gltf = (bool(color_parts), bool(primitive_per_part), bool(node_per_part))
     if len(args) == 1 and isinstance(args[0], Segmentation):
-        _cefm.write_result(path, args[0]._result, color, per_part)
+        _cefm.write_result(path, args[0]._result, *gltf)
         return
     if len(args) != 3:
         raise TypeError("write takes (path, V, F, labels) or (path, segmentation)")
@@ -574,15 +580,15 @@ def write(path, *args, color_parts=False, primitive_per_part=False):
     mesh = _mesh(V, F)
     if isinstance(labels, Segmentation):
         if os.path.splitext(path)[1].lower() == ".json":
-            _cefm.write_result(path, labels._result, color, per_part)
+            _cefm.write_result(path, labels._result, *gltf)
             return
         labels = labels.labels
-    _cefm.write_labels_of(path, mesh, _labels(labels), color, per_part)
+    _cefm.write_labels_of(path, mesh, _labels(labels), *gltf)
 
 
 def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stage="full",
           params=None, shard=(0, 1), skip_existing=False, report=None, max_in_flight=4,
-          color_parts=False, primitive_per_part=False, progress=None):
+          color_parts=False, primitive_per_part=False, node_per_part=False, progress=None):
     """Segment many mesh files at once, as `cefm batch` does, writing each one's outputs.
 
     Args:
@@ -598,7 +604,7 @@ def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stag
         skip_existing: skip inputs whose outputs all exist (resumes an interrupted run).
         report: an NDJSON file each record is appended to as it finishes.
         max_in_flight: meshes loaded at once (memory stays flat however long the list is).
-        color_parts, primitive_per_part: for glb outputs, as for write().
+        color_parts, primitive_per_part, node_per_part: for glb outputs, as for write().
         progress: None or a callable(record: dict, done: int, total: int), called on the
             calling thread as each input finishes; `total` is the number of inputs this run
             segments (its shard, less the skipped ones).
@@ -610,7 +616,8 @@ def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stag
     ("ok" or "failed"), and faces, parts, seconds, warnings when ok, or exit_code (the
     command line's) and error when failed.
 
-    Raises ValueError for an unknown format, a bad shard or no input at all;
+    Raises ValueError for an unknown format, a bad shard, primitive_per_part with
+    node_per_part or no input at all;
     FileNotFoundError for a missing manifest; OSError when out_dir or the report cannot be
     created; KeyboardInterrupt when interrupted (inputs not yet started are skipped, those
     running are stopped; every output written is whole).
@@ -653,7 +660,7 @@ def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stag
 
     lines = _cefm.batch(inputs, manifest, out, formats, index, count, bool(skip_existing),
                         report, p, stage, bool(color_parts), bool(primitive_per_part),
-                        int(max_in_flight), threads, on_record)
+                        bool(node_per_part), int(max_in_flight), threads, on_record)
     return [json.loads(line) for line in lines]
 
 

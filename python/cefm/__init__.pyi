@@ -77,6 +77,7 @@ def segment_file(
     progress: Optional[Callable[[str, float], object]] = ...,
     color_parts: bool = ...,
     primitive_per_part: bool = ...,
+    node_per_part: bool = ...,
     parts: Optional[int] = ...,
     min_parts: Optional[int] = ...,
     max_parts: Optional[int] = ...,
@@ -99,7 +100,7 @@ def evaluate(
 @overload
 def write(
     path: _Path, segmentation: Segmentation, /, *, color_parts: bool = ...,
-    primitive_per_part: bool = ...
+    primitive_per_part: bool = ..., node_per_part: bool = ...
 ) -> None: ...
 @overload
 def write(
@@ -111,6 +112,7 @@ def write(
     *,
     color_parts: bool = ...,
     primitive_per_part: bool = ...,
+    node_per_part: bool = ...,
 ) -> None: ...
 def batch(
     paths: Union[_Path, Iterable[_Path]],
@@ -127,6 +129,7 @@ def batch(
     max_in_flight: int = ...,
     color_parts: bool = ...,
     primitive_per_part: bool = ...,
+    node_per_part: bool = ...,
     progress: Optional[Callable[[dict[str, Any], int, int], object]] = ...,
 ) -> list[dict[str, Any]]: ...
 def collect_inputs(

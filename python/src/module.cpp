@@ -327,22 +327,26 @@ py::tuple sdf(const cefm::Mesh& mesh, const cefm::Params& params, int threads,
                         values.faces_without_hits, values.warnings);
 }
 
-cefm::WriteOptions write_options(bool color_parts, bool primitive_per_part) {
+// The glTF choices, refused (ValueError) when they exclude each other.
+cefm::WriteOptions write_options(bool color_parts, bool primitive_per_part, bool node_per_part) {
   cefm::WriteOptions options;
   options.color_parts = color_parts;
   options.primitive_per_part = primitive_per_part;
+  options.node_per_part = node_per_part;
+  cefm::validate(options);
   return options;
 }
 
 // Reads, segments and, only when that succeeded, writes every output.
 Result segment_file(const std::string& path, const std::vector<std::string>& outputs,
                     const cefm::Params& params, const std::string& stage, int clusters, int threads,
-                    bool color_parts, bool primitive_per_part, const py::object& progress) {
+                    bool color_parts, bool primitive_per_part, bool node_per_part,
+                    const py::object& progress) {
+  const cefm::WriteOptions write = write_options(color_parts, primitive_per_part, node_per_part);
   Runner runner;
   cefm::SegmentOptions options = options_of(stage, clusters, threads);
   options.cancel = runner.cancel_flag();
   options.progress = progress_to(runner, progress);
-  const cefm::WriteOptions write = write_options(color_parts, primitive_per_part);
   return runner.run<Result>([&] {
     Result r;
     r.mesh = about_file(path, false, [&] { return cefm::read_mesh(path); });
@@ -362,7 +366,8 @@ std::vector<std::string> batch(const std::vector<std::string>& inputs, const std
                                int shard_index, int shard_count, bool skip_existing,
                                const std::string& report, const cefm::Params& params,
                                const std::string& stage, bool color_parts, bool primitive_per_part,
-                               int max_in_flight, int threads, const py::object& on_record) {
+                               bool node_per_part, int max_in_flight, int threads,
+                               const py::object& on_record) {
   Runner runner;
   cefm::BatchOptions o;
   o.inputs = inputs;
@@ -375,7 +380,7 @@ std::vector<std::string> batch(const std::vector<std::string>& inputs, const std
   o.report = report;
   o.params = params;
   o.stage = stage_of(stage);
-  o.write = write_options(color_parts, primitive_per_part);
+  o.write = write_options(color_parts, primitive_per_part, node_per_part);
   if (max_in_flight < 1) {
     throw cefm::Error(Kind::kUsage,
                       "max_in_flight must be at least 1, not " + std::to_string(max_in_flight));
@@ -417,16 +422,16 @@ py::tuple evaluate(const cefm::Mesh& mesh, const py::array_t<int32_t, py::array:
 
 void write_labels_of(const std::string& path, const cefm::Mesh& mesh,
                      const py::array_t<int32_t, py::array::c_style>& labels, bool color_parts,
-                     bool primitive_per_part) {
+                     bool primitive_per_part, bool node_per_part) {
   const std::vector<int32_t> l = to_vector(labels);
-  const cefm::WriteOptions options = write_options(color_parts, primitive_per_part);
+  const cefm::WriteOptions options = write_options(color_parts, primitive_per_part, node_per_part);
   py::gil_scoped_release release;
   about_file(path, true, [&] { cefm::write(path, mesh, l, options); });
 }
 
 void write_result(const std::string& path, const Result& r, bool color_parts,
-                  bool primitive_per_part) {
-  const cefm::WriteOptions options = write_options(color_parts, primitive_per_part);
+                  bool primitive_per_part, bool node_per_part) {
+  const cefm::WriteOptions options = write_options(color_parts, primitive_per_part, node_per_part);
   py::gil_scoped_release release;
   about_file(path, true, [&] { cefm::write(path, r.mesh, r.segmentation, options); });
 }
@@ -622,12 +627,12 @@ PYBIND11_MODULE(_cefm, m) {
   m.def("sdf", &sdf, py::arg("mesh"), py::arg("params"), py::arg("threads"), py::arg("progress"));
   m.def("segment_file", &segment_file, py::arg("path"), py::arg("outputs"), py::arg("params"),
         py::arg("stage"), py::arg("clusters"), py::arg("threads"), py::arg("color_parts"),
-        py::arg("primitive_per_part"), py::arg("progress"));
+        py::arg("primitive_per_part"), py::arg("node_per_part"), py::arg("progress"));
   m.def("batch", &batch, py::arg("inputs"), py::arg("manifest"), py::arg("out_dir"),
         py::arg("formats"), py::arg("shard_index"), py::arg("shard_count"),
         py::arg("skip_existing"), py::arg("report"), py::arg("params"), py::arg("stage"),
-        py::arg("color_parts"), py::arg("primitive_per_part"), py::arg("max_in_flight"),
-        py::arg("threads"), py::arg("on_record"));
+        py::arg("color_parts"), py::arg("primitive_per_part"), py::arg("node_per_part"),
+        py::arg("max_in_flight"), py::arg("threads"), py::arg("on_record"));
   m.def(
       "collect_inputs",
       [](const std::vector<std::string>& inputs, const std::string& manifest) {
@@ -637,9 +642,9 @@ PYBIND11_MODULE(_cefm, m) {
       py::arg("inputs"), py::arg("manifest"));
   m.def("evaluate", &evaluate, py::arg("mesh"), py::arg("labels"), py::arg("references"));
   m.def("write_labels_of", &write_labels_of, py::arg("path"), py::arg("mesh"), py::arg("labels"),
-        py::arg("color_parts"), py::arg("primitive_per_part"));
+        py::arg("color_parts"), py::arg("primitive_per_part"), py::arg("node_per_part"));
   m.def("write_result", &write_result, py::arg("path"), py::arg("result"), py::arg("color_parts"),
-        py::arg("primitive_per_part"));
+        py::arg("primitive_per_part"), py::arg("node_per_part"));
   m.def(
       "read_labels",
       [](const std::string& path, int64_t expected_count) {
