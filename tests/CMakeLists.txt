@@ -28,6 +28,8 @@ cefm_add_test(test_sdf_cgal SOURCES test_sdf_cgal.cpp LABELS psb-slow LIBS CGAL:
 cefm_add_test(test_io SOURCES test_io.cpp LABELS io LIBS)
 cefm_add_test(test_psb SOURCES test_psb.cpp LABELS psb LIBS cefm_app)
 cefm_add_test(test_gltf SOURCES test_gltf.cpp LABELS gltf LIBS cefm_app nlohmann_json::nlohmann_json)
+cefm_add_test(test_gltf_parts SOURCES test_gltf_parts.cpp LABELS gltf LIBS cefm_app
+              nlohmann_json::nlohmann_json)
 cefm_add_test(test_bad_inputs SOURCES test_bad_inputs.cpp LABELS io LIBS nlohmann_json::nlohmann_json)
 if(TARGET test_bad_inputs)
   add_dependencies(test_bad_inputs cefm)
