@@ -4,6 +4,8 @@ records and the same files, through arrays (read_mesh + segment) and through fil
 for equality; the labels' own properties are checked as well."""
 
 import json
+import pathlib
+import struct
 
 import numpy as np
 import pytest
@@ -83,6 +85,45 @@ def test_glb_output_keeps_the_scene(data, cli, tmp_path):
     cefm.write(tmp_path / "arrays.glb", V, F, s.labels)
     V2, F2 = cefm.read_mesh(tmp_path / "arrays.glb")
     assert len(F2) == len(F)
+
+
+def glb_json(path):
+    """The JSON chunk of a GLB file."""
+    data = pathlib.Path(path).read_bytes()
+    length = struct.unpack_from("<I", data, 12)[0]
+    return json.loads(data[20:20 + length])
+
+
+def test_node_per_part_equals_the_cli(data, cli, tmp_path):
+    mesh = data("gltf/CesiumMan.glb")
+    cli("segment", mesh, "-o", tmp_path / "cli.glb", "--node-per-part")
+    s = cefm.segment_file(mesh, tmp_path / "py.glb", node_per_part=True)
+    assert (tmp_path / "py.glb").read_bytes() == (tmp_path / "cli.glb").read_bytes()
+    cefm.write(tmp_path / "again.glb", s, node_per_part=True)
+    assert (tmp_path / "again.glb").read_bytes() == (tmp_path / "cli.glb").read_bytes()
+    # The one skinned node keeps its name and gets a skinned child per part.
+    doc = glb_json(tmp_path / "py.glb")
+    source = glb_json(mesh)
+    (node,) = [i for i, n in enumerate(source["nodes"]) if "mesh" in n]
+    name = source["nodes"][node]["name"]
+    out = doc["nodes"][node]
+    assert out["name"] == name and "mesh" not in out and "skin" not in out
+    parts = [doc["nodes"][c] for c in out["children"][len(source["nodes"][node].get("children", [])):]]
+    assert [p["name"] for p in parts] == [f"{name}.part{n}" for n in np.unique(s.labels)]
+    assert all(p["skin"] == source["nodes"][node]["skin"] for p in parts)
+    V, F = cefm.read_mesh(tmp_path / "py.glb")
+    assert len(F) == len(s.labels)
+    # From arrays: one root named after the mesh, a child per part.
+    V, F = cefm.read_mesh(mesh)
+    cefm.write(tmp_path / "arrays.glb", V, F, s.labels, node_per_part=True)
+    doc = glb_json(tmp_path / "arrays.glb")
+    assert doc["scenes"][0]["nodes"] == [0] and doc["nodes"][0]["name"] == "mesh"
+    assert sorted(doc["nodes"][c]["name"] for c in doc["nodes"][0]["children"]) == sorted(
+        f"mesh.part{n}" for n in np.unique(s.labels))
+    # batch: the same file as segment.
+    records = cefm.batch(mesh, tmp_path / "batch", formats=["glb"], node_per_part=True)
+    assert records[0]["status"] == "ok"
+    assert pathlib.Path(records[0]["outputs"][0]).read_bytes() == (tmp_path / "cli.glb").read_bytes()
 
 
 def test_polygons_keep_the_file_face_order(bad_inputs, cli, tmp_path):

@@ -162,6 +162,20 @@ def test_segment_file_checks_outputs_first(tmp_path, bad_inputs):
         cefm.segment_file(mesh, tmp_path / "no" / "x.seg")
 
 
+def test_primitive_and_node_per_part_exclude_each_other(sphere, tmp_path):
+    V, F = sphere
+    labels = np.zeros(len(F), np.int32)
+    both = {"primitive_per_part": True, "node_per_part": True}
+    with pytest.raises(ValueError, match="exclude each other"):
+        cefm.write(tmp_path / "x.glb", V, F, labels, **both)
+    # Before reading, segmenting or making out_dir.
+    with pytest.raises(ValueError, match="exclude each other"):
+        cefm.segment_file(tmp_path / "missing.off", tmp_path / "x.glb", **both)
+    with pytest.raises(ValueError, match="exclude each other"):
+        cefm.batch([tmp_path / "missing.off"], tmp_path / "out", formats=["glb"], **both)
+    assert os.listdir(tmp_path) == []
+
+
 def test_evaluate_errors(sphere):
     V, F = sphere
     labels = np.zeros(len(F), np.int32)
