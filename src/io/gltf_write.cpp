@@ -94,14 +94,16 @@ struct Writer {
   std::map<int32_t, int> part_materials;  // label -> material index
 
   // A new bufferView + accessor over `count` elements of `elem` bytes. Vertex attributes get a
-  // 4-byte aligned stride, as the spec requires.
+  // 4-byte aligned stride, as the spec requires. The view holds whole strides, the last
+  // element's padding too: the spec asks only for its bytes, but three.js's GLTFLoader reads
+  // count * stride bytes of a strided view and refuses a shorter one.
   int add_accessor(const uint8_t* data, size_t count, size_t elem, int component_type, int type,
                    bool normalized, bool vertex_attribute, const json& min = json(),
                    const json& max = json()) {
     const size_t stride = vertex_attribute ? (elem + 3) / 4 * 4 : elem;
     std::string packed(count * stride, '\0');
     for (size_t i = 0; i < count; ++i) std::memcpy(&packed[i * stride], data + i * elem, elem);
-    const size_t length = count == 0 ? 0 : (count - 1) * stride + elem;
+    const size_t length = count * stride;
     const size_t offset = bin.append(packed.data(), std::max<size_t>(length, 1));
     json view = {
         {"buffer", 0}, {"byteOffset", offset}, {"byteLength", std::max<size_t>(length, 1)}};
