@@ -110,3 +110,16 @@ else()
            COMMAND bash -c "source '${PROJECT_SOURCE_DIR}/tests/require.sh'; cefm_missing 'node (Debian package nodejs)'")
 endif()
 set_tests_properties(browser_view PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 1800)
+# `--node-per-part` GLBs in three.js's GLTFLoader, in headless Chromium, offline
+# (tests/browser/test_gltf_parts.js): one object per part per mesh instance, named
+# <node>.part<N>, under its node; skins and morph targets kept. Screenshots go to
+# build/browser_gltf_parts. Skips (77) without chromium, puppeteer-core or the data outside CI.
+if(CEFM_NODE)
+  add_test(NAME browser_gltf_parts
+           COMMAND ${CEFM_NODE} ${PROJECT_SOURCE_DIR}/tests/browser/test_gltf_parts.js
+                   $<TARGET_FILE:cefm> ${CEFM_DATA_DIR} ${CMAKE_BINARY_DIR}/browser_gltf_parts)
+else()
+  add_test(NAME browser_gltf_parts
+           COMMAND bash -c "source '${PROJECT_SOURCE_DIR}/tests/require.sh'; cefm_missing 'node (Debian package nodejs)'")
+endif()
+set_tests_properties(browser_gltf_parts PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 1800)
