@@ -1028,6 +1028,24 @@ TEST(GltfNodePerPartData, AssimpMorphAndSkinModels) {
     CEFM_REQUIRE_PATH(dir / model, "assimp-testmodels (Debian package)");
     written.push_back(segment_and_check(dir / model, out));
   }
+  // cefm leaves the cube in one part; three parts of it, by hand, split its morph targets
+  // and its weight animation three ways.
+  const fs::path cube = dir / "glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf";
+  const GltfScene in_scene = must_read(cube);
+  std::vector<int32_t> labels(in_scene.origins.size());
+  for (size_t t = 0; t < labels.size(); ++t) labels[t] = static_cast<int32_t>(t % 3);
+  GltfWriteOptions o;
+  o.node_per_part = true;
+  const fs::path thirds = out / "AnimatedMorphCube_thirds.glb";
+  const Status w = write_gltf_labelled(thirds.string(), in_scene, labels, o);
+  ASSERT_TRUE(w.ok()) << w.error().message();
+  Counted c;
+  expect_node_per_part(load_doc(cube), in_scene, labels, load_doc(thirds), must_read(thirds), false,
+                       &c);
+  EXPECT_EQ(c.part_nodes, 3u);
+  EXPECT_EQ(c.targets, 3u * 2u);
+  EXPECT_EQ(load_doc(thirds).j["animations"][0]["channels"].size(), 3u);
+  written.push_back(thirds.string());
   expect_valid(written, "test_gltf_parts_assimp.log");
 }
 
