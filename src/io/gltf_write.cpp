@@ -732,7 +732,7 @@ int64_t weights_node(const json& c, std::string* rest) {
   while (end < pointer.size() && pointer[end] >= '0' && pointer[end] <= '9') ++end;
   if (end == head.size() || end - head.size() > 9) return -1;
   *rest = pointer.substr(end);
-  if (rest->rfind("/weights", 0) != 0) return -1;
+  if (*rest != "/weights" && rest->rfind("/weights/", 0) != 0) return -1;
   return std::stoll(pointer.substr(head.size(), end - head.size()));
 }
 
@@ -864,6 +864,9 @@ Result<std::string> format_labelled(const GltfScene& source,
                                     const GltfWriteOptions& options, bool binary) {
   const std::string name = "glTF output";
   if (auto s = check_labels(source, triangle_labels, name); !s) return s.error();
+  if (options.node_per_part && options.primitive_per_part) {
+    return invalid_input(name, "", "primitive_per_part and node_per_part exclude each other");
+  }
   const Document& src = *static_cast<const Document*>(source.model.get());
   Writer w{src, name, src.doc, {}, {}};
   rebase_buffers(src.model, &w);
@@ -871,9 +874,6 @@ Result<std::string> format_labelled(const GltfScene& source,
     w.out["accessors"] = json::array();
   }
   embed_images(src.model, &w);
-  if (options.node_per_part && options.primitive_per_part) {
-    return invalid_input(name, "", "primitive_per_part and node_per_part exclude each other");
-  }
   const std::vector<Run> runs = triangle_runs(source.origins);
   auto labelled = options.node_per_part ? split_meshes(runs, triangle_labels, options, &w)
                                         : label_meshes(runs, triangle_labels, options, &w);
