@@ -28,6 +28,8 @@ cefm_add_test(test_sdf_cgal SOURCES test_sdf_cgal.cpp LABELS psb-slow LIBS CGAL:
 cefm_add_test(test_io SOURCES test_io.cpp LABELS io LIBS)
 cefm_add_test(test_psb SOURCES test_psb.cpp LABELS psb LIBS cefm_app)
 cefm_add_test(test_gltf SOURCES test_gltf.cpp LABELS gltf LIBS cefm_app nlohmann_json::nlohmann_json)
+cefm_add_test(test_gltf_parts SOURCES test_gltf_parts.cpp LABELS gltf LIBS cefm_app
+              nlohmann_json::nlohmann_json)
 cefm_add_test(test_bad_inputs SOURCES test_bad_inputs.cpp LABELS io LIBS nlohmann_json::nlohmann_json)
 if(TARGET test_bad_inputs)
   add_dependencies(test_bad_inputs cefm)
@@ -108,6 +110,19 @@ else()
            COMMAND bash -c "source '${PROJECT_SOURCE_DIR}/tests/require.sh'; cefm_missing 'node (Debian package nodejs)'")
 endif()
 set_tests_properties(browser_view PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 1800)
+# `--node-per-part` GLBs in three.js's GLTFLoader, in headless Chromium, offline
+# (tests/browser/test_gltf_parts.js): one object per part per mesh instance, named
+# <node>.part<N>, under its node; skins and morph targets kept. Screenshots go to
+# build/browser_gltf_parts. Skips (77) without chromium, puppeteer-core or the data outside CI.
+if(CEFM_NODE)
+  add_test(NAME browser_gltf_parts
+           COMMAND ${CEFM_NODE} ${PROJECT_SOURCE_DIR}/tests/browser/test_gltf_parts.js
+                   $<TARGET_FILE:cefm> ${CEFM_DATA_DIR} ${CMAKE_BINARY_DIR}/browser_gltf_parts)
+else()
+  add_test(NAME browser_gltf_parts
+           COMMAND bash -c "source '${PROJECT_SOURCE_DIR}/tests/require.sh'; cefm_missing 'node (Debian package nodejs)'")
+endif()
+set_tests_properties(browser_gltf_parts PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 1800)
 
 # The Blender add-on inside Debian's headless Blender (tests/blender, pytest in Blender's
 # Python): labels equal to the command line's on OBJ, PLY and GLB files, the Parts slider,

@@ -78,6 +78,7 @@ def segment_file(
     progress: Optional[Callable[[str, float], object]] = ...,
     color_parts: bool = ...,
     primitive_per_part: bool = ...,
+    node_per_part: bool = ...,
     parts: Optional[int] = ...,
     min_parts: Optional[int] = ...,
     max_parts: Optional[int] = ...,
@@ -100,7 +101,7 @@ def evaluate(
 @overload
 def write(
     path: _Path, segmentation: Segmentation, /, *, color_parts: bool = ...,
-    primitive_per_part: bool = ...
+    primitive_per_part: bool = ..., node_per_part: bool = ...
 ) -> None: ...
 @overload
 def write(
@@ -112,6 +113,7 @@ def write(
     *,
     color_parts: bool = ...,
     primitive_per_part: bool = ...,
+    node_per_part: bool = ...,
 ) -> None: ...
 def batch(
     paths: Union[_Path, Iterable[_Path]],
@@ -128,6 +130,7 @@ def batch(
     max_in_flight: int = ...,
     color_parts: bool = ...,
     primitive_per_part: bool = ...,
+    node_per_part: bool = ...,
     progress: Optional[Callable[[dict[str, Any], int, int], object]] = ...,
     executor: Optional[Any] = ...,
     task_size: int = ...,
