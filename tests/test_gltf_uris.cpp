@@ -22,48 +22,26 @@
 
 #include "io/gltf.h"
 #include "io/gltf_uri.h"
+#include "testing/files.h"
 
 namespace cefm {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test_files::base64;
+using test_files::data_uri;
+using test_files::triangle_buffer;
+
+// The document as GLB bytes, with no BIN chunk (every buffer has a URI).
+std::string as_glb(const json& j) { return test_files::glb_of_json(j.dump()); }
 
 const fs::path kCefm = fs::path(CEFM_BINARY_DIR) / "cefm";
 // Bytes that occur only in files outside the asset's folder.
 const std::string kOutsideMarker = "CEFM-OUTSIDE-THE-ASSET-FOLDER";
 const std::string kInsideMarker = "CEFM-INSIDE-THE-ASSET-FOLDER";
 
-// One triangle: three float positions and three ushort indices, padded to 44 bytes.
-std::string triangle_buffer() {
-  const float p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-  const uint16_t idx[4] = {0, 1, 2, 0};
-  std::string b(44, '\0');
-  std::memcpy(b.data(), p, 36);
-  std::memcpy(b.data() + 36, idx, 8);
-  return b;
-}
 
-std::string base64(const std::string& bytes) {
-  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const uint32_t v = (uint32_t{static_cast<uint8_t>(bytes[i])} << 16) |
-                       (uint32_t{static_cast<uint8_t>(bytes[i + 1])} << 8) |
-                       static_cast<uint8_t>(bytes[i + 2]);
-    for (int k = 3; k >= 0; --k) out += kAlphabet[(v >> (6 * k)) & 63];
-  }
-  if (i < bytes.size()) {
-    uint32_t v = uint32_t{static_cast<uint8_t>(bytes[i])} << 16;
-    if (i + 1 < bytes.size()) v |= uint32_t{static_cast<uint8_t>(bytes[i + 1])} << 8;
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
 
 // A one-triangle document whose buffer 0 is `buffer_uri`, with an image of `image_uri` when
 // that is not empty.
@@ -93,27 +71,7 @@ json triangle_doc(const std::string& buffer_uri, const std::string& image_uri = 
   return j;
 }
 
-std::string data_uri(const std::string& bytes) {
-  return "data:application/octet-stream;base64," + base64(bytes);
-}
 
-// The same document as GLB bytes, with no BIN chunk (every buffer has a URI).
-std::string as_glb(const json& j) {
-  std::string text = j.dump();
-  while (text.size() % 4 != 0) text += ' ';
-  std::string out = "glTF";
-  auto u32 = [&out](uint32_t v) {
-    char b[4];
-    std::memcpy(b, &v, 4);
-    out.append(b, 4);
-  };
-  u32(2);
-  u32(static_cast<uint32_t>(12 + 8 + text.size()));
-  u32(static_cast<uint32_t>(text.size()));
-  u32(0x4E4F534Au);
-  out += text;
-  return out;
-}
 
 void write_bytes(const fs::path& p, const std::string& bytes) {
   fs::create_directories(p.parent_path());

@@ -21,6 +21,7 @@
 #include "core/topology.h"
 #include "core/tri_mesh.h"
 #include "geometry/convex_hull.h"
+#include "testing/files.h"
 #include "geometry/ray_caster.h"
 #include "io/gltf.h"
 #include "method/local_depth.h"
@@ -30,27 +31,6 @@ namespace {
 
 using nlohmann::json;
 
-// One triangle (0,0,0) (1,0,0) (0,1,0) as a data URI: three float positions and three ushort
-// indices, padded to 44 bytes.
-std::string triangle_data_uri() {
-  const float p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-  const uint16_t idx[4] = {0, 1, 2, 0};
-  unsigned char b[44];
-  std::memcpy(b, p, 36);
-  std::memcpy(b + 36, idx, 8);
-  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out = "data:application/octet-stream;base64,";
-  for (size_t i = 0; i < 44; i += 3) {
-    uint32_t v = uint32_t{b[i]} << 16;
-    if (i + 1 < 44) v |= uint32_t{b[i + 1]} << 8;
-    if (i + 2 < 44) v |= b[i + 2];
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += i + 1 < 44 ? kAlphabet[(v >> 6) & 63] : '=';
-    out += i + 2 < 44 ? kAlphabet[v & 63] : '=';
-  }
-  return out;
-}
 
 // A document whose mesh 0 is that triangle, with the given nodes and scene roots (no scene
 // when `roots` is null).
@@ -69,7 +49,7 @@ json doc_with_nodes(const json& nodes, const json& roots) {
             {"bufferViews",
              {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
               {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 6}}}},
-            {"buffers", {{{"byteLength", 44}, {"uri", triangle_data_uri()}}}}};
+            {"buffers", {{{"byteLength", 44}, {"uri", test_files::data_uri(test_files::triangle_buffer())}}}}};
   if (!roots.is_null()) {
     j["scene"] = 0;
     j["scenes"] = {{{"nodes", roots}}};
@@ -77,28 +57,12 @@ json doc_with_nodes(const json& nodes, const json& roots) {
   return j;
 }
 
-// The same text as GLB bytes without a BIN chunk.
-std::string as_glb(const std::string& text_in) {
-  std::string text = text_in;
-  while (text.size() % 4 != 0) text += ' ';
-  std::string out = "glTF";
-  auto u32 = [&out](uint32_t v) {
-    char b[4];
-    std::memcpy(b, &v, 4);
-    out.append(b, 4);
-  };
-  u32(2);
-  u32(static_cast<uint32_t>(20 + text.size()));
-  u32(static_cast<uint32_t>(text.size()));
-  u32(0x4E4F534Au);
-  return out + text;
-}
 
 void expect_refused(const std::string& text, const std::string& fragment) {
   for (bool binary : {false, true}) {
     SCOPED_TRACE(binary ? "glb" : "gltf");
     const auto r =
-        binary ? io::parse_glb(as_glb(text), "doc.glb") : io::parse_gltf_json(text, "doc.gltf");
+        binary ? io::parse_glb(test_files::glb_of_json(text), "doc.glb") : io::parse_gltf_json(text, "doc.gltf");
     ASSERT_FALSE(r.ok()) << "expected a refusal with '" << fragment << "'";
     EXPECT_EQ(r.error().kind, io::IoError::Kind::kInvalid);
     EXPECT_NE(r.error().message().find(fragment), std::string::npos) << r.error().message();
@@ -153,7 +117,7 @@ TEST(GltfNodes, AChainOf100000NodesIsReadWithoutRecursion) {
   for (bool binary : {false, true}) {
     SCOPED_TRACE(binary ? "glb" : "gltf");
     const auto r =
-        binary ? io::parse_glb(as_glb(text), "chain.glb") : io::parse_gltf_json(text, "chain.gltf");
+        binary ? io::parse_glb(test_files::glb_of_json(text), "chain.glb") : io::parse_gltf_json(text, "chain.gltf");
     ASSERT_TRUE(r.ok()) << r.error().message();
     const io::GltfScene& scene = r.value();
     ASSERT_EQ(scene.mesh.triangles.size(), 1u);

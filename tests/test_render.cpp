@@ -5,6 +5,7 @@
 #include "io/palette.h"
 #include "io/png.h"
 #include "render/render.h"
+#include "testing/files.h"
 #include "testing/shapes.h"
 #include "app/cli.h"
 #include "app/render.h"
@@ -28,6 +29,12 @@ namespace cefm {
 namespace {
 
 namespace fs = std::filesystem;
+using test_files::read_text;
+using test_files::unwelded;
+using test_files::write_labels;
+using test_files::write_off;
+
+fs::path scratch_dir(const std::string& name) { return test_files::scratch_dir("test_render", name); }
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -40,26 +47,8 @@ const uint8_t* pixel(const RenderResult& r, int x, int y) {
                       static_cast<size_t>(x))];
 }
 
-fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("cefm_test_render_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
-void write_off(const fs::path& path, const TriMesh& mesh) {
-  std::ofstream out(path);
-  out << "OFF\n" << mesh.num_vertices() << " " << mesh.num_faces() << " 0\n";
-  out.precision(17);
-  for (const Vec3& p : mesh.positions()) out << p.x() << " " << p.y() << " " << p.z() << "\n";
-  for (const Tri& t : mesh.triangles()) out << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
-}
 
-void write_labels(const fs::path& path, const std::vector<int32_t>& labels) {
-  std::ofstream out(path);
-  for (int32_t l : labels) out << l << "\n";
-}
 
 std::vector<int32_t> halves_by_x(const TriMesh& mesh, double split) {
   std::vector<int32_t> labels;
@@ -300,17 +289,6 @@ TEST(Render, ColouringSeparatesNeighboursAndTheirNeighbours) {
   EXPECT_EQ(compact, (std::vector<int32_t>{0, 0, -1, 1, 2, 1}));
 }
 
-// Every face on its own three vertices, as flat-shaded glTF and UV seams leave a mesh.
-TriMesh unwelded(const TriMesh& mesh) {
-  std::vector<Vec3> positions;
-  std::vector<Tri> triangles;
-  for (const Tri& t : mesh.triangles()) {
-    const int32_t base = static_cast<int32_t>(positions.size());
-    for (int k = 0; k < 3; ++k) positions.push_back(mesh.position(t[k]));
-    triangles.push_back({base, base + 1, base + 2});
-  }
-  return TriMesh(std::move(positions), std::move(triangles));
-}
 
 // Distinct colours among the parts a picture shows.
 size_t colours_shown(const RenderResult& r, const std::vector<std::array<uint8_t, 3>>& palette) {

@@ -7,6 +7,7 @@
 #include "core/labels.h"
 #include "io/mesh_io.h"
 #include "render/render.h"
+#include "testing/files.h"
 #include "testing/shapes.h"
 #include "test_data.h"
 
@@ -25,17 +26,13 @@ namespace cefm {
 namespace {
 
 namespace fs = std::filesystem;
+using test_files::read_text;
+using test_files::unwelded;
+using test_files::write_labels;
+using test_files::write_off;
 
-TriMesh unwelded(const TriMesh& mesh) {
-  std::vector<Vec3> positions;
-  std::vector<Tri> triangles;
-  for (const Tri& t : mesh.triangles()) {
-    const int32_t base = static_cast<int32_t>(positions.size());
-    for (int k = 0; k < 3; ++k) positions.push_back(mesh.position(t[k]));
-    triangles.push_back({base, base + 1, base + 2});
-  }
-  return TriMesh(std::move(positions), std::move(triangles));
-}
+fs::path scratch_dir(const std::string& name) { return test_files::scratch_dir("test_view", name); }
+
 
 // Parts of a sphere by octant of the face centre.
 std::vector<int32_t> octants(const TriMesh& mesh) {
@@ -99,31 +96,9 @@ TEST(ViewMesh, Base64) {
   EXPECT_EQ(to_base64(std::string("\xff\x00\x10", 3)), "/wAQ");
 }
 
-fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("cefm_test_view_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
-void write_off(const fs::path& path, const TriMesh& mesh) {
-  std::ofstream out(path);
-  out << "OFF\n" << mesh.num_vertices() << " " << mesh.num_faces() << " 0\n";
-  out.precision(17);
-  for (const Vec3& p : mesh.positions()) out << p.x() << " " << p.y() << " " << p.z() << "\n";
-  for (const Tri& t : mesh.triangles()) out << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
-}
 
-void write_labels(const fs::path& path, const std::vector<int32_t>& labels) {
-  std::ofstream out(path);
-  for (int32_t l : labels) out << l << "\n";
-}
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 TEST(ViewPage, OneFileWithThreeJsTheMeshAndTheRenderPalette) {
   const fs::path dir = scratch_dir("page");
