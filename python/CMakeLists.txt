@@ -18,7 +18,8 @@ set(CEFM_PYTHON_FILES __init__.py __init__.pyi py.typed)
 # layer); symbols stay hidden all the same.
 pybind11_add_module(cefm_python MODULE NO_EXTRAS src/module.cpp)
 target_link_libraries(cefm_python PRIVATE cefm::cefm cefm_options)
-# From P/lib/python3/dist-packages/cefm to P/lib, wherever the prefix is moved.
+# From P/lib/python3/dist-packages/cefm to P/lib, wherever the prefix is moved; first the
+# extension's own folder, where a wheel (setup.py) puts libcefm beside it.
 file(RELATIVE_PATH CEFM_PYTHON_TO_LIB
      ${CMAKE_INSTALL_PREFIX}/${CEFM_PYTHON_INSTALL_DIR}/cefm
      ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})
@@ -28,7 +29,7 @@ set_target_properties(cefm_python PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CEFM_PYTHON_BUILD_DIR}/cefm
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON
-  INSTALL_RPATH "$ORIGIN/${CEFM_PYTHON_TO_LIB}")
+  INSTALL_RPATH "$ORIGIN;$ORIGIN/${CEFM_PYTHON_TO_LIB}")
 
 # The pure-Python files beside the extension in the build tree.
 set(copied)
@@ -55,9 +56,10 @@ endforeach()
 add_custom_target(cefm_python_files ALL DEPENDS ${copied})
 add_dependencies(cefm_python cefm_python_files)
 
-install(TARGETS cefm_python LIBRARY DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm)
+install(TARGETS cefm_python LIBRARY DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm
+        COMPONENT python)
 list(TRANSFORM CEFM_PYTHON_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cefm/ OUTPUT_VARIABLE sources)
-install(FILES ${sources} DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm)
+install(FILES ${sources} DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm COMPONENT python)
 
 # The add-on: P/share/cefm/blender/cefm_blender/, with install_paths.py naming the folder the
 # cefm package went to (so a copy installed elsewhere by Blender still finds it), and
@@ -65,7 +67,8 @@ install(FILES ${sources} DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm)
 set(CEFM_BLENDER_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/cefm/blender)
 list(TRANSFORM CEFM_BLENDER_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cefm_blender/
      OUTPUT_VARIABLE blender_sources)
-install(FILES ${blender_sources} DESTINATION ${CEFM_BLENDER_INSTALL_DIR}/cefm_blender)
+install(FILES ${blender_sources} DESTINATION ${CEFM_BLENDER_INSTALL_DIR}/cefm_blender
+        COMPONENT blender)
 install(CODE "
   set(prefix \"\${CMAKE_INSTALL_PREFIX}\")
   set(root \"\$ENV{DESTDIR}\${prefix}/${CEFM_BLENDER_INSTALL_DIR}\")
@@ -80,7 +83,7 @@ install(CODE "
     message(FATAL_ERROR \"could not write \${root}/cefm_blender.zip\")
   endif()
   message(STATUS \"Installing: \${root}/cefm_blender.zip\")
-")
+" COMPONENT blender)
 
 if(CEFM_BUILD_TESTS)
   set(env PYTHONPATH=${CEFM_PYTHON_BUILD_DIR} PYTHONDONTWRITEBYTECODE=1
