@@ -47,6 +47,7 @@ if(CEFM_BUILD_PYTHON AND NOT CEFM_SANITIZE AND NOT CEFM_TSAN)
   add_subdirectory(python)
 endif()
 include(cefmInstall)
+include(cefmPackage)
 
 if(CEFM_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)

@@ -65,6 +65,9 @@ install(FILES ${sources} DESTINATION ${CEFM_PYTHON_INSTALL_DIR}/cefm COMPONENT p
 # cefm package went to (so a copy installed elsewhere by Blender still finds it), and
 # cefm_blender.zip of the same files for Preferences > Add-ons > Install.
 set(CEFM_BLENDER_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/cefm/blender)
+# The Debian package (cmake/cefmPackage.cmake) names both.
+set(CEFM_BLENDER_INSTALL_DIR ${CEFM_BLENDER_INSTALL_DIR} PARENT_SCOPE)
+set(CEFM_PYTHON_VERSION ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR} PARENT_SCOPE)
 list(TRANSFORM CEFM_BLENDER_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cefm_blender/
      OUTPUT_VARIABLE blender_sources)
 install(FILES ${blender_sources} DESTINATION ${CEFM_BLENDER_INSTALL_DIR}/cefm_blender
