@@ -26,6 +26,10 @@ packages=(
   slurm-wlm munge parallel
   # Scripts: the Slurm test's report checks and scripts/update-quality-baseline.py.
   python3
+  # Packages (tests/package): the wheel (pyproject.toml, setup.py) with Debian's setuptools and
+  # pip into a venv; the .deb by CPack, whose Depends come from dpkg-shlibdeps (dpkg-dev, and
+  # file to find the ELF files), with the man page by help2man.
+  python3-setuptools python3-wheel python3-pip python3-venv dpkg-dev file help2man
 )
 
 missing=()

@@ -95,6 +95,22 @@ add_test(NAME install_consumer
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} ${CEFM_DATA_DIR} ${CMAKE_CXX_COMPILER} ${python})
 set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)
+# The packages (tests/package), both over this build tree: the wheel of pyproject.toml into a
+# fresh venv and out again, and the .deb of CPack through apt-get install and remove --purge.
+# The second installs into /usr, so it runs alone; other tests take cefm from the build tree
+# (PYTHONPATH=build/python, RPATHs into it) all the same. Only unsanitized builds make
+# packages worth shipping.
+if(CEFM_PYTHON_PACKAGE)
+  add_test(NAME package_wheel
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package/test_wheel.sh ${CMAKE_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR} ${CEFM_DATA_DIR} ${PROJECT_VERSION} ${Python3_EXECUTABLE})
+  add_test(NAME package_deb
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package/test_deb.sh ${CMAKE_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR} ${CEFM_DATA_DIR} ${PROJECT_VERSION} ${CMAKE_CXX_COMPILER})
+  set_tests_properties(package_wheel package_deb PROPERTIES
+                       LABELS package SKIP_RETURN_CODE 77 TIMEOUT 600)
+  set_tests_properties(package_deb PROPERTIES RUN_SERIAL ON)
+endif()
 # The pages of `cefm view` in headless Chromium, offline (tests/browser/test_view.js):
 # drawing, part colours, hover, click, toggles, --compare, a batch index and a 1M-face mesh.
 # Screenshots go to build/browser. Skips (77) without chromium or puppeteer-core outside CI.
