@@ -27,11 +27,17 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-# A shlibs file, so that packages built against libcefm get `cefm (>= version)` from their own
-# dpkg-shlibdeps.
-set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS ON)
-set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS_POLICY ">=")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS blender)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+# A shlibs file, so that packages built against libcefm get `cefm (>= version)` from their own
+# dpkg-shlibdeps. Written here rather than by CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS, which
+# would also look for a SONAME in the Python extension (a module has none) and warn.
+if(BUILD_SHARED_LIBS)
+  file(WRITE ${PROJECT_BINARY_DIR}/deb/shlibs
+       "libcefm ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} cefm (>= ${PROJECT_VERSION})\n")
+  list(APPEND CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${PROJECT_BINARY_DIR}/deb/shlibs)
+endif()
 
 set(CEFM_DEB_PYTHON_DIR ${CPACK_PACKAGING_INSTALL_PREFIX}/${CEFM_PYTHON_INSTALL_DIR})
 set(CEFM_DEB_BLENDER_DIR ${CPACK_PACKAGING_INSTALL_PREFIX}/${CEFM_BLENDER_INSTALL_DIR})
@@ -52,15 +58,15 @@ if(CEFM_PYTHON_PACKAGE)
                    FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
                                     WORLD_READ WORLD_EXECUTE)
   endforeach()
-  set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${PROJECT_BINARY_DIR}/deb/postinst
-                                         ${PROJECT_BINARY_DIR}/deb/prerm)
-  set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+  list(APPEND CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${PROJECT_BINARY_DIR}/deb/postinst
+                                                ${PROJECT_BINARY_DIR}/deb/prerm)
   # Debian's Blender looks for system add-ons in /usr/share/blender/scripts/addons only
   # (addon_utils.paths()): the package links the add-on there, so it is listed in Preferences >
   # Add-ons with no zip to install. Run on the staging tree (cmake/deb/blender_link.cmake).
   set(CPACK_CEFM_BLENDER_LINK share/blender/scripts/addons/cefm_blender)
-  file(RELATIVE_PATH CPACK_CEFM_BLENDER_TARGET
-       /usr/share/blender/scripts/addons /usr/${CEFM_BLENDER_INSTALL_DIR}/cefm_blender)
+  get_filename_component(addons ${CPACK_PACKAGING_INSTALL_PREFIX}/${CPACK_CEFM_BLENDER_LINK}
+                         DIRECTORY)
+  file(RELATIVE_PATH CPACK_CEFM_BLENDER_TARGET ${addons} ${CEFM_DEB_BLENDER_DIR}/cefm_blender)
   set(CPACK_PRE_BUILD_SCRIPTS ${PROJECT_SOURCE_DIR}/cmake/deb/blender_link.cmake)
 endif()
 
