@@ -61,8 +61,7 @@ class CMakeBuild(build_ext):
     def build_extension(self, ext):
         reused = os.environ.get("CEFM_CMAKE_BUILD_DIR")
         if reused:
-            build = Path(reused).resolve()
-            self.check_reused(build)
+            build = Path(reused).resolve()  # checked by setuptools_dir()
         else:
             build = Path(self.build_temp).resolve() / "cmake"
             self.configure(build)
@@ -102,24 +101,35 @@ class CMakeBuild(build_ext):
         args += shlex.split(os.environ.get("CEFM_CMAKE_ARGS", ""))
         run(*args)
 
-    def check_reused(self, build):
-        if not (build / "CMakeCache.txt").is_file():
-            raise RuntimeError(f"CEFM_CMAKE_BUILD_DIR={build} is not a configured build tree")
-        cache = cmake_cache(build)
-        if Path(cache.get("cefm_SOURCE_DIR", "")).resolve() != ROOT:
-            raise RuntimeError(f"{build} is the build tree of {cache.get('cefm_SOURCE_DIR')}, "
-                               f"not of {ROOT}")
-        header = (build / "include" / "cefm" / "version.h").read_text(encoding="utf-8")
-        m = re.search(r'#define CEFM_VERSION_STRING "([^"]*)"', header)
-        configured = m.group(1) if m else "unknown"
-        if configured != cmake_version():
-            raise RuntimeError(f"{build} is configured for cefm {configured}, this checkout is "
-                               f"{cmake_version()}: run cmake there again")
+
+def check_reused(build):
+    """Refuses a tree that cannot give this checkout's wheel, before anything is written."""
+    if not (build / "CMakeCache.txt").is_file():
+        raise RuntimeError(f"CEFM_CMAKE_BUILD_DIR={build} is not a configured build tree")
+    cache = cmake_cache(build)
+    if Path(cache.get("cefm_SOURCE_DIR", "")).resolve() != ROOT:
+        raise RuntimeError(f"{build} is the build tree of {cache.get('cefm_SOURCE_DIR')}, "
+                           f"not of {ROOT}")
+    off = ("OFF", "0", "FALSE", "NO", "N", "")
+    if cache.get("CEFM_BUILD_PYTHON", "ON").upper() in off:
+        raise RuntimeError(f"{build} is configured with -DCEFM_BUILD_PYTHON=OFF")
+    for sanitizer in ("CEFM_SANITIZE", "CEFM_TSAN"):
+        if cache.get(sanitizer, "OFF").upper() not in off:
+            raise RuntimeError(f"{build} is a sanitizer build ({sanitizer}), which has no "
+                               f"Python package")
+    header = (build / "include" / "cefm" / "version.h").read_text(encoding="utf-8")
+    m = re.search(r'#define CEFM_VERSION_STRING "([^"]*)"', header)
+    configured = m.group(1) if m else "unknown"
+    if configured != cmake_version():
+        raise RuntimeError(f"{build} is configured for cefm {configured}, this checkout is "
+                           f"{cmake_version()}: run cmake there again")
 
 
 def setuptools_dir():
     """Where setuptools builds: DIR/wheel beside a reused tree, else build-wheel/."""
     reused = os.environ.get("CEFM_CMAKE_BUILD_DIR")
+    if reused:
+        check_reused(Path(reused).resolve())
     base = Path(reused).resolve() / "wheel" if reused else ROOT / "build-wheel"
     base.mkdir(parents=True, exist_ok=True)
     return str(base)
