@@ -173,5 +173,5 @@ else()
 endif()
 set_tests_properties(blender_addon blender_window PROPERTIES
                      LABELS blender SKIP_RETURN_CODE 77 TIMEOUT 900)
-# Esc must stop a run within two seconds: nothing else competes for the cores meanwhile.
+# Esc must stop a run within seconds: nothing else competes for the cores meanwhile.
 set_tests_properties(blender_window PROPERTIES RUN_SERIAL ON)

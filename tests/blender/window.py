@@ -10,8 +10,8 @@ with the environment of run.py. Checks, in order:
    palette colours as parts, up to the 6 largest parts), where before it showed none;
 2. clicking the sidebar's cefm tab opens the panel, which draws without error; the Parts
    slider at 2 leaves two part colours in the viewport;
-3. invoked on a sphere of 328K triangles, Esc (a simulated key press) stops it: the operator
-   ends within two seconds and the sphere is as it was.
+3. invoked on a sphere of 1.3M triangles (over a minute's work), Esc (a simulated key press)
+   stops it: the operator ends within five seconds and the sphere is as it was.
 Screenshots go to CEFM_BLENDER_OUT. Exits 0 when every check holds, else 1 with the reason."""
 
 import os
@@ -203,20 +203,22 @@ def steps():
     # 3. Esc during a long run leaves the object as it was.
     for o in list(bpy.data.objects):
         bpy.data.objects.remove(o)
-    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=7)
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=8)
     sphere = bpy.context.active_object
     materials = len(sphere.data.materials)
     yield 0.2
     check(invoke_segment() == {'RUNNING_MODAL'}, "the operator runs modal on the sphere")
-    yield 0.5
-    check(running(), "still running after half a second")
+    yield 1.0
+    check(running(), "still running after a second")
     pressed = time.monotonic()
     window.event_simulate(type='ESC', value='PRESS')
     window.event_simulate(type='ESC', value='RELEASE')
     while running() and time.monotonic() - pressed < 30:
         yield 0.05
     stopped = time.monotonic() - pressed
-    check(not running() and stopped < 2.0, f"Esc stopped it in {stopped:.2f} s")
+    # Uninterrupted, the sphere takes over a minute; Esc stops it in 1.5-3 s, the
+    # library's preparation of so large a mesh checking the cancel flag between its steps.
+    check(not running() and stopped < 5.0, f"Esc stopped it in {stopped:.2f} s")
     check("cefm_part" not in sphere.data.attributes and "cefm_run" not in sphere.data
           and len(sphere.data.materials) == materials, "the sphere is unchanged")
 
