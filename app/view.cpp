@@ -13,6 +13,7 @@
 #include <iostream>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <tuple>
 #include <unordered_map>
@@ -120,12 +121,17 @@ DisplayMesh cluster(const TriMesh& mesh, const std::vector<int32_t>& key_part,
 
 DisplayMesh display_mesh(const TriMesh& mesh, const std::vector<std::vector<int32_t>>& labellings,
                          int64_t max_faces) {
+  return display_mesh_of_welded(weld_vertices(mesh).mesh, labellings, max_faces);
+}
+
+DisplayMesh display_mesh_of_welded(const TriMesh& welded,
+                                   const std::vector<std::vector<int32_t>>& labellings,
+                                   int64_t max_faces) {
   for (const auto& parts : labellings) {
-    if (parts.size() != static_cast<size_t>(mesh.num_faces())) {
+    if (parts.size() != static_cast<size_t>(welded.num_faces())) {
       throw std::invalid_argument("display_mesh: one part per face is required");
     }
   }
-  TriMesh welded = weld_vertices(mesh).mesh;
   DisplayMesh full;
   full.positions = welded.positions();
   full.triangles = welded.triangles();
@@ -233,7 +239,10 @@ struct Panel {
   json info;  // per part: label, faces, area, convexity, color
 };
 
-Panel make_panel(const std::string& name, const TriMesh& mesh, const std::vector<int32_t>& labels,
+// `welded`: the mesh welded by position, with its topology `topo` (null when it cannot be
+// built: areas and convexities are then not shown).
+Panel make_panel(const std::string& name, const TriMesh& welded, const Topology* topo,
+                 const std::vector<int32_t>& labels,
                  const std::vector<std::array<uint8_t, 3>>& colors,
                  const std::vector<PartInfo>* known) {
   Panel p;
@@ -241,41 +250,31 @@ Panel make_panel(const std::string& name, const TriMesh& mesh, const std::vector
   p.parts = compact_labels(labels, &p.num_parts);
   const size_t n = static_cast<size_t>(p.num_parts);
   std::vector<int32_t> label(n, -1), faces(n, 0);
-  std::vector<double> area(n, 0.0), convexity(n, -1.0);
+  std::vector<double> area(n, topo != nullptr ? 0.0 : -1.0), convexity(n, -1.0);
   for (size_t f = 0; f < labels.size(); ++f) {
     const int32_t k = p.parts[f];
     if (k < 0) continue;
     label[static_cast<size_t>(k)] = labels[f];
     ++faces[static_cast<size_t>(k)];
-    const Tri& t = mesh.triangle(static_cast<int32_t>(f));
-    area[static_cast<size_t>(k)] +=
-        0.5 * (mesh.position(t[1]) - mesh.position(t[0]))
-                  .cross(mesh.position(t[2]) - mesh.position(t[0]))
-                  .norm();
+    if (topo != nullptr) area[static_cast<size_t>(k)] += topo->face_areas[f];
   }
   if (known != nullptr) {
     for (size_t k = 0; k < n; ++k) {
       const size_t l = static_cast<size_t>(label[k]);
       if (l < known->size()) convexity[k] = (*known)[l].convexity;
     }
-  } else {
-    // C(P) on the welded mesh; a mesh whose topology cannot be built shows none.
-    try {
-      const TriMesh welded = weld_vertices(mesh).mesh;
-      const Topology topo = build_topology(welded);
-      std::vector<int32_t> dense(p.parts);
-      for (int32_t& k : dense) k = std::max(k, 0);
-      const auto c = parts_convexity(welded, topo, dense, p.num_parts);
-      for (size_t k = 0; k < n; ++k) convexity[k] = c[k].convexity;
-    } catch (const std::exception&) {
-    }
+  } else if (topo != nullptr) {
+    std::vector<int32_t> dense(p.parts);
+    for (int32_t& k : dense) k = std::max(k, 0);
+    const auto c = parts_convexity(welded, *topo, dense, p.num_parts);
+    for (size_t k = 0; k < n; ++k) convexity[k] = c[k].convexity;
   }
   p.info = json::array();
   for (size_t k = 0; k < n; ++k) {
     json j;
     j["label"] = label[k];
     j["faces"] = faces[k];
-    j["area"] = area[k];
+    j["area"] = area[k] < 0.0 ? json(nullptr) : json(area[k]);
     j["convexity"] = convexity[k] < 0.0 ? json(nullptr) : json(convexity[k]);
     j["color"] = {colors[k][0], colors[k][1], colors[k][2]};
     p.info.push_back(std::move(j));
@@ -407,19 +406,29 @@ MeshPage mesh_page(const std::string& mesh_path, const std::string& seg_path,
   // The colours of `cefm render MESH` (its default picture decides which parts sit near
   // each other), so the page and the PNG agree.
   const RenderResult traced = trace_mesh(mesh, lm.labels, RenderOptions{});
+  // Welded once, for the display mesh and for the parts' areas and convexities.
+  const TriMesh welded = weld_vertices(mesh).mesh;
+  std::optional<Topology> topo;
+  try {
+    topo = build_topology(welded);
+  } catch (const std::exception&) {
+  }
+  const Topology* topology = topo ? &*topo : nullptr;
   std::vector<Panel> panels;
   panels.push_back(make_panel(seg_path.empty() ? "cefm" : fs::path(seg_path).filename().string(),
-                              mesh, lm.labels, part_palette(mesh, lm.labels, &traced),
+                              welded, topology, lm.labels,
+                              part_palette(mesh, lm.labels, &traced),
                               seg_path.empty() ? &known : nullptr));
   if (!compare_path.empty()) {
     const LabelledMesh other = load_labelled_mesh(mesh_path, compare_path);
-    panels.push_back(make_panel(fs::path(compare_path).filename().string(), mesh, other.labels,
+    panels.push_back(make_panel(fs::path(compare_path).filename().string(), welded, topology,
+                                other.labels,
                                 part_palette_like(mesh, other.labels, lm.labels, &traced),
                                 nullptr));
   }
   std::vector<std::vector<int32_t>> labellings;
   for (const Panel& p : panels) labellings.push_back(p.parts);
-  const DisplayMesh d = display_mesh(mesh, labellings, max_faces);
+  const DisplayMesh d = display_mesh_of_welded(welded, labellings, max_faces);
 
   json data;
   data["title"] = fs::path(mesh_path).filename().string();

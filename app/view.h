@@ -33,6 +33,10 @@ struct DisplayMesh {
 // length differs from the face count.
 DisplayMesh display_mesh(const TriMesh& mesh, const std::vector<std::vector<int32_t>>& labellings,
                          int64_t max_faces);
+// The same for a mesh already welded by position (weld_vertices).
+DisplayMesh display_mesh_of_welded(const TriMesh& welded,
+                                   const std::vector<std::vector<int32_t>>& labellings,
+                                   int64_t max_faces);
 
 // Edges of `d` between triangles of different parts (`parts`: per triangle of d), ascending:
 // {a, b, p, q}, vertices a < b, p the lowest part at the edge and q another one.
