@@ -22,12 +22,13 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// A candidate pair in the queue: smallest value first, then smaller labels; stale entries
-// (either side changed since) are recognised by the versions.
+// A candidate pair in the queue: smallest value first, then smaller labels. The proximity
+// merge recognises stale entries (either side changed since) by the versions; the boundary
+// merge by the pair's value now (greedy_merge).
 struct Candidate {
   double value;
   int32_t a, b;
-  uint32_t version_a, version_b;
+  uint32_t version_a = 0, version_b = 0;
   bool operator>(const Candidate& o) const {
     return std::tie(value, a, b) > std::tie(o.value, o.a, o.b);
   }
@@ -145,30 +146,41 @@ void greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<i
       area[l] += topo.face_areas[f];
     }
   }
-  std::vector<uint32_t> version(un, 0);
   const double threshold = threshold_of(mp);
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
-  // Every pair of `a` (from the smaller label only when `once`); a value that is not a number
+  // The pair's value now, when a and b still share a boundary; a value that is not a number
   // counts as +infinity, so it never qualifies and still orders.
-  auto push_pairs = [&](int32_t a, bool once) {
-    for (const auto& [other, boundary] : graph.neighbors(a)) {
-      if (once && other < a) continue;
-      double v = boundary_concavity(boundary, mp);
-      if (std::isnan(v)) v = std::numeric_limits<double>::infinity();
-      const int32_t lo = std::min(a, other), hi = std::max(a, other);
-      queue.push(
-          Candidate{v, lo, hi, version[static_cast<size_t>(lo)], version[static_cast<size_t>(hi)]});
-    }
+  auto value_of = [&](int32_t a, int32_t b, double* v) {
+    const auto& near = graph.neighbors(a);
+    const auto it = near.find(b);
+    if (it == near.end()) return false;
+    *v = boundary_concavity(it->second, mp);
+    if (std::isnan(*v)) *v = std::numeric_limits<double>::infinity();
+    return true;
   };
-  for (int32_t a = 0; a < graph.size(); ++a) push_pairs(a, true);
+  auto push = [&](int32_t a, int32_t b) {
+    double v = 0.0;
+    if (value_of(a, b, &v)) queue.push(Candidate{v, std::min(a, b), std::max(a, b), 0, 0});
+  };
+  // A queued pair is current while the two still share a boundary of the same value: a
+  // contraction re-queues exactly the pairs whose boundary it changed, so each live pair has
+  // one current entry and a part's other pairs stay queued as they were.
+  auto fresh = [&](const Candidate& c) {
+    double v = 0.0;
+    return value_of(c.a, c.b, &v) && v == c.value;
+  };
+  for (int32_t a = 0; a < graph.size(); ++a) {
+    for (const auto& [other, boundary] : graph.neighbors(a)) {
+      if (other > a) push(a, other);
+    }
+  }
   const double small_area = mp.small_area_fraction * topo.total_area;
   std::vector<int32_t> both;
   std::vector<Candidate> rejected;  // by the convex-union test, while the threshold holds
+  // Per part, the parts it was kept apart from: tried again once it changes.
+  std::vector<std::vector<int32_t>> rejected_with(un);
   bool forcing = false;             // past the threshold's cut
-  auto fresh = [&](const Candidate& c) {
-    return version[static_cast<size_t>(c.a)] == c.version_a &&
-           version[static_cast<size_t>(c.b)] == c.version_b;
-  };
+  std::vector<int32_t> moved;
   for (size_t popped = 0;; ++popped) {
     if (interrupt && popped % 1024 == 0) interrupt();
     if (!forcing && (queue.empty() || !(queue.top().value <= threshold))) {
@@ -179,6 +191,7 @@ void greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<i
       for (const Candidate& c : rejected)
         if (fresh(c)) queue.push(c);
       std::vector<Candidate>().swap(rejected);
+      std::vector<std::vector<int32_t>>().swap(rejected_with);
     }
     if (queue.empty()) break;
     const Candidate c = queue.top();
@@ -191,6 +204,8 @@ void greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<i
       const PartConvexity pc = part_convexity(mesh, topo, both, params.convexity);
       if (needs_split(pc, params.convexity)) {  // stays apart until a side changes
         rejected.push_back(c);
+        rejected_with[ua].push_back(c.b);
+        rejected_with[ub].push_back(c.a);
         continue;
       }
     }
@@ -200,13 +215,25 @@ void greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<i
       std::vector<int32_t>().swap(faces[ub]);
       area[ua] += area[ub];
     }
+    moved.clear();
+    for (const auto& [other, boundary] : graph.neighbors(c.b)) {
+      if (other != c.a) moved.push_back(other);
+    }
     graph.contract(c.a, c.b);
-    ++version[ua];
-    ++version[ub];
     --parts;
     steps.push_back(MergeStep{c.a, c.b, c.value, MergeStep::Kind::kBoundary, parts});
-    // The merged part's boundaries are new.
-    push_pairs(c.a, false);
+    // New or summed boundaries of a: b's neighbours. And a changed, so the pairs the
+    // convex-union test refused it (or b) are asked again.
+    for (int32_t other : moved) push(c.a, other);
+    if (!forcing) {
+      for (size_t side : {ua, ub}) {
+        for (int32_t other : rejected_with[side]) {
+          if (other != c.a && other != c.b) push(c.a, other);
+        }
+      }
+      rejected_with[ua].clear();
+      std::vector<int32_t>().swap(rejected_with[ub]);
+    }
   }
 }
 
