@@ -84,7 +84,7 @@ int run_info(const InfoArgs& a) {
 Command info_command(CLI::App& parent) {
   auto a = std::make_shared<InfoArgs>();
   CLI::App* info = parent.add_subcommand("info", "Describe a mesh: counts, topology, defects");
-  info->add_option("MESH", a->path, "Mesh file (.off .obj .ply)")->required();
+  info->add_option("MESH", a->path, "Mesh file (.off .obj .ply .stl .gltf .glb)")->required();
   info->add_flag("--json", a->json, "Print one JSON object");
   add_read_options(info, a->read);
   return {info, [a] { return run_info(*a); }};

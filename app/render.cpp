@@ -510,7 +510,7 @@ Command render_command(CLI::App& parent) {
   auto a = std::make_shared<RenderArgs>();
   auto threads = std::make_shared<int>(0);
   CLI::App* render = parent.add_subcommand("render", "Draw a mesh's parts in colour to a PNG");
-  render->add_option("MESH", a->mesh, "Mesh file (.off .obj .ply .gltf .glb)")->required();
+  render->add_option("MESH", a->mesh, "Mesh file (.off .obj .ply .stl .gltf .glb)")->required();
   render->add_option("--labels", a->labels, "Labels (.seg); default: segment the mesh");
   render->add_option("-o,--output", a->output, "PNG file to write")->required();
   add_view_options(render, a->view, a->azimuth, a->elevation, a->background, a->supersample);

@@ -54,7 +54,7 @@ int run_segment(const SegmentArgs& a) {
 Command segment_command(CLI::App& parent) {
   auto a = std::make_shared<SegmentArgs>();
   CLI::App* segment = parent.add_subcommand("segment", "Segment a mesh into parts");
-  segment->add_option("MESH", a->input, "Mesh file (.off .obj .ply .gltf .glb)");
+  segment->add_option("MESH", a->input, "Mesh file (.off .obj .ply .stl .gltf .glb)");
   segment->add_option("-o,--output", a->outputs,
                       "Output file; format by extension: .seg .ply .obj .json .glb .gltf "
                       "(repeatable)");

@@ -646,7 +646,7 @@ TEST(Files, MissingFileIsAnIoErrorNamingTheFile) {
   auto d = read_file("/");
   ASSERT_FALSE(d.ok());
   EXPECT_EQ(d.error().kind, IoError::Kind::kIo);
-  EXPECT_TRUE(is_invalid(read_mesh("/tmp/mesh.stl"), "unknown mesh format '.stl'"));
+  EXPECT_TRUE(is_invalid(read_mesh("/tmp/mesh.xyz"), "unknown mesh format '.xyz'"));
 }
 
 TEST(Files, ReadMeshChoosesTheFormatByExtension) {

@@ -27,7 +27,8 @@ bool supported_mesh(const fs::path& p) {
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".gltf" || ext == ".glb";
+  return ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl" || ext == ".gltf" ||
+         ext == ".glb";
 }
 
 std::string output_path(const BatchOptions& o, const std::string& input, const std::string& fmt) {

@@ -1,4 +1,4 @@
-// Readers for OFF, OBJ, PLY (ascii and binary) and PSB `.seg` files.
+// Readers for OFF, OBJ, PLY (ascii and binary), STL (binary and ascii) and PSB `.seg` files.
 //
 // Every reader walks a byte buffer with explicit bounds, checks each count against what the
 // remaining bytes could hold before reserving memory, and reports the first problem with its
@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -18,6 +19,7 @@
 #include <cstring>
 #include <limits>
 #include <system_error>
+#include <unordered_map>
 
 namespace cefm::io {
 namespace {
@@ -1120,6 +1122,316 @@ Result<LoadedMesh> parse_ply(std::string_view bytes, const std::string& name) {
 }
 
 // ------------------------------------------------------------------------------------------
+// STL
+
+namespace {
+
+constexpr size_t kStlHeader = 84;  // 80 bytes of free text, then a uint32 triangle count
+constexpr size_t kStlRecord = 50;  // normal and 3 vertices (12 float32), a uint16 attribute
+
+// One vertex per distinct position, in order of first appearance: STL repeats a vertex in
+// every triangle that uses it. Positions are equal when their values are (so -0 is +0).
+class StlWelder {
+ public:
+  // The vertex at `p` (finite), added to `mesh` at its first appearance; -1 when that would
+  // make more than 2^31-1 vertices.
+  int32_t vertex(const Vec3& p, LoadedMesh* mesh) {
+    Key key;
+    for (int k = 0; k < 3; ++k) {
+      const double v = p[k] + 0.0;  // -0 + 0 is +0: one bit pattern per value
+      std::memcpy(&key.bits[static_cast<size_t>(k)], &v, sizeof v);
+    }
+    const auto next = static_cast<int64_t>(mesh->positions.size());
+    const auto [it, added] = index_.emplace(key, static_cast<int32_t>(next));
+    if (!added) return it->second;
+    if (next >= kMaxIndex) {
+      index_.erase(it);
+      return -1;
+    }
+    mesh->positions.push_back(p);
+    return it->second;
+  }
+
+ private:
+  struct Key {
+    std::array<uint64_t, 3> bits{};
+    bool operator==(const Key& o) const { return bits == o.bits; }
+  };
+  struct KeyHash {
+    size_t operator()(const Key& k) const {
+      uint64_t h = 0x9e3779b97f4a7c15ull;
+      for (uint64_t b : k.bits) {
+        h ^= b + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+      }
+      return static_cast<size_t>(h);
+    }
+  };
+  std::unordered_map<Key, int32_t, KeyHash> index_;
+};
+
+// Adds triangle `t` of corners `corner`, welded; fails only past 2^31-1 vertices.
+bool add_stl_triangle(const std::array<Vec3, 3>& corner, StlWelder* weld, LoadedMesh* mesh) {
+  Tri tri{};
+  for (size_t j = 0; j < 3; ++j) {
+    tri[j] = weld->vertex(corner[j], mesh);
+    if (tri[j] < 0) return false;
+  }
+  mesh->face_origin.push_back(static_cast<int32_t>(mesh->triangles.size()));
+  mesh->triangles.push_back(tri);
+  return true;
+}
+
+uint32_t load_le32(const char* p) {
+  unsigned char b[4];
+  std::memcpy(b, p, 4);
+  return uint32_t{b[0]} | uint32_t{b[1]} << 8 | uint32_t{b[2]} << 16 | uint32_t{b[3]} << 24;
+}
+
+float load_le_float(const char* p) {
+  const uint32_t bits = load_le32(p);
+  float f = 0;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+// Binary STL of `count` triangles, the file at least 84 + 50 * count bytes long (checked by
+// the caller); bytes after the last triangle are ignored, with a warning.
+Result<LoadedMesh> parse_stl_binary(std::string_view bytes, uint32_t count,
+                                    const std::string& name) {
+  if (count > static_cast<uint64_t>(kMaxIndex)) {
+    return invalid_input(name, byte_at(80),
+                         "the header counts " + std::to_string(count) +
+                             " triangles, more than 2^31-1");
+  }
+  LoadedMesh mesh;
+  mesh.triangles.reserve(count);
+  mesh.face_origin.reserve(count);
+  mesh.input_faces = count;
+  StlWelder weld;
+  static const char* const kAxis[] = {"x", "y", "z"};
+  std::array<Vec3, 3> corner;
+  for (uint32_t i = 0; i < count; ++i) {
+    const size_t record = kStlHeader + kStlRecord * size_t{i};
+    for (size_t j = 0; j < 3; ++j) {
+      for (size_t k = 0; k < 3; ++k) {
+        const size_t at = record + 12 + 12 * j + 4 * k;  // past the facet normal
+        const float c = load_le_float(bytes.data() + at);
+        if (!std::isfinite(c)) {
+          return invalid_input(name, byte_at(at),
+                               "triangle " + std::to_string(i) + " vertex " + std::to_string(j) +
+                                   ": non-finite coordinate " + kAxis[k] + " = " +
+                                   std::to_string(c));
+        }
+        corner[j][static_cast<Eigen::Index>(k)] = static_cast<double>(c);
+      }
+    }
+    if (!add_stl_triangle(corner, &weld, &mesh)) {
+      return invalid_input(name, byte_at(record), "more than 2^31-1 vertices");
+    }
+  }
+  const size_t used = kStlHeader + kStlRecord * size_t{count};
+  if (bytes.size() > used) {
+    mesh.warnings.push_back(std::to_string(bytes.size() - used) + " bytes after the " +
+                            std::to_string(count) + " triangles the header counts, ignored");
+  }
+  return finish(std::move(mesh), 0, name);
+}
+
+// ASCII STL text: blank-separated tokens, the line of the last one (where the file ends, when
+// it does), and the rest of a line skipped at once (a solid's name may hold anything).
+class StlText {
+ public:
+  explicit StlText(std::string_view data) : data_(data) {}
+  bool next(std::string_view* tok) {
+    while (pos_ < data_.size() && (is_space(data_[pos_]) || data_[pos_] == '\n')) {
+      if (data_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+    if (pos_ >= data_.size()) return false;
+    const size_t start = pos_;
+    while (pos_ < data_.size() && !is_space(data_[pos_]) && data_[pos_] != '\n') ++pos_;
+    *tok = data_.substr(start, pos_ - start);
+    token_line_ = line_;
+    return true;
+  }
+  void skip_line() {
+    while (pos_ < data_.size() && data_[pos_] != '\n') ++pos_;
+  }
+  std::string where() const { return line_at(token_line_); }
+
+ private:
+  std::string_view data_;
+  size_t pos_ = 0;
+  int64_t line_ = 1;
+  int64_t token_line_ = 1;
+};
+
+// STL keywords in any case ("SOLID", "Facet"): some CAD programs write them so.
+bool is_keyword(std::string_view tok, std::string_view keyword) {
+  if (tok.size() != keyword.size()) return false;
+  for (size_t i = 0; i < tok.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(tok[i])) != keyword[i]) return false;
+  }
+  return true;
+}
+
+// Whether the file is ASCII STL: 'solid' is its first word and it looks like text. Binary
+// files often start with "solid" too, but their header or count holds a NUL byte.
+bool looks_like_ascii_stl(std::string_view bytes) {
+  size_t i = 0;
+  while (i < bytes.size() && (is_space(bytes[i]) || bytes[i] == '\n')) ++i;
+  const std::string_view first = bytes.substr(i, 5);
+  if (!is_keyword(first, "solid")) return false;
+  if (i + 5 < bytes.size() && !is_space(bytes[i + 5]) && bytes[i + 5] != '\n') return false;
+  return not_text(bytes).empty();
+}
+
+// What the ASCII reader carries from one facet to the next.
+struct StlAsciiState {
+  explicit StlAsciiState(std::string_view bytes) : in(bytes) {}
+  StlText in;
+  std::string_view tok;
+  LoadedMesh mesh;
+  StlWelder weld;
+  int64_t facets = 0;
+};
+
+// Reads the next token, which must be `keyword`; `context` starts the message.
+Status expect_stl(const char* keyword, const std::string& context, const std::string& name,
+                  StlAsciiState* st) {
+  if (!st->in.next(&st->tok)) {
+    return invalid_input(name, st->in.where(),
+                         context + "the file ends where '" + keyword + "' was expected");
+  }
+  if (!is_keyword(st->tok, keyword)) {
+    return invalid_input(name, st->in.where(),
+                         context + "expected '" + keyword + "', found " + quoted(st->tok));
+  }
+  return Ok{};
+}
+
+// Reads one facet after its 'facet' keyword: "normal nx ny nz" (numbers, ignored: cefm
+// orients the surface itself), "outer loop", three "vertex x y z", "endloop", "endfacet".
+Status stl_facet(const std::string& name, StlAsciiState* st) {
+  const std::string context = "facet " + std::to_string(st->facets) + ": ";
+  if (auto s = expect_stl("normal", context, name, st); !s) return s.error();
+  for (int k = 0; k < 3; ++k) {
+    double ignored = 0;
+    if (!st->in.next(&st->tok) || parse_double(st->tok, &ignored) != NumberStatus::kOk) {
+      return invalid_input(name, st->in.where(), context + "the normal needs 3 numbers");
+    }
+  }
+  if (auto s = expect_stl("outer", context, name, st); !s) return s.error();
+  if (auto s = expect_stl("loop", context, name, st); !s) return s.error();
+  std::array<Vec3, 3> corner;
+  for (int j = 0;; ++j) {
+    if (!st->in.next(&st->tok)) {
+      return invalid_input(name, st->in.where(), context + "the file ends inside the loop");
+    }
+    if (is_keyword(st->tok, "endloop")) {
+      if (j == 3) break;
+      return invalid_input(name, st->in.where(),
+                           context + "the loop has " + std::to_string(j) +
+                               " vertices (a facet has 3)");
+    }
+    if (!is_keyword(st->tok, "vertex")) {
+      return invalid_input(name, st->in.where(),
+                           context + "expected 'vertex' or 'endloop', found " + quoted(st->tok));
+    }
+    if (j == 3) {
+      return invalid_input(name, st->in.where(),
+                           context + "the loop has more than 3 vertices (a facet has 3)");
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (!st->in.next(&st->tok)) {
+        return invalid_input(name, st->in.where(),
+                             context + "vertex " + std::to_string(j) + " has " +
+                                 std::to_string(k) + " coordinates, expected 3");
+      }
+      if (auto e = coordinate(st->tok, &corner[static_cast<size_t>(j)][k]); !e.empty()) {
+        return invalid_input(name, st->in.where(), context + "vertex " + std::to_string(j) +
+                                                       ": " + e);
+      }
+    }
+  }
+  if (auto s = expect_stl("endfacet", context, name, st); !s) return s.error();
+  if (st->facets >= kMaxIndex) {
+    return invalid_input(name, st->in.where(), "more than 2^31-1 facets");
+  }
+  if (!add_stl_triangle(corner, &st->weld, &st->mesh)) {
+    return invalid_input(name, st->in.where(), "more than 2^31-1 vertices");
+  }
+  ++st->facets;
+  return Ok{};
+}
+
+// One or more "solid [name]" ... "endsolid [name]" blocks of facets.
+Result<LoadedMesh> parse_stl_ascii(std::string_view bytes, const std::string& name) {
+  StlAsciiState st(bytes);
+  bool first = true;
+  while (st.in.next(&st.tok)) {
+    if (!is_keyword(st.tok, "solid")) {
+      return invalid_input(name, st.in.where(),
+                           std::string(first ? "expected 'solid'" : "expected 'solid' or the "
+                                                                    "end of the file") +
+                               ", found " + quoted(st.tok));
+    }
+    first = false;
+    const std::string solid_at = st.in.where();
+    st.in.skip_line();
+    for (;;) {
+      if (!st.in.next(&st.tok)) {
+        return invalid_input(name, st.in.where(),
+                             "the file ends inside the solid begun on " + solid_at +
+                                 " (no 'endsolid')");
+      }
+      if (is_keyword(st.tok, "endsolid")) {
+        st.in.skip_line();
+        break;
+      }
+      if (!is_keyword(st.tok, "facet")) {
+        return invalid_input(name, st.in.where(),
+                             "expected 'facet' or 'endsolid', found " + quoted(st.tok));
+      }
+      if (auto s = stl_facet(name, &st); !s) return s.error();
+    }
+  }
+  st.mesh.input_faces = st.facets;
+  return finish(std::move(st.mesh), 0, name);
+}
+
+}  // namespace
+
+// Binary when the size is what the header's count says (84 + 50 * count bytes), else ASCII
+// when the file starts with 'solid' and is text, else a binary file that does not fit its
+// count: too short for it is refused, longer is read with a warning.
+Result<LoadedMesh> parse_stl(std::string_view bytes, const std::string& name) {
+  if (bytes.empty()) return invalid_input(name, "", "empty file (no STL header)");
+  uint32_t count = 0;
+  uint64_t need = 0;
+  if (bytes.size() >= kStlHeader) {
+    count = load_le32(bytes.data() + 80);
+    need = kStlHeader + uint64_t{kStlRecord} * count;
+    if (need == bytes.size()) return parse_stl_binary(bytes, count, name);
+  }
+  if (looks_like_ascii_stl(bytes)) return parse_stl_ascii(bytes, name);
+  if (bytes.size() < kStlHeader) {
+    return invalid_input(name, "",
+                         "neither ASCII STL (text that starts with 'solid') nor binary STL (" +
+                             std::to_string(bytes.size()) +
+                             " bytes, less than the 84 of a binary STL header)");
+  }
+  if (need > bytes.size()) {
+    return invalid_input(name, byte_at(80),
+                         "the header counts " + std::to_string(count) + " triangles, which take " +
+                             std::to_string(need) + " bytes (84 + 50 per triangle), but the "
+                             "file has " + std::to_string(bytes.size()) +
+                             " bytes (file truncated or count wrong)");
+  }
+  return parse_stl_binary(bytes, count, name);
+}
+
+// ------------------------------------------------------------------------------------------
 // .seg
 
 Result<std::vector<int32_t>> parse_seg(std::string_view bytes, const std::string& name,
@@ -1215,14 +1527,15 @@ Result<LoadedMesh> read_mesh(const std::string& path) {
     ext = path.substr(dot + 1);
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   }
-  if (ext != "off" && ext != "obj" && ext != "ply") {
+  if (ext != "off" && ext != "obj" && ext != "ply" && ext != "stl") {
     return invalid_input(path, "",
-                         "unknown mesh format '." + ext + "' (expected .off, .obj or .ply)");
+                         "unknown mesh format '." + ext + "' (expected .off, .obj, .ply or .stl)");
   }
   auto bytes = read_file(path);
   if (!bytes) return bytes.error();
   if (ext == "off") return parse_off(bytes.value(), path);
   if (ext == "obj") return parse_obj(bytes.value(), path);
+  if (ext == "stl") return parse_stl(bytes.value(), path);
   return parse_ply(bytes.value(), path);
 }
 

@@ -24,7 +24,7 @@ struct LoadedMesh {
   std::vector<std::string> warnings; // what was skipped or repaired while reading
 };
 
-// Chooses the format by extension (.off .obj .ply, case-insensitive). Unknown extension:
+// Chooses the format by extension (.off .obj .ply .stl, case-insensitive). Unknown extension:
 // kInvalid. glTF has its own reader (io/gltf.h), which keeps the scene for writing back.
 Result<LoadedMesh> read_mesh(const std::string& path);
 
@@ -32,6 +32,10 @@ Result<LoadedMesh> read_mesh(const std::string& path);
 Result<LoadedMesh> parse_off(std::string_view bytes, const std::string& name);
 Result<LoadedMesh> parse_obj(std::string_view bytes, const std::string& name);
 Result<LoadedMesh> parse_ply(std::string_view bytes, const std::string& name);
+// STL, binary or ASCII: binary when the size is 84 + 50 * the header's count, else ASCII
+// when it starts with 'solid'. Identical positions become one vertex (first appearance
+// first); triangle t is facet t. Facet normals and binary attribute bytes are ignored.
+Result<LoadedMesh> parse_stl(std::string_view bytes, const std::string& name);
 
 // `.seg`: one integer label per face, one a line (the PSB format). When expected_faces >= 0
 // a different count is an error.
