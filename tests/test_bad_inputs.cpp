@@ -363,6 +363,25 @@ TEST(CliErrors, MissingInputIsAnIoError) {
   EXPECT_TRUE(listing(work.path()).empty()) << names_of(listing(work.path()));
 }
 
+// A missing input is that, whatever its name says: no extension, an unknown one or .stl.
+TEST(CliErrors, MissingInputWithoutAKnownExtensionIsAnIoError) {
+  ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
+  TempDir work, logs;
+  for (const char* name : {"no_such_mesh", "no_such_mesh.xyz", "no_such_mesh.", "no_such.STL"}) {
+    for (const std::string command : {"segment", "info"}) {
+      SCOPED_TRACE(command + " " + name);
+      const std::string outputs = command == "segment" ? " -o out.seg" : "";
+      const CliRun r = run_cefm(command + " " + name + outputs, work.path(), logs.path());
+      EXPECT_EQ(r.exit, 4) << r.err;
+      EXPECT_NE(r.err.find(std::string("cefm: error: ") + name +
+                           ": cannot open: No such file or directory"),
+                std::string::npos)
+          << r.err;
+    }
+  }
+  EXPECT_TRUE(listing(work.path()).empty()) << names_of(listing(work.path()));
+}
+
 TEST(CliErrors, UnknownOutputFormatIsAUsageError) {
   ASSERT_TRUE(fs::exists(kCefm)) << kCefm << " is not built";
   TempDir work, logs;

@@ -646,7 +646,37 @@ TEST(Files, MissingFileIsAnIoErrorNamingTheFile) {
   auto d = read_file("/");
   ASSERT_FALSE(d.ok());
   EXPECT_EQ(d.error().kind, IoError::Kind::kIo);
-  EXPECT_TRUE(is_invalid(read_mesh("/tmp/mesh.xyz"), "unknown mesh format '.xyz'"));
+}
+
+// A path whose extension names no format: missing, it is a missing file (kIo) like any
+// other; present, the message names what it lacks and the formats cefm reads.
+TEST(Files, UnknownExtensionNamesTheRealProblem) {
+  for (const char* name : {"/nonexistent-cefm-folder/mesh", "/nonexistent-cefm-folder/mesh.xyz",
+                           "/nonexistent-cefm-folder/mesh.", "/nonexistent-cefm-folder/m.stl"}) {
+    SCOPED_TRACE(name);
+    auto r = read_mesh(name);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().kind, IoError::Kind::kIo);
+    EXPECT_EQ(r.error().message(),
+              std::string(name) + ": cannot open: No such file or directory");
+  }
+  const std::string dir = temp_dir();
+  const std::string formats = ": cefm reads .off, .obj, .ply, .stl, .gltf and .glb";
+  for (const char* name : {"mesh", "mesh.", "mesh.xyz", "mesh.OFF.Bak", "off"}) {
+    SCOPED_TRACE(name);
+    const std::string path = dir + "/" + name;
+    ASSERT_TRUE(write_file_atomic(path, kTetraOff).ok());
+    const std::string ext = fs::path(path).extension().string();
+    const std::string expected =
+        ext.size() <= 1 ? path + ": no file extension to choose the format by" + formats
+                        : path + ": unknown mesh format '" + ext + "'" + formats;
+    auto r = read_mesh(path);
+    EXPECT_TRUE(is_invalid(r, expected));
+    if (!r.ok()) {
+      EXPECT_EQ(r.error().message(), expected);
+    }
+  }
+  fs::remove_all(dir);
 }
 
 TEST(Files, ReadMeshChoosesTheFormatByExtension) {

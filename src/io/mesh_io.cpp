@@ -1522,14 +1522,21 @@ Result<std::string> read_file(const std::string& path) {
 Result<LoadedMesh> read_mesh(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   const size_t dot = path.find_last_of('.');
-  std::string ext;
+  std::string written, ext;  // the extension as written, and in lower case
   if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) {
-    ext = path.substr(dot + 1);
+    written = ext = path.substr(dot + 1);
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   }
   if (ext != "off" && ext != "obj" && ext != "ply" && ext != "stl") {
+    // A missing file is that, whatever its name; an existing one is named for its format.
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) {
+      return io_failure(path, std::string("cannot open: ") + std::strerror(errno));
+    }
     return invalid_input(path, "",
-                         "unknown mesh format '." + ext + "' (expected .off, .obj, .ply or .stl)");
+                         (ext.empty() ? std::string("no file extension to choose the format by")
+                                      : "unknown mesh format '." + written + "'") +
+                             ": cefm reads " + std::string(kMeshFormats));
   }
   auto bytes = read_file(path);
   if (!bytes) return bytes.error();

@@ -24,8 +24,12 @@ struct LoadedMesh {
   std::vector<std::string> warnings; // what was skipped or repaired while reading
 };
 
-// Chooses the format by extension (.off .obj .ply .stl, case-insensitive). Unknown extension:
-// kInvalid. glTF has its own reader (io/gltf.h), which keeps the scene for writing back.
+// The mesh formats cefm reads, for messages: these and glTF (io/gltf.h).
+inline constexpr const char* kMeshFormats = ".off, .obj, .ply, .stl, .gltf and .glb";
+
+// Chooses the format by extension (.off .obj .ply .stl, case-insensitive). A missing file is
+// kIo whatever its name; an existing one without a known extension is kInvalid, naming the
+// formats. glTF has its own reader (io/gltf.h), which keeps the scene for writing back.
 Result<LoadedMesh> read_mesh(const std::string& path);
 
 // Parsers over bytes in memory; `name` is used in error messages.
