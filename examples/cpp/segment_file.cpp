@@ -1,4 +1,4 @@
-// segment_file MESH [OUT.seg]: reads a mesh (OFF, OBJ, PLY, glTF, GLB), segments it with the
+// segment_file MESH [OUT.seg]: reads a mesh (OFF, OBJ, PLY, STL, glTF, GLB), segments it with the
 // defaults of `cefm segment` and writes one label per input face, one a line, to OUT.seg (or
 // to standard output). Exits as the cefm command line does: 3 for a bad mesh, 4 for a file
 // that cannot be read or written.

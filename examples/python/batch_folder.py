@@ -4,7 +4,7 @@
     PYTHONPATH=build/python /usr/bin/python3 examples/python/batch_folder.py FOLDER OUT_DIR
         [--format seg,ply,json] [--threads N]
 
-Every .off .obj .ply .gltf .glb under FOLDER (recursively) is segmented; OUT_DIR receives
+Every .off .obj .ply .stl .gltf .glb under FOLDER (recursively) is segmented; OUT_DIR receives
 <stem>.<format> for each, written atomically, and report.ndjson, one record per mesh. A mesh
 that fails is reported and the others go on. Meshes are processed several at once, so one
 process keeps every core busy; the bar moves as each one finishes.

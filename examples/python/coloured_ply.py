@@ -3,7 +3,7 @@
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/coloured_ply.py MESH [OUT.ply]
 
-MESH is any file cefm reads (OFF, OBJ, PLY, glTF, GLB); OUT.ply (default: MESH's name with
+MESH is any file cefm reads (OFF, OBJ, PLY, STL, glTF, GLB); OUT.ply (default: MESH's name with
 .parts.ply, in the current folder) is a binary PLY with a colour and an integer `segment`
 property per face, which MeshLab, Blender and CloudCompare show in colour. Without MESH, a
 small built-in shape (two boxes joined by a bar) is segmented.

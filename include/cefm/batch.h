@@ -51,9 +51,9 @@ void segment_files(const std::vector<std::string>& inputs, const FilesOptions& o
                    const std::function<bool(size_t index, const std::string& input)>& filter = {});
 
 // The mesh files among `inputs` (files as given; folders searched recursively for .off .obj
-// .ply .gltf .glb) and the lines of `manifest` (a file of paths, one a line, `#` comments;
-// "-" reads standard input), sorted and deduplicated. A missing file is kept (it fails as its
-// own input). Throws cefm::Error: kIo for an unreadable folder or manifest, kUsage when the
+// .ply .stl .gltf .glb, any case) and the lines of `manifest` (a file of paths, one a line,
+// `#` comments; "-" reads standard input), sorted and deduplicated. A missing file is kept
+// (it fails as its own input). Throws cefm::Error: kIo for an unreadable folder or manifest, kUsage when the
 // list is empty.
 std::vector<std::string> collect_inputs(const std::vector<std::string>& inputs,
                                         const std::string& manifest = "");

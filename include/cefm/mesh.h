@@ -170,12 +170,18 @@ struct ReadOptions {
   bool allow_external_uris = false;
 };
 
-// Reads OFF (also COFF, NOFF), OBJ, PLY (ASCII and binary), glTF (.gltf with its buffers)
-// and GLB, chosen by the extension (any case). glTF scenes are read with their node
-// transforms, every triangle primitive in world space. Throws cefm::Error: kIo when the file
-// cannot be read, kInvalidInput when it is malformed or unsupported (the message names the
-// file, the position in it and the problem). A file with no faces is read (0 triangles);
-// segment() refuses it.
+// Reads OFF (also COFF, NOFF), OBJ, PLY (ASCII and binary), STL (binary and ASCII), glTF
+// (.gltf with its buffers) and GLB, chosen by the extension (any case). glTF scenes are read
+// with their node transforms, every triangle primitive in world space. STL is binary when
+// the file is 84 + 50 * (the header's triangle count) bytes long, else ASCII when it starts
+// with `solid` (one or more solid blocks); its facets are the triangles, in file order,
+// with identical positions (exactly equal values) welded into one vertex in order of first
+// appearance; facet normals are ignored (cefm orients the surface itself).
+// Throws cefm::Error: kIo when the file does not exist or cannot be read, kInvalidInput when
+// it is malformed or unsupported, or has no known extension (the message names the file, the
+// position in it and the problem). An OFF, OBJ, PLY or STL file with no faces is refused
+// (kInvalidInput); a glTF scene without triangles is read (0 triangles) and segment()
+// refuses it.
 Mesh read_mesh(const std::string& path);
 Mesh read_mesh(const std::string& path, const ReadOptions& options);
 

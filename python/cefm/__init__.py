@@ -373,16 +373,19 @@ def _flatten_json(nested):
 
 
 def read_mesh(path):
-    """Read a mesh file: OFF (also COFF, NOFF), OBJ, PLY (ASCII or binary), glTF or GLB.
+    """Read a mesh file: OFF (also COFF, NOFF), OBJ, PLY (ASCII or binary), STL (binary or
+    ASCII), glTF or GLB, chosen by the extension (any case).
 
     Returns (V, F): V float64 (n, 3) vertex positions, F int32 (m, 3) triangles (0-based
     vertex indices), in the order the labels of segment_file() and of the `cefm` command line
     follow. Polygons are fan-triangulated (segment_file()'s `face_labels` are per polygon);
     glTF scenes are read with their node transforms, every triangle primitive in world space.
+    STL facets are the rows of F in file order; identical positions become one vertex (in
+    order of first appearance) and facet normals are ignored.
 
     Raises FileNotFoundError when the file does not exist, OSError when it cannot be read,
-    ValueError when it is malformed or unsupported (the message names the file, the position
-    in it and the problem).
+    ValueError when it is malformed, unsupported or has no known extension (the message
+    names the file, the position in it and the problem).
     """
     mesh = _cefm.read_mesh(_path(path))
     return mesh.positions(), mesh.triangles()
@@ -599,7 +602,7 @@ def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stag
     """Segment many mesh files at once, as `cefm batch` does, writing each one's outputs.
 
     Args:
-        paths: files or folders (searched recursively for .off .obj .ply .gltf .glb), or
+        paths: files or folders (searched recursively for .off .obj .ply .stl .gltf .glb), or
             one such path.
         out_dir: outputs go to <out_dir>/<stem>.<format> (the folder is created).
         formats: any of "seg", "ply", "obj", "glb", "json".
@@ -764,8 +767,9 @@ def _batch_on(executor, inputs, manifest, out, formats, shard, skip_existing, re
 
 def collect_inputs(paths, manifest=None):
     """The mesh files batch() would take: files as given (a missing one is kept: it fails as
-    its own input), folders searched recursively for .off .obj .ply .gltf .glb, and the lines
-    of `manifest`; sorted, without duplicates. Raises ValueError when the list is empty."""
+    its own input), folders searched recursively for .off .obj .ply .stl .gltf .glb (any
+    case), and the lines of `manifest`; sorted, without duplicates. Raises ValueError when the
+    list is empty."""
     if isinstance(paths, (str, bytes, os.PathLike)):
         paths = [paths]
     return _cefm.collect_inputs([_path(p, "an input") for p in paths],
