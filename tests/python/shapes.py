@@ -137,3 +137,39 @@ def write_ply(path, V, polygons):
     lines += [" ".join(str(x) for x in [len(p)] + list(p)) for p in polygons]
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
+
+
+def write_stl(path, V, F, ascii=False, header=b"cefm test"):
+    """An STL of the triangles F, written here byte by byte: binary (an 80-byte header, the
+    count, per triangle a normal, the corners as little-endian float32 and a 2-byte attribute;
+    V should hold float32 values so that nothing is rounded) or ASCII (coordinates written so
+    that they read back exactly). Normals are left zero: readers must not need them."""
+    V, F = np.asarray(V, np.float64), np.asarray(F, np.int64)
+    if ascii:
+        lines = ["solid cefm_test"]
+        for tri in F:
+            lines += ["facet normal 0 0 0", "outer loop"]
+            lines += ["vertex %r %r %r" % tuple(float(c) for c in V[i]) for i in tri]
+            lines += ["endloop", "endfacet"]
+        lines.append("endsolid cefm_test")
+        with open(path, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        return
+    records = np.zeros(len(F), dtype=[("normal", "<f4", 3), ("corners", "<f4", (3, 3)),
+                                      ("attribute", "<u2")])
+    records["corners"] = V[F]
+    with open(path, "wb") as f:
+        f.write(header[:80].ljust(80, b"\0"))
+        f.write(np.uint32(len(F)).astype("<u4").tobytes())
+        f.write(records.tobytes())
+
+
+def first_appearance(V, F):
+    """(V, F) with the vertices renumbered in the order the triangles first use them (what
+    an STL reader that welds by position gives back), unused vertices dropped."""
+    F = np.asarray(F)
+    _, first = np.unique(F.ravel(), return_index=True)
+    order = F.ravel()[np.sort(first)]
+    new = np.empty(len(V), np.int64)
+    new[order] = np.arange(len(order))
+    return np.asarray(V)[order], new[F].astype(np.int32)
