@@ -101,14 +101,18 @@ def select_only(objects):
 
 
 def import_file(path):
-    """Imports an OBJ, PLY or GLB as Blender's own importers do; returns the new mesh objects.
-    OBJ keeps the file's axes (forward Y, up Z) so that coordinates stay the file's."""
+    """Imports an OBJ, PLY, STL or GLB as Blender's own importers do; returns the new mesh
+    objects. OBJ and STL keep the file's axes (forward Y, up Z) so that coordinates stay the
+    file's; STL also its scale (1, no scene unit) and no facet normals."""
     before = set(bpy.data.objects)
     ext = pathlib.Path(path).suffix.lower()
     if ext == ".obj":
         bpy.ops.wm.obj_import(filepath=str(path), forward_axis='Y', up_axis='Z')
     elif ext == ".ply":
         bpy.ops.import_mesh.ply(filepath=str(path))
+    elif ext == ".stl":
+        bpy.ops.import_mesh.stl(filepath=str(path), axis_forward='Y', axis_up='Z',
+                                global_scale=1.0, use_scene_unit=False, use_facet_normal=False)
     else:
         bpy.ops.import_scene.gltf(filepath=str(path))
     return sorted((o for o in bpy.data.objects if o not in before and o.type == 'MESH'),

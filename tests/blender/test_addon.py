@@ -59,6 +59,30 @@ def test_labels_of_glb_assets_equal_the_clis(data_dir, cli, name):
     np.testing.assert_array_equal(part_labels(obj), cli(path))
 
 
+def test_labels_of_a_binary_stl_equal_the_clis(data_dir, out_dir, cli):
+    """A dev model as binary STL, float32 coordinates, through Blender's own STL importer:
+    it welds by position in order of first appearance and keeps the facets' order, as cefm's
+    reader does, so the polygons are the file's facets and the labels the command line's."""
+    V, F = cefm.read_mesh(data_dir / "psb" / "off" / "182.off")
+    path = out_dir / "182.stl"
+    shapes.write_stl(path, V.astype(np.float32), F, header=b"solid 182, binary")
+    assert path.stat().st_size == 84 + 50 * len(F)
+    (obj,) = import_file(path)
+    Vs, Fs = cefm.read_mesh(path)
+    assert len(obj.data.polygons) == len(Fs) == len(F)
+    co = np.empty(3 * len(obj.data.vertices), np.float32)
+    obj.data.vertices.foreach_get("co", co)
+    np.testing.assert_array_equal(co.reshape(-1, 3), Vs)
+    starts = np.empty(len(obj.data.polygons), np.int32)
+    obj.data.polygons.foreach_get("loop_start", starts)
+    np.testing.assert_array_equal(starts, 3 * np.arange(len(Fs)))
+    corners = np.empty(len(obj.data.loops), np.int32)
+    obj.data.loops.foreach_get("vertex_index", corners)
+    np.testing.assert_array_equal(corners.reshape(-1, 3), Fs)
+    segment([obj])
+    np.testing.assert_array_equal(part_labels(obj), cli(path))
+
+
 def test_polygons_take_the_clis_labels(out_dir, cli):
     V, polygons = shapes.quad_dumbbell()
     path = out_dir / "quads.obj"
