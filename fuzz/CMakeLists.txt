@@ -1,5 +1,5 @@
-# libFuzzer targets, one per reader (fuzz_off, fuzz_obj, fuzz_ply, fuzz_seg, fuzz_gltf,
-# fuzz_glb) and fuzz_glb_roundtrip for the GLB writer (write, then read back). Clang only
+# libFuzzer targets, one per reader (fuzz_off, fuzz_obj, fuzz_ply, fuzz_stl, fuzz_seg,
+# fuzz_gltf, fuzz_glb) and fuzz_glb_roundtrip for the GLB writer (write, then read back). Clang only
 # (-fsanitize=fuzzer). The readers and writers are compiled again here with coverage
 # instrumentation and ASan + UBSan, into their own library, so the normal build is untouched.
 # scripts/fuzz.sh configures, builds, seeds and runs them.
@@ -20,7 +20,7 @@ target_compile_options(cefm_fuzz_io PRIVATE -fsanitize=fuzzer-no-link ${cefm_fuz
 target_link_libraries(cefm_fuzz_io PUBLIC Eigen3::Eigen
                       PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json stb::stb)
 
-foreach(format off obj ply seg gltf glb glb_roundtrip)
+foreach(format off obj ply stl seg gltf glb glb_roundtrip)
   add_executable(fuzz_${format} fuzz_${format}.cpp)
   target_compile_options(fuzz_${format} PRIVATE -fsanitize=fuzzer ${cefm_fuzz_flags}
                          -Wall -Wextra)
@@ -29,5 +29,5 @@ foreach(format off obj ply seg gltf glb glb_roundtrip)
   set_target_properties(fuzz_${format} PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                         ${CMAKE_BINARY_DIR}/fuzz)
 endforeach()
-add_custom_target(cefm_fuzz DEPENDS fuzz_off fuzz_obj fuzz_ply fuzz_seg fuzz_gltf fuzz_glb
-                  fuzz_glb_roundtrip)
+add_custom_target(cefm_fuzz DEPENDS fuzz_off fuzz_obj fuzz_ply fuzz_stl fuzz_seg fuzz_gltf
+                  fuzz_glb fuzz_glb_roundtrip)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of cefm's readers (fuzz/: OFF, OBJ, PLY, .seg, glTF, GLB) and of
-# the GLB writer (glb_roundtrip: write, then read back) with clang,
+# Builds the libFuzzer targets of cefm's readers (fuzz/: OFF, OBJ, PLY, STL, .seg, glTF, GLB)
+# and of the GLB writer (glb_roundtrip: write, then read back) with clang,
 # -fsanitize=fuzzer,address,undefined, into build-fuzz/ (or $CEFM_FUZZ_BUILD_DIR), seeds each
 # and runs it for a bounded number of executions. Exits non-zero when a target finds a crash,
 # leak, sanitizer report or timeout; the input is then in <build>/artifacts/ (turn it into a
@@ -9,8 +9,8 @@
 #   scripts/fuzz.sh [--ci | --long] [--runs N] [--max-len BYTES] [--timeout SECONDS]
 #                   [--max-time SECONDS] [TARGET...]
 #
-# TARGET is one of off obj ply seg gltf glb glb_roundtrip (default: all). --ci is the short run
-# CI makes: 4000 executions per target, at most 60 s each. --long is the deep run: 1,000,000
+# TARGET is one of off obj ply stl seg gltf glb glb_roundtrip (default: all). --ci is the short
+# run CI makes: 4000 executions per target, at most 60 s each. --long is the deep run: 1,000,000
 # executions per target with no time limit (hours on two cores). The defaults: 20000
 # executions, inputs up to 16 KiB (64 KiB for glTF and GLB, 4 KiB for the round trip), 10 s
 # per input, 300 s per target (--max-time 0: no limit). Seeds come from fuzz/corpus/<target>/
@@ -35,13 +35,13 @@ while [ $# -gt 0 ]; do
     --max-len) max_len=$2; shift ;;
     --timeout) timeout=$2; shift ;;
     --max-time) max_time=$2; shift ;;
-    off|obj|ply|seg|gltf|glb|glb_roundtrip) targets+=("$1") ;;
+    off|obj|ply|stl|seg|gltf|glb|glb_roundtrip) targets+=("$1") ;;
     -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "fuzz.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
   shift
 done
-[ ${#targets[@]} -gt 0 ] || targets=(off obj ply seg gltf glb glb_roundtrip)
+[ ${#targets[@]} -gt 0 ] || targets=(off obj ply stl seg gltf glb glb_roundtrip)
 
 cxx=${CEFM_FUZZ_CXX:-}
 if [ -z "$cxx" ]; then
@@ -96,8 +96,8 @@ while IFS= read -r -d '' f; do
   e=${f##*.}
   add_seed "${e,,}" "$f"
 done < <(find "$root/tests/bad_inputs" "$data/gltf" "$data/psb/synthetic" "$assimp" -type f \
-  -size -256k \( -iname '*.off' -o -iname '*.obj' -o -iname '*.ply' -o -iname '*.seg' \
-  -o -iname '*.gltf' -o -iname '*.glb' \) -print0 2>/dev/null || true)
+  -size -256k \( -iname '*.off' -o -iname '*.obj' -o -iname '*.ply' -o -iname '*.stl' \
+  -o -iname '*.seg' -o -iname '*.gltf' -o -iname '*.glb' \) -print0 2>/dev/null || true)
 # A few real PSB meshes and human segmentations (each truncated to max_len).
 for id in 1 21 181; do
   add_seed off "$data/psb/off/$id.off"
@@ -131,7 +131,7 @@ for t in "${targets[@]}"; do
   start=$SECONDS
   status=0
   dict=()
-  case "$t" in off|obj|ply|gltf) dict=(-dict="$root/fuzz/dict/$t.dict") ;;
+  case "$t" in off|obj|ply|stl|gltf) dict=(-dict="$root/fuzz/dict/$t.dict") ;;
     glb) dict=(-dict="$root/fuzz/dict/gltf.dict") ;; esac  # its JSON chunk
   "$build/fuzz/fuzz_$t" "${dict[@]}" -runs="$runs" -max_len="$(len_for "$t")" -timeout="$timeout" \
     -max_total_time="$max_time" -rss_limit_mb=2048 -print_final_stats=1 \
