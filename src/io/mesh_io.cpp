@@ -1138,7 +1138,7 @@ class StlWelder {
   int32_t vertex(const Vec3& p, LoadedMesh* mesh) {
     Key key;
     for (int k = 0; k < 3; ++k) {
-      const double v = p[k] + 0.0;  // -0 + 0 is +0: one bit pattern per value
+      const double v = p[k] == 0.0 ? 0.0 : p[k];  // -0 is +0: one bit pattern per value
       std::memcpy(&key.bits[static_cast<size_t>(k)], &v, sizeof v);
     }
     const auto next = static_cast<int64_t>(mesh->positions.size());
@@ -1169,7 +1169,8 @@ class StlWelder {
   std::unordered_map<Key, int32_t, KeyHash> index_;
 };
 
-// Adds triangle `t` of corners `corner`, welded; fails only past 2^31-1 vertices.
+// Adds the triangle of corners `corner`, welded, as the next face; fails only past 2^31-1
+// vertices.
 bool add_stl_triangle(const std::array<Vec3, 3>& corner, StlWelder* weld, LoadedMesh* mesh) {
   Tri tri{};
   for (size_t j = 0; j < 3; ++j) {
