@@ -1151,6 +1151,10 @@ class StlWelder {
     mesh->positions.push_back(p);
     return it->second;
   }
+  // Room for `n` vertices (a closed surface of T triangles has about T / 2).
+  void reserve(size_t n) {
+    index_.reserve(n);
+  }
 
  private:
   struct Key {
@@ -1209,6 +1213,8 @@ Result<LoadedMesh> parse_stl_binary(std::string_view bytes, uint32_t count,
   mesh.face_origin.reserve(count);
   mesh.input_faces = count;
   StlWelder weld;
+  weld.reserve(count / 2 + 3);
+  mesh.positions.reserve(count / 2 + 3);
   static const char* const kAxis[] = {"x", "y", "z"};
   std::array<Vec3, 3> corner;
   for (uint32_t i = 0; i < count; ++i) {
