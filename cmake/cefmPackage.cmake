@@ -17,7 +17,7 @@ string(CONCAT CPACK_PACKAGE_DESCRIPTION
   "cefm splits triangle meshes into meaningful parts with the CEFM method\n"
   "(convexity estimation and fast marching, GRAPP 2015), then cuts along\n"
   "concave creases and merges parts that meet without one. It reads OFF, OBJ,\n"
-  "PLY, glTF and GLB files.\n"
+  "PLY, STL, glTF and GLB files.\n"
   "\n"
   "This package holds the command-line tool cefm, the shared library libcefm\n"
   "with its C++ headers and CMake package (find_package(cefm)), the Python 3\n"

@@ -145,8 +145,9 @@ endif()
 set_tests_properties(browser_gltf_parts PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 1800)
 
 # The Blender add-on inside Debian's headless Blender (tests/blender, pytest in Blender's
-# Python): labels equal to the command line's on OBJ, PLY and GLB files, the Parts slider,
-# separate, undo, error reports, cancel, the panel, and the zip through Blender's installer.
+# Python): labels equal to the command line's on OBJ, PLY, STL and GLB files, the Parts
+# slider, separate, undo, error reports, cancel, the panel, and the zip through Blender's
+# installer.
 find_program(CEFM_BLENDER blender)
 find_program(CEFM_XVFB_RUN xvfb-run)
 set(blender_env

@@ -4,7 +4,7 @@
 // Benchmark's metrics.
 //
 //   #include <cefm/cefm.h>
-//   cefm::Mesh mesh = cefm::read_mesh("chair.off");   // OFF, OBJ, PLY, glTF, GLB
+//   cefm::Mesh mesh = cefm::read_mesh("chair.off");   // OFF, OBJ, PLY, STL, glTF, GLB
 //   cefm::Segmentation s = cefm::segment(mesh);        // the defaults of `cefm segment`
 //   cefm::write("chair.seg", mesh, s);                 // one label per input face
 //

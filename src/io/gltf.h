@@ -113,7 +113,7 @@ Result<std::string> format_gltf_labelled(const GltfScene& source,
                                          const std::vector<int32_t>& triangle_labels,
                                          const GltfWriteOptions& options, bool binary);
 
-// A plain triangle mesh (e.g. read from OFF, OBJ or PLY) as a one-node glTF with labels, in
+// A plain triangle mesh (e.g. read from OFF, OBJ, PLY or STL) as a one-node glTF with labels, in
 // the same form as write_gltf_labelled. Positions are stored as float. The node and its mesh
 // are named `name` unless it is empty; with node_per_part that node is the one root and the
 // parts are its children, "<name>.part<L>" (or "node0.part<L>").
