@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <array>
 #include <cctype>
@@ -18,7 +17,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <map>
 #include <set>
@@ -28,6 +26,7 @@
 #include <vector>
 
 #include "io/mesh_io.h"
+#include "testing/files.h"
 #include "testing/shapes.h"
 #include "test_data.h"
 
@@ -35,6 +34,8 @@ namespace cefm::io {
 namespace {
 
 namespace fs = std::filesystem;
+using test_files::read_text;
+using test_files::scratch_dir;
 
 // ------------------------------------------------------------------------------------------
 // Writers of the test's own, byte by byte (little-endian whatever the host)
@@ -144,33 +145,10 @@ Result<LoadedMesh> stl(const std::string& bytes) {
   return ::testing::AssertionSuccess();
 }
 
-// A fresh empty folder, removed with its contents at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "cefm-stl-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
-
 void write_bytes(const fs::path& p, const std::string& bytes) {
   std::ofstream out(p, std::ios::binary);
   out << bytes;
   ASSERT_TRUE(out.good()) << p;
-}
-
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 // The shapes: a sphere of known counts, and the collar (three parts) for the labels.
@@ -451,7 +429,7 @@ TEST(StlMalformed, EveryTruncationIsRefused) {
 // Files and the command line
 
 TEST(StlFiles, ReadMeshTakesStlInAnyCase) {
-  TempDir dir;
+  const fs::path dir = scratch_dir("test_stl", "any_case");
   const TriMesh tetra = tetrahedron();
   write_bytes(dir / "a.stl", binary_stl(tetra));
   write_bytes(dir / "b.STL", ascii_stl(tetra));
@@ -486,8 +464,8 @@ int run_cefm(const std::string& args) {
 TEST(StlFiles, SegmentGivesTheLabelsOfTheOff) {
   ASSERT_TRUE(fs::exists(fs::path(CEFM_BINARY_DIR) / "cefm")) << "cefm is not built";
   const TriMesh collar = as_float32(lathe(collar_profile(), 32, 0.1));
-  TempDir dir;
-  write_bytes(dir / "collar.off", off_text(collar));
+  const fs::path dir = scratch_dir("test_stl", "segment");
+  test_files::write_off(dir / "collar.off", collar);
   write_bytes(dir / "collar.stl", binary_stl(collar, "solid collar"));
   write_bytes(dir / "collar_ascii.STL", ascii_stl(collar));
   std::map<std::string, std::string> seg;
@@ -495,7 +473,7 @@ TEST(StlFiles, SegmentGivesTheLabelsOfTheOff) {
     const fs::path out = dir / (std::string(name) + ".seg");
     ASSERT_EQ(run_cefm("segment '" + (dir / name).string() + "' -o '" + out.string() + "'"), 0)
         << name;
-    seg[name] = read_bytes(out);
+    seg[name] = read_text(out);
   }
   const std::string& off_labels = seg["collar.off"];
   std::istringstream lines(off_labels);
@@ -511,11 +489,11 @@ TEST(StlFiles, SegmentGivesTheLabelsOfTheOff) {
 // `cefm batch` over a folder takes its .stl files (any case) beside the other formats.
 TEST(StlFiles, BatchOverAFolderTakesStl) {
   ASSERT_TRUE(fs::exists(fs::path(CEFM_BINARY_DIR) / "cefm")) << "cefm is not built";
-  TempDir dir;
+  const fs::path dir = scratch_dir("test_stl", "batch");
   fs::create_directories(dir / "in" / "sub");
   write_bytes(dir / "in" / "a.stl", binary_stl(tetrahedron()));
   write_bytes(dir / "in" / "sub" / "b.STL", ascii_stl(tetrahedron()));
-  write_bytes(dir / "in" / "c.off", off_text(tetrahedron()));
+  test_files::write_off(dir / "in" / "c.off", tetrahedron());
   write_bytes(dir / "in" / "notes.txt", "not a mesh\n");
   ASSERT_EQ(run_cefm("batch --quiet '" + (dir / "in").string() + "' --out-dir '" +
                      (dir / "out").string() + "'"),
@@ -525,8 +503,8 @@ TEST(StlFiles, BatchOverAFolderTakesStl) {
     outputs.insert(e.path().filename().string());
   }
   EXPECT_EQ(outputs, (std::set<std::string>{"a.seg", "b.seg", "c.seg"}));
-  EXPECT_EQ(read_bytes(dir / "out" / "a.seg"), read_bytes(dir / "out" / "c.seg"));
-  EXPECT_EQ(read_bytes(dir / "out" / "b.seg"), read_bytes(dir / "out" / "c.seg"));
+  EXPECT_EQ(read_text(dir / "out" / "a.seg"), read_text(dir / "out" / "c.seg"));
+  EXPECT_EQ(read_text(dir / "out" / "b.seg"), read_text(dir / "out" / "c.seg"));
 }
 
 // ------------------------------------------------------------------------------------------
@@ -564,7 +542,7 @@ TEST(StlRealData, AssimpTestModels) {
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext != ".stl") continue;
     SCOPED_TRACE(name);
-    const std::string bytes = read_bytes(e.path());
+    const std::string bytes = read_text(e.path());
     size_t expected = 0;
     if (binary.count(name)) {
       ASSERT_GE(bytes.size(), 84u);
