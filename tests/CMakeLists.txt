@@ -34,6 +34,10 @@ cefm_add_test(test_bad_inputs SOURCES test_bad_inputs.cpp LABELS io LIBS nlohman
 if(TARGET test_bad_inputs)
   add_dependencies(test_bad_inputs cefm)
 endif()
+cefm_add_test(test_stl SOURCES test_stl.cpp LABELS io)
+if(TARGET test_stl)
+  add_dependencies(test_stl cefm)
+endif()
 cefm_add_test(test_render SOURCES test_render.cpp LABELS unit LIBS cefm_app embree)
 cefm_add_test(test_view SOURCES test_view.cpp LABELS unit LIBS cefm_app nlohmann_json::nlohmann_json)
 cefm_add_test(test_flow SOURCES test_flow.cpp LABELS pipeline LIBS cefm_app)
@@ -141,8 +145,9 @@ endif()
 set_tests_properties(browser_gltf_parts PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 1800)
 
 # The Blender add-on inside Debian's headless Blender (tests/blender, pytest in Blender's
-# Python): labels equal to the command line's on OBJ, PLY and GLB files, the Parts slider,
-# separate, undo, error reports, cancel, the panel, and the zip through Blender's installer.
+# Python): labels equal to the command line's on OBJ, PLY, STL and GLB files, the Parts
+# slider, separate, undo, error reports, cancel, the panel, and the zip through Blender's
+# installer.
 find_program(CEFM_BLENDER blender)
 find_program(CEFM_XVFB_RUN xvfb-run)
 set(blender_env
