@@ -12,7 +12,7 @@ find_package(pybind11 CONFIG REQUIRED)
 set(CEFM_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
     "Folder under the install prefix that receives the cefm package")
 set(CEFM_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python)
-set(CEFM_PYTHON_FILES __init__.py __init__.pyi py.typed)
+set(CEFM_PYTHON_FILES __init__.py __init__.pyi _api.py py.typed)
 
 # NO_EXTRAS: no link-time optimisation or stripping (the library does the work, not this
 # layer); symbols stay hidden all the same.

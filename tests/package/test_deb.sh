@@ -85,7 +85,8 @@ dpkg-deb -c "$deb" > "$work/contents.txt"
 paths=$(awk '{ print $6 }' "$work/contents.txt" | sed 's|^\./|/|; s|/$||' | grep -v '^/\?$' || true)
 for f in /usr/bin/cefm /usr/include/cefm/cefm.h /usr/include/cefm/version.h \
          /usr/lib/cmake/cefm/cefmConfig.cmake /usr/lib/cmake/cefm/cefmTargets.cmake \
-         "$pydir/cefm/__init__.py" "$pydir/cefm/__init__.pyi" "$pydir/cefm/py.typed" \
+         "$pydir/cefm/__init__.py" "$pydir/cefm/_api.py" "$pydir/cefm/__init__.pyi" \
+         "$pydir/cefm/py.typed" \
          /usr/share/cefm/blender/cefm_blender/__init__.py \
          /usr/share/cefm/blender/cefm_blender/install_paths.py \
          /usr/share/cefm/blender/cefm_blender.zip /usr/share/man/man1/cefm.1.gz \

@@ -66,7 +66,7 @@ assert meta["Name"] == "cefm", meta["Name"]
 assert meta["Version"] == version, f"metadata version {meta['Version']}, CMake's {version}"
 assert "numpy" in (meta.get_all("Requires-Dist") or []), meta.get_all("Requires-Dist")
 ext = "cefm/_cefm" + sysconfig.get_config_var("EXT_SUFFIX")
-want = {"cefm/__init__.py", "cefm/__init__.pyi", "cefm/py.typed", ext,
+want = {"cefm/__init__.py", "cefm/_api.py", "cefm/__init__.pyi", "cefm/py.typed", ext,
         "cefm_blender/__init__.py", "cefm_blender/locate.py", "cefm_blender/operators.py"}
 assert want <= files, f"missing from the wheel: {sorted(want - files)}"
 libs = [f for f in files if f.startswith("cefm/libcefm.so.")]

@@ -255,3 +255,13 @@ def test_part_colors_are_the_colours_the_files_get(tmp_path):
     assert cefm.part_colors(0).shape == (0, 3)
     with pytest.raises(ValueError):
         cefm.part_colors(-1)
+
+
+def test_the_package_exports_its_api_and_nothing_else():
+    public = {n for n in dir(cefm) if not n.startswith("_")}
+    assert public == set(cefm.__all__) - {"__version__"}
+    for name in cefm.__all__:
+        assert hasattr(cefm, name), name
+    # Its own imports stay inside: no numpy, os or json through the package.
+    assert not {"np", "os", "json", "errno", "numbers", "Mapping"} & set(dir(cefm))
+    assert cefm.Segmentation.__module__ == "cefm" and cefm.segment.__module__ == "cefm"
