@@ -644,11 +644,12 @@ class BinaryReader {
   bool swap_;
 };
 
-// Whitespace-separated tokens of an ascii PLY body, with the line of the last token.
+// Whitespace-separated tokens of an ascii PLY body or an ASCII STL file, with the line of
+// the last token.
 class TokenReader {
  public:
   TokenReader(std::string_view data, size_t pos, int64_t line)
-      : data_(data), pos_(pos), line_(line) {}
+      : data_(data), pos_(pos), line_(line), token_line_(line) {}
   bool next(std::string_view* tok) {
     while (pos_ < data_.size() && (is_space(data_[pos_]) || data_[pos_] == '\n')) {
       if (data_[pos_] == '\n') ++line_;
@@ -658,15 +659,23 @@ class TokenReader {
     const size_t start = pos_;
     while (pos_ < data_.size() && !is_space(data_[pos_]) && data_[pos_] != '\n') ++pos_;
     *tok = data_.substr(start, pos_ - start);
+    token_line_ = line_;
     return true;
   }
   int64_t line() const { return line_; }
   size_t remaining() const { return data_.size() - pos_; }
+  // Skips the rest of the current line (an STL solid's name may hold anything).
+  void skip_line() {
+    while (pos_ < data_.size() && data_[pos_] != '\n') ++pos_;
+  }
+  // "line N" of the last token read.
+  std::string where() const { return line_at(token_line_); }
 
  private:
   std::string_view data_;
   size_t pos_;
   int64_t line_;
+  int64_t token_line_;
 };
 
 // Reads the values of a PLY body, binary or ascii. A failed read returns false and keeps the
@@ -1244,35 +1253,6 @@ Result<LoadedMesh> parse_stl_binary(std::string_view bytes, uint32_t count,
   return finish(std::move(mesh), 0, name);
 }
 
-// ASCII STL text: blank-separated tokens, the line of the last one (where the file ends, when
-// it does), and the rest of a line skipped at once (a solid's name may hold anything).
-class StlText {
- public:
-  explicit StlText(std::string_view data) : data_(data) {}
-  bool next(std::string_view* tok) {
-    while (pos_ < data_.size() && (is_space(data_[pos_]) || data_[pos_] == '\n')) {
-      if (data_[pos_] == '\n') ++line_;
-      ++pos_;
-    }
-    if (pos_ >= data_.size()) return false;
-    const size_t start = pos_;
-    while (pos_ < data_.size() && !is_space(data_[pos_]) && data_[pos_] != '\n') ++pos_;
-    *tok = data_.substr(start, pos_ - start);
-    token_line_ = line_;
-    return true;
-  }
-  void skip_line() {
-    while (pos_ < data_.size() && data_[pos_] != '\n') ++pos_;
-  }
-  std::string where() const { return line_at(token_line_); }
-
- private:
-  std::string_view data_;
-  size_t pos_ = 0;
-  int64_t line_ = 1;
-  int64_t token_line_ = 1;
-};
-
 // STL keywords in any case ("SOLID", "Facet"): some CAD programs write them so.
 bool is_keyword(std::string_view tok, std::string_view keyword) {
   if (tok.size() != keyword.size()) return false;
@@ -1295,8 +1275,8 @@ bool looks_like_ascii_stl(std::string_view bytes) {
 
 // What the ASCII reader carries from one facet to the next.
 struct StlAsciiState {
-  explicit StlAsciiState(std::string_view bytes) : in(bytes) {}
-  StlText in;
+  explicit StlAsciiState(std::string_view bytes) : in(bytes, 0, 1) {}
+  TokenReader in;
   std::string_view tok;
   LoadedMesh mesh;
   StlWelder weld;

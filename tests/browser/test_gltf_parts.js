@@ -20,30 +20,12 @@ const fs = require('fs');
 const path = require('path');
 const { execFileSync } = require('child_process');
 
-const [cefm, dataDir, outDir, ...only] = process.argv.slice(2);
-if (!cefm || !dataDir || !outDir) {
-  console.error('usage: node tests/browser/test_gltf_parts.js CEFM DATA_DIR OUT_DIR [CASE...]');
-  process.exit(2);
-}
-const inCi = !['', '0', 'false'].includes(process.env.CI || '');
-function missing(what) {
-  if (inCi) {
-    console.log('FAIL: ' + what + ' (required when CI is set)');
-    process.exit(1);
-  }
-  console.log('SKIP: ' + what);
-  process.exit(77);
-}
-const root = path.resolve(__dirname, '..', '..');
+const harness = require('./harness');
+const { check, missing, root } = harness;
+
+const { cefm, dataDir, outDir, only } = harness.args('test_gltf_parts.js');
 const threeDir = path.join(root, 'node_modules', 'three');
-const chromium = process.env.CEFM_CHROMIUM || '/usr/bin/chromium';
-if (!fs.existsSync(chromium)) missing('chromium missing: ' + chromium + ' (Debian package chromium)');
-let puppeteer;
-try {
-  puppeteer = require(path.join(root, 'node_modules', 'puppeteer-core'));
-} catch (e) {
-  missing('puppeteer-core missing (npm ci in the source tree)');
-}
+const tools = harness.browserTools();
 if (!fs.existsSync(path.join(threeDir, 'examples', 'jsm', 'loaders', 'GLTFLoader.js'))) {
   missing('three.js missing: ' + threeDir + ' (npm ci in the source tree)');
 }
@@ -60,17 +42,6 @@ const cases = [
 for (const c of cases) {
   if (!fs.existsSync(c.input)) {
     missing(c.input + ' missing (' + (c.input.startsWith(assimp) ? 'Debian package assimp-testmodels' : 'test data, CEFM_DATA_DIR') + ')');
-  }
-}
-fs.mkdirSync(outDir, { recursive: true });
-
-let failures = 0;
-function check(ok, message) {
-  if (ok) {
-    console.log('  ok: ' + message);
-  } else {
-    console.log('  FAILED: ' + message);
-    ++failures;
   }
 }
 
@@ -268,22 +239,12 @@ async function modelCase(browser, c) {
 }
 
 async function main() {
-  const browser = await puppeteer.launch({
-    executablePath: chromium,
-    headless: true,
-    args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-    protocolTimeout: 600000,
-  });
+  const browser = await harness.launch(tools);
   try {
     for (const c of cases) await modelCase(browser, c);
   } finally {
     await browser.close();
   }
-  console.log(failures === 0 ? 'PASS' : failures + ' check(s) failed');
-  process.exit(failures === 0 ? 0 : 1);
 }
 
-main().catch((e) => {
-  console.log('FAIL: ' + (e && e.stack ? e.stack : e));
-  process.exit(1);
-});
+harness.run(main);

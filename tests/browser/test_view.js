@@ -17,39 +17,11 @@ const fs = require('fs');
 const path = require('path');
 const { execFileSync } = require('child_process');
 
-const [cefm, dataDir, outDir, ...only] = process.argv.slice(2);
-if (!cefm || !dataDir || !outDir) {
-  console.error('usage: node tests/browser/test_view.js CEFM DATA_DIR OUT_DIR [CASE...]');
-  process.exit(2);
-}
-const inCi = !['', '0', 'false'].includes(process.env.CI || '');
-function missing(what) {
-  if (inCi) {
-    console.log('FAIL: ' + what + ' (required when CI is set)');
-    process.exit(1);
-  }
-  console.log('SKIP: ' + what);
-  process.exit(77);
-}
-const chromium = process.env.CEFM_CHROMIUM || '/usr/bin/chromium';
-if (!fs.existsSync(chromium)) missing('chromium missing: ' + chromium + ' (Debian package chromium)');
-let puppeteer;
-try {
-  puppeteer = require(path.join(__dirname, '..', '..', 'node_modules', 'puppeteer-core'));
-} catch (e) {
-  missing('puppeteer-core missing (npm ci in the source tree)');
-}
-fs.mkdirSync(outDir, { recursive: true });
+const harness = require('./harness');
+const { check } = harness;
 
-let failures = 0;
-function check(ok, message) {
-  if (ok) {
-    console.log('  ok: ' + message);
-  } else {
-    console.log('  FAILED: ' + message);
-    ++failures;
-  }
-}
+const { cefm, dataDir, outDir, only } = harness.args('test_view.js');
+const tools = harness.browserTools();
 
 function run(args) {
   return execFileSync(cefm, args, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
@@ -253,12 +225,7 @@ async function meshCase(browser, name, mesh, args, minColours) {
 }
 
 async function main() {
-  const browser = await puppeteer.launch({
-    executablePath: chromium,
-    headless: true,
-    args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-    protocolTimeout: 600000,
-  });
+  const browser = await harness.launch(tools);
   const want = (c) => only.length === 0 || only.includes(c);
   try {
     if (want('unwelded')) {
@@ -439,11 +406,6 @@ async function main() {
   } finally {
     await browser.close();
   }
-  console.log(failures === 0 ? 'PASS' : failures + ' check(s) failed');
-  process.exit(failures === 0 ? 0 : 1);
 }
 
-main().catch((e) => {
-  console.log('FAIL: ' + (e && e.stack ? e.stack : e));
-  process.exit(1);
-});
+harness.run(main);
