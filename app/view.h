@@ -8,6 +8,8 @@
 // ones `cefm render` and `cefm sheet` use. Failures are cefm::Error.
 #pragma once
 
+#include "io/base64.h"
+
 #include "core/tri_mesh.h"
 
 #include <array>
@@ -43,8 +45,8 @@ DisplayMesh display_mesh_of_welded(const TriMesh& welded,
 std::vector<std::array<int32_t, 4>> part_boundary_edges(const DisplayMesh& d,
                                                         const std::vector<int32_t>& parts);
 
-// Standard base64 with padding.
-std::string to_base64(std::string_view bytes);
+// Standard base64 with padding (io/base64.h).
+using io::to_base64;
 
 // The page of one mesh: its labels from `seg_path` (empty: segment it), and, when
 // compare_path is not empty, a second labelling beside them. cefm::Error as

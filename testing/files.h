@@ -24,8 +24,7 @@ void write_labels(const std::filesystem::path& path, const std::vector<int32_t>&
 // The file's bytes ("" when it cannot be read).
 std::string read_text(const std::filesystem::path& path);
 
-// Base64 of the bytes, with padding (RFC 4648), and the bytes as a glTF buffer's data URI.
-std::string base64(const std::string& bytes);
+// The bytes as a glTF buffer's data URI.
 std::string data_uri(const std::string& bytes);
 
 // One triangle (0,0,0) (1,0,0) (0,1,0) as glTF buffer bytes: three float positions, then

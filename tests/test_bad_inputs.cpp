@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "testing/files.h"
 #include "test_data.h"
 
 namespace {
@@ -55,12 +56,7 @@ struct Row {
 
 void PrintTo(const Row& r, std::ostream* os) { *os << r.file << " (" << r.command << ")"; }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using cefm::test_files::read_text;
 
 std::vector<std::string> split_tabs(const std::string& line) {
   std::vector<std::string> out;

@@ -5,6 +5,7 @@
 //
 // Inputs are analytic meshes written to a temporary folder (so the tests run without data),
 // plus the smallest PSB meshes when CEFM_DATA_DIR/psb/off is present (required under CI).
+#include "testing/files.h"
 #include "io/mesh_io.h"
 #include "testing/shapes.h"
 
@@ -46,12 +47,7 @@ const std::vector<std::string> kFormats = {"seg", "ply", "json"};
 // Generous: a run under AddressSanitizer on a loaded 2-core machine is slow.
 constexpr auto kTimeout = std::chrono::seconds(600);
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using cefm::test_files::read_text;
 
 // Writes `m` as OFF; false when the file cannot be written whole.
 bool write_off(const fs::path& p, const TriMesh& m) {

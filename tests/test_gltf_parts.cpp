@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "testing/files.h"
 #include "api/mesh_data.h"
 #include "app/cli.h"
 #include "gltf_testing.h"
@@ -76,13 +77,6 @@ Doc doc_of_glb(const std::string& bytes) {
   return d;
 }
 
-std::string file_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // Decoded base64 (the alphabet of data URIs; padding and anything else ignored).
 std::string from_base64(const std::string& text) {
   std::string out;
@@ -108,7 +102,7 @@ std::string from_base64(const std::string& text) {
 
 // A .glb, or a .gltf with its buffers from data URIs or files beside it.
 Doc load_doc(const fs::path& file) {
-  const std::string bytes = file_bytes(file);
+  const std::string bytes = test_files::read_text(file);
   if (file.extension() == ".glb") return doc_of_glb(bytes);
   Doc d;
   d.j = json::parse(bytes);
@@ -118,7 +112,7 @@ Doc load_doc(const fs::path& file) {
     if (uri.rfind("data:", 0) == 0 && comma != std::string::npos) {
       d.buffers.push_back(from_base64(uri.substr(comma + 1)));
     } else {
-      d.buffers.push_back(file_bytes(file.parent_path() / uri));
+      d.buffers.push_back(test_files::read_text(file.parent_path() / uri));
     }
   }
   return d;

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "io/base64.h"
 #include "io/gltf.h"
 #include "io/gltf_uri.h"
 #include "testing/files.h"
@@ -29,7 +30,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using test_files::base64;
 using test_files::data_uri;
 using test_files::triangle_buffer;
 
@@ -76,13 +76,6 @@ json triangle_doc(const std::string& buffer_uri, const std::string& image_uri = 
 void write_bytes(const fs::path& p, const std::string& bytes) {
   fs::create_directories(p.parent_path());
   std::ofstream(p, std::ios::binary) << bytes;
-}
-
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // A tiny PNG-signed image holding `marker`, enough for the writer to keep it as image/png.
@@ -248,7 +241,7 @@ TEST_F(UriTree, RelativePathsInsideTheFolderStillWork) {
 
 TEST_F(UriTree, DataUrisAreChecked) {
   const std::string tri = triangle_buffer();
-  const std::string b64 = base64(tri);
+  const std::string b64 = io::to_base64(tri);
   EXPECT_EQ(read_mesh(gltf(triangle_doc(data_uri(tri)))).num_triangles(), 1);
   EXPECT_EQ(
       read_mesh(gltf(triangle_doc("data:application/gltf-buffer;base64," + b64))).num_triangles(),
@@ -262,8 +255,8 @@ TEST_F(UriTree, DataUrisAreChecked) {
   const std::vector<Escape> bad = {
       {octet + "@@@@", "has '@' at character 37, which is not base64"},
       {octet + b64.substr(0, 20) + "!" + b64.substr(21), "has '!' at character 57"},
-      {octet + base64(tri.substr(0, 20)), "holds 20 bytes, but the buffer's byteLength is 44"},
-      {octet + base64(tri + "abc"), "holds 47 bytes, but the buffer's byteLength is 44"},
+      {octet + io::to_base64(tri.substr(0, 20)), "holds 20 bytes, but the buffer's byteLength is 44"},
+      {octet + io::to_base64(tri + "abc"), "holds 47 bytes, but the buffer's byteLength is 44"},
       {octet + "A", "a length no byte string encodes to"},
       {octet + "AB=", "a length no byte string encodes to"},
       {octet, "holds no data"},
@@ -285,7 +278,7 @@ TEST_F(UriTree, DataUrisAreChecked) {
   allow.allow_external_uris = true;
   expect_refused(gltf(triangle_doc(octet + "@@@@")), {"which is not base64"}, allow);
   // Images: an image type and well-formed base64.
-  const std::string png = base64(image_with(kInsideMarker));
+  const std::string png = io::to_base64(image_with(kInsideMarker));
   EXPECT_EQ(
       read_mesh(gltf(triangle_doc(data_uri(tri), "data:image/png;base64," + png))).num_triangles(),
       1);
@@ -302,7 +295,7 @@ std::pair<int, std::string> cli(const std::string& args, const fs::path& dir) {
                           args + " >/dev/null 2>'" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return {code, read_bytes(err)};
+  return {code, test_files::read_text(err)};
 }
 
 TEST_F(UriTree, EveryMeshReadingSubcommandRefusesAndTakesTheFlag) {
@@ -350,7 +343,7 @@ TEST_F(UriTree, BatchOptionsCarryTheOptIn) {
 // The labelled GLB of `mesh` (every triangle in part 0), written through the public API.
 std::string labelled_glb(const Mesh& mesh, const fs::path& out) {
   write(out.string(), mesh, std::vector<int32_t>(static_cast<size_t>(mesh.num_triangles()), 0));
-  return read_bytes(out);
+  return test_files::read_text(out);
 }
 
 TEST_F(UriTree, LabelledGlbNeverHoldsBytesFromOutsideTheFolder) {

@@ -29,7 +29,6 @@ namespace cefm {
 namespace {
 
 namespace fs = std::filesystem;
-using test_files::read_text;
 using test_files::unwelded;
 using test_files::write_labels;
 using test_files::write_off;

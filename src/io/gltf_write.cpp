@@ -2,6 +2,7 @@
 // not understand passes through unchanged, and adds the labels as a feature-id attribute.
 // Plain meshes from the other formats are first made into a one-node document.
 #include "io/gltf.h"
+#include "io/base64.h"
 
 #include "io/gltf_document.h"
 #include "io/palette.h"
@@ -329,30 +330,31 @@ struct Writer {
     return tris;
   }
 
+  // Primitive `pi` of mesh `mi` of the source, as tinygltf parsed it and as its JSON.
+  const tinygltf::Primitive& source_primitive(int mi, int pi) const {
+    return src.model.meshes[static_cast<size_t>(mi)].primitives[static_cast<size_t>(pi)];
+  }
+  const json& source_primitive_json(int mi, int pi) const {
+    return src.doc.at("meshes").at(static_cast<size_t>(mi)).at("primitives").at(
+        static_cast<size_t>(pi));
+  }
+
   // Primitive `pi` of mesh `mi` with only the triangles labelled `label` (of `tris`, labelled
   // by `labels`), as one part's primitive: compacted vertices, the label as a constant
   // feature id.
   Result<json> part_primitive(int mi, int pi, const std::vector<Corners>& tris,
                               const int32_t* labels, int32_t label,
                               const GltfWriteOptions& options) {
-    const tinygltf::Primitive& tp =
-        src.model.meshes[static_cast<size_t>(mi)].primitives[static_cast<size_t>(pi)];
-    const json& prim = src.doc.at("meshes")
-                           .at(static_cast<size_t>(mi))
-                           .at("primitives")
-                           .at(static_cast<size_t>(pi));
+    const tinygltf::Primitive& tp = source_primitive(mi, pi);
+    const json& prim = source_primitive_json(mi, pi);
     return reindexed(prim, tp, tris, labels, label, options);
   }
 
   // The primitive(s) that replace primitive `pi` of mesh `mi` given its triangles' labels.
   Result<std::vector<json>> label_primitive(int mi, int pi, const int32_t* labels, size_t count,
                                             const GltfWriteOptions& options) {
-    const tinygltf::Primitive& tp =
-        src.model.meshes[static_cast<size_t>(mi)].primitives[static_cast<size_t>(pi)];
-    const json& prim = src.doc.at("meshes")
-                           .at(static_cast<size_t>(mi))
-                           .at("primitives")
-                           .at(static_cast<size_t>(pi));
+    const tinygltf::Primitive& tp = source_primitive(mi, pi);
+    const json& prim = source_primitive_json(mi, pi);
     const int pos = tp.attributes.at("POSITION");
     const size_t vertices = src.model.accessors[static_cast<size_t>(pos)].count;
     auto expanded = primitive_triangles(mi, pi, count);
@@ -385,32 +387,6 @@ struct Writer {
     return result;
   }
 };
-
-// `bytes` in base64 with padding, for a data URI.
-std::string base64(const std::string& bytes) {
-  static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const uint32_t v = (uint32_t{static_cast<uint8_t>(bytes[i])} << 16) |
-                       (uint32_t{static_cast<uint8_t>(bytes[i + 1])} << 8) |
-                       uint32_t{static_cast<uint8_t>(bytes[i + 2])};
-    out += kTable[(v >> 18) & 63];
-    out += kTable[(v >> 12) & 63];
-    out += kTable[(v >> 6) & 63];
-    out += kTable[v & 63];
-  }
-  if (i < bytes.size()) {
-    uint32_t v = uint32_t{static_cast<uint8_t>(bytes[i])} << 16;
-    if (i + 1 < bytes.size()) v |= uint32_t{static_cast<uint8_t>(bytes[i + 1])} << 8;
-    out += kTable[(v >> 18) & 63];
-    out += kTable[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? kTable[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
 
 // The MIME type of PNG, JPEG, WebP or KTX2 image bytes; empty for anything else.
 std::string sniff_mime(const std::vector<unsigned char>& b) {
@@ -850,7 +826,7 @@ std::string finish_output(bool binary, Writer* w) {
     out.erase("buffers");
   } else {
     json buffer = {{"byteLength", bin.size()}};
-    if (!binary) buffer["uri"] = "data:application/octet-stream;base64," + base64(bin);
+    if (!binary) buffer["uri"] = "data:application/octet-stream;base64," + to_base64(bin);
     out["buffers"] = json::array({buffer});
   }
   if (binary) return glb_bytes(out, bin);
