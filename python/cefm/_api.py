@@ -658,12 +658,7 @@ def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stag
 
     on_record = None
     if progress is not None:
-        todo = collect_inputs(inputs, manifest or None)[index::count]
-        if skip_existing:
-            def done_already(p):
-                stem = os.path.splitext(os.path.basename(p))[0]
-                return all(os.path.exists(os.path.join(out, f"{stem}.{f}")) for f in formats)
-            todo = [p for p in todo if not done_already(p)]
+        todo = _shard_todo(inputs, manifest or None, out, formats, (index, count), skip_existing)
         total, done = len(todo), 0
 
         def on_record(line):
@@ -675,6 +670,19 @@ def batch(paths, out_dir, formats=("seg",), threads=None, *, manifest=None, stag
                         report, p, stage, bool(color_parts), bool(primitive_per_part),
                         bool(node_per_part), int(max_in_flight), threads, on_record)
     return [json.loads(line) for line in lines]
+
+
+def _shard_todo(inputs, manifest, out, formats, shard, skip_existing):
+    """The inputs a batch of this shard segments: its share of the sorted list, less those
+    whose outputs all exist when skip_existing (what the library's batch skips)."""
+    index, count = shard
+    todo = collect_inputs(inputs, manifest)[index::count]
+    if skip_existing:
+        def done_already(p):
+            stem = os.path.splitext(os.path.basename(p))[0]
+            return all(os.path.exists(os.path.join(out, f"{stem}.{f}")) for f in formats)
+        todo = [p for p in todo if not done_already(p)]
+    return todo
 
 
 def _batch_task(inputs, out_dir, formats, skip_existing, options):
@@ -696,12 +704,7 @@ def _batch_on(executor, inputs, manifest, out, formats, shard, skip_existing, re
                         f"dask.distributed.Client, not {executor!r}")
     index, count = shard
     os.makedirs(out, exist_ok=True)
-    todo = collect_inputs(inputs, manifest)[index::count]
-    if skip_existing:
-        def done_already(p):
-            stem = os.path.splitext(os.path.basename(p))[0]
-            return all(os.path.exists(os.path.join(out, f"{stem}.{f}")) for f in formats)
-        todo = [p for p in todo if not done_already(p)]
+    todo = _shard_todo(inputs, manifest, out, formats, shard, skip_existing)
     # Largest files first, as a local run orders them, so that a big mesh does not start last.
     todo.sort(key=lambda p: -(os.path.getsize(p) if os.path.isfile(p) else 0))
     chunks = [todo[i:i + task_size] for i in range(0, len(todo), task_size)]

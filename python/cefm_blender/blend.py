@@ -25,18 +25,23 @@ def shape_of(mesh):
     return [len(mesh.polygons), len(mesh.loops), len(mesh.vertices)]
 
 
-def read_arrays(mesh):
-    """(V float32 (n, 3), F int32 (T, 3), triangle_face int32 (T,)) of a mesh's polygons,
-    in mesh coordinates."""
-    V = np.empty(len(mesh.vertices) * 3, np.float32)
-    mesh.vertices.foreach_get("co", V)
+def polygon_fans(mesh):
+    """(F int32 (T, 3), triangle_face int32 (T,)): the fans of a mesh's polygons."""
     loops = np.empty(len(mesh.loops), np.int32)
     mesh.loops.foreach_get("vertex_index", loops)
     starts = np.empty(len(mesh.polygons), np.int32)
     totals = np.empty(len(mesh.polygons), np.int32)
     mesh.polygons.foreach_get("loop_start", starts)
     mesh.polygons.foreach_get("loop_total", totals)
-    F, triangle_face = lab.fan_triangles(loops, starts, totals)
+    return lab.fan_triangles(loops, starts, totals)
+
+
+def read_arrays(mesh):
+    """(V float32 (n, 3), F int32 (T, 3), triangle_face int32 (T,)) of a mesh's polygons,
+    in mesh coordinates."""
+    V = np.empty(len(mesh.vertices) * 3, np.float32)
+    mesh.vertices.foreach_get("co", V)
+    F, triangle_face = polygon_fans(mesh)
     return V.reshape(-1, 3), F, triangle_face
 
 
@@ -158,7 +163,7 @@ def cut(mesh, parts, colors):
     parts = min(max(1, int(parts)), top)
     premerge = np.asarray(mesh["cefm_premerge"], np.int32)
     merges = np.asarray(mesh["cefm_merges"], np.int64).reshape(-1, 3)
-    _, _, triangle_face = read_arrays(mesh)
+    _, triangle_face = polygon_fans(mesh)
     triangle_labels = lab.labels_at(premerge, merges, parts)
     faces = lab.face_labels(triangle_labels, triangle_face, len(mesh.polygons))
     set_int_face_attribute(mesh, PART_ATTRIBUTE, faces)
