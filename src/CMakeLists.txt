@@ -3,13 +3,14 @@
 # (io/), the PSB metrics (eval/) and the renderer (render/). Only include/cefm is installed;
 # every dependency is private, so a consumer of the shared library needs none of them.
 file(GLOB_RECURSE CEFM_LIBRARY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(REMOVE_ITEM CEFM_LIBRARY_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/geometry/convex_hull_cgal.cpp)
+list(REMOVE_ITEM CEFM_LIBRARY_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/geometry/convex_hull_cgal.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/geometry/simplify_cgal.cpp)
 
 configure_file(${PROJECT_SOURCE_DIR}/include/cefm/version.h.in
                ${PROJECT_BINARY_DIR}/include/cefm/version.h @ONLY)
 
-# CGAL is header-heavy: it lives in this one translation unit, compiled on its own.
-add_library(cefm_cgal OBJECT geometry/convex_hull_cgal.cpp)
+# CGAL is header-heavy: it lives in these two translation units, compiled on their own.
+add_library(cefm_cgal OBJECT geometry/convex_hull_cgal.cpp geometry/simplify_cgal.cpp)
 set_target_properties(cefm_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cefm_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cefm_cgal PRIVATE Eigen3::Eigen CGAL::CGAL cefm_options)

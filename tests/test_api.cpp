@@ -331,12 +331,14 @@ TEST_F(Api, JsonRecordHasTheCommandLinesKeys) {
   std::set<std::string> keys;
   for (const auto& [k, v] : j.items()) keys.insert(k);
   EXPECT_EQ(keys, (std::set<std::string>{"input", "faces", "triangles", "stage", "objects",
-                                         "objects_at_scale", "clusters", "initial_parts", "parts", "seconds",
+                                         "objects_at_scale", "clusters", "initial_parts", "rays", "parts", "seconds",
                                          "part_list", "warnings", "parameters", "premerge_parts",
                                          "threshold_merges", "merges_applied", "merges"}));
   EXPECT_EQ(j.at("input"), "spheres");
   EXPECT_EQ(j.at("part_list").size(), j.at("parts").get<size_t>());
   EXPECT_EQ(j.at("parameters"), json::parse(params_to_json(Params{})));
+  // Every face of the two spheres casts the default 25 rays.
+  EXPECT_EQ(j.at("rays").get<int64_t>(), 25 * j.at("triangles").get<int64_t>());
 }
 
 TEST_F(Api, EvaluationScoresAgainstReferences) {

@@ -129,6 +129,10 @@ const std::vector<Bound>& bounds() {
       boolean("objects.enabled"),
       real("objects.touch_distance", 0, 0.01),
       real("objects.min_area_fraction", 0, 1),
+      boolean("lod.enabled"),
+      real("lod.fine_edge", 0, 0.05),
+      real("lod.edge_length", 0, 0.05),
+      boolean("lod.at_scale"),
   };
   return b;
 }

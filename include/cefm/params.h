@@ -187,6 +187,25 @@ struct ObjectParams {
   double min_area_fraction = 0.02;  // smaller groups join the object nearest to them
 };
 
+// A coarse stand-in for a finely meshed object (cefm's own; docs/METHOD.md): an object whose
+// median edge is shorter than `fine_edge` is segmented on a copy simplified by edge collapse
+// until its edges are at least `edge_length` long (geometry/simplify.h; both times the square
+// root of the object's area), and each of its faces takes the label of its stand-in face. The
+// method's scales are fractions of the object's size, so faces far finer than them add time
+// and memory but no detail the parts follow. The benchmark's meshes have median edges of
+// 0.0066-0.048 (none is simplified), a 1M-face mesh of such a shape about 0.0015; edges of
+// 0.0055 make a stand-in of about 45K faces. With `at_scale` the stand-in's surface is read
+// at the scale of parts (ConcavityParams), its face rings not being the input's. By the
+// quality protocol on the subdivided dev models (five phases, A / B 1-RI): no stand-in
+// 0.1289 / 0.1250; 0.0055 at the scale 0.1299 / 0.1247; 0.008 at the scale 0.1366 / 0.1256;
+// 0.0055 at its own edges 0.1326 / 0.1284.
+struct LodParams {
+  bool enabled = true;
+  double fine_edge = 0.005;
+  double edge_length = 0.0055;
+  bool at_scale = true;
+};
+
 // The loop of Sec. 3.2: split until no part changes, with cefm's own guards
 // (docs/METHOD.md step 8).
 struct IterationParams {
@@ -368,6 +387,7 @@ struct Params {
   MergeParams merge;
   RepairParams repair;
   ObjectParams objects;
+  LodParams lod;
 };
 
 // Every parameter as JSON, {"stage": {"name": value, ...}, ...} with keys sorted, as

@@ -113,6 +113,7 @@ struct Segmentation {
   // Of those, the ones rough enough (scan noise) to be read at the scale of parts
   // (ConcavityParams::noise_angle_deg).
   int32_t objects_at_scale = 0;
+  int64_t rays = 0;             // SDF rays cast (SdfParams: rays, first_rays)
   std::vector<PartInfo> parts;  // per label
   // Per triangle: the raw SDF (mesh units) and its normalised value in [0, 1]; 0 for
   // triangles the repair dropped.
@@ -159,6 +160,7 @@ struct SdfValues {
   std::vector<double> raw;         // mesh units
   std::vector<double> normalized;  // [0, 1]
   int64_t faces_without_hits = 0;  // repaired triangles without a value from rays (filled in)
+  int64_t rays = 0;                // rays cast
   std::vector<std::string> warnings;
 };
 SdfValues sdf(const Mesh& mesh, const Params& params = {}, const SegmentOptions& options = {});

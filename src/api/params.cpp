@@ -154,6 +154,11 @@ void visit_params(Params& p, Visitor&& v) {
   v("objects", "enabled", p.objects.enabled, kBool);
   v("objects", "touch_distance", p.objects.touch_distance, closed(0.0, 0.01));
   v("objects", "min_area_fraction", p.objects.min_area_fraction, closed(0.0, 1.0));
+  v("lod", "enabled", p.lod.enabled, kBool);
+  // Past 5% of the object's size a stand-in loses the parts themselves.
+  v("lod", "fine_edge", p.lod.fine_edge, closed(0.0, 0.05));
+  v("lod", "edge_length", p.lod.edge_length, closed(0.0, 0.05));
+  v("lod", "at_scale", p.lod.at_scale, kBool);
   // A weld beyond 1% of the diagonal joins features, not seams.
   v("repair", "weld_tolerance", p.repair.weld_tolerance, closed(0.0, 0.01));
 }

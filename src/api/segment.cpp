@@ -43,8 +43,11 @@ Segmentation segment(const Mesh& mesh, const Params& params, const SegmentOption
 
 SdfValues sdf(const Mesh& mesh, const Params& params, const SegmentOptions& options) {
   validate(params);
+  // The SDF of the mesh's own faces, never of a coarse stand-in (LodParams).
+  Params own = params;
+  own.lod.enabled = false;
   return steps::guarded(mesh.name(), [&] {
-    steps::MeshState state(detail::step_input(mesh), params, options);
+    steps::MeshState state(detail::step_input(mesh), own, options);
     return with_threads(options.threads, [&] {
       steps::prepare(state);
       for (auto& object : state.objects) {
@@ -109,6 +112,7 @@ std::string to_json(const Segmentation& s, int indent) {
   j["objects_at_scale"] = s.objects_at_scale;
   j["clusters"] = s.clusters;
   j["initial_parts"] = s.initial_parts;
+  j["rays"] = s.rays;
   j["parts"] = s.num_parts;
   json seconds = json::object();
   for_each_field(s.seconds, [&](const char* name, double v) { seconds[name] = v; });

@@ -11,6 +11,7 @@
 #include "core/labels.h"
 #include "core/parallel.h"
 #include "geometry/graph_cut.h"
+#include "geometry/simplify.h"
 #include "method/creases.h"
 #include "method/cut_energy.h"
 #include "method/gmm.h"
@@ -215,9 +216,42 @@ void orient_and_find_objects(MeshState& s) {
 }
 
 // A per-face array of one object carried into a per-repaired-face array.
+// `values` are the stand-in's faces' when the object has one (ObjectState::stand_in).
 template <typename T>
 void scatter(const ObjectState& o, const std::vector<T>& values, std::vector<T>& out) {
-  for (size_t i = 0; i < o.faces.size(); ++i) out[static_cast<size_t>(o.faces[i])] = values[i];
+  const bool coarse = !o.stand_in.empty();
+  for (size_t i = 0; i < o.faces.size(); ++i) {
+    out[static_cast<size_t>(o.faces[i])] =
+        values[coarse ? static_cast<size_t>(o.stand_in[i]) : i];
+  }
+}
+
+// The median edge length of a mesh (each edge counted once per face side) and its area.
+std::pair<double, double> median_edge_and_area(const TriMesh& mesh) {
+  std::vector<double> lengths;
+  lengths.reserve(3 * static_cast<size_t>(mesh.num_faces()));
+  double area = 0.0;
+  for (const Tri& t : mesh.triangles()) {
+    const Vec3 &a = mesh.position(t[0]), &b = mesh.position(t[1]), &c = mesh.position(t[2]);
+    lengths.push_back((b - a).norm());
+    lengths.push_back((c - b).norm());
+    lengths.push_back((a - c).norm());
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  if (lengths.empty()) return {0.0, 0.0};
+  const auto mid = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
+  std::nth_element(lengths.begin(), mid, lengths.end());
+  return {*mid, area};
+}
+
+// A coarse stand-in for `mesh` when LodParams asks for one (the object is finely meshed and
+// simplifies as a manifold), else std::nullopt.
+std::optional<Simplified> stand_in_for(const TriMesh& mesh, const LodParams& p) {
+  if (!p.enabled || !(p.fine_edge > 0.0) || !(p.edge_length > 0.0)) return std::nullopt;
+  const auto [edge, area] = median_edge_and_area(mesh);
+  const double scale = std::sqrt(area);
+  if (!(edge < p.fine_edge * scale)) return std::nullopt;
+  return simplify_to_edge_length(mesh, p.edge_length * scale);
 }
 
 // A per-repaired-face array carried to the input's triangles (0 where a triangle was dropped).
@@ -305,6 +339,26 @@ Params reading_params(const Params& params, const SurfaceScale& surface) {
   return out;
 }
 
+// The stand-in's labels and part records carried to the object's own faces: each face takes
+// the label of its stand-in face, so every part keeps at least the faces it continues (a face
+// that survived the collapses stands for itself), and the boundary merges keep their labels.
+// A part's area becomes its faces' own; its convexity stays the stand-in's.
+void carry_back(const MeshState& s, ObjectState& o) {
+  const size_t n = o.faces.size();
+  std::vector<int32_t> labels(n);
+  for (size_t i = 0; i < n; ++i) labels[i] = o.labels[static_cast<size_t>(o.stand_in[i])];
+  for (HeuristicPart& r : o.records) {
+    r.faces.clear();
+    r.area = 0.0;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    HeuristicPart& r = o.records[static_cast<size_t>(labels[i])];
+    r.faces.push_back(static_cast<int32_t>(i));
+    r.area += s.topo.face_areas[static_cast<size_t>(o.faces[i])];
+  }
+  o.labels = std::move(labels);
+}
+
 }  // namespace
 
 ObjectState::ObjectState() = default;
@@ -385,13 +439,23 @@ void prepare(MeshState& s) {
 void object_prepare(MeshState& s, ObjectState& o) {
   check_cancel(s);
   const Clock::time_point t0 = Clock::now();
-  const bool whole = s.file_is_object;
+  bool whole = s.file_is_object;
   if (whole) {
     o.mesh = &s.repaired.mesh;
   } else {
     o.own_mesh = std::make_unique<TriMesh>(object_mesh(s.repaired.mesh, o.faces));
     o.mesh = o.own_mesh.get();
   }
+  if (full(s)) {
+    std::optional<Simplified> coarse = stand_in_for(*o.mesh, s.params.lod);
+    if (coarse) {
+      o.own_mesh = std::make_unique<TriMesh>(std::move(coarse->mesh));
+      o.mesh = o.own_mesh.get();
+      o.stand_in = std::move(coarse->face_of);
+      whole = false;
+    }
+  }
+  check_cancel(s);
   // Geometry at the scale of parts and the SDF's ray-casting scene: both depend on the mesh
   // only, so they are built side by side.
   parallel_invoke(
@@ -402,8 +466,10 @@ void object_prepare(MeshState& s, ObjectState& o) {
           o.own_topo = std::make_unique<Topology>(build_topology(*o.mesh));
           o.topo = o.own_topo.get();
         }
-        o.surface =
-            surface_at_scale(*o.mesh, *o.topo, s.params.concavity, [&s] { check_cancel(s); });
+        // A stand-in is read at the scale of parts: its face rings are not the input's.
+        ConcavityParams concavity = s.params.concavity;
+        if (!o.stand_in.empty() && s.params.lod.at_scale) concavity.noise_angle_deg = 0.0;
+        o.surface = surface_at_scale(*o.mesh, *o.topo, concavity, [&s] { check_cancel(s); });
       },
       [&] { o.caster = std::make_unique<RayCaster>(*o.mesh, sdf_caster_options(s.params.sdf)); });
   o.reading = reading_params(s.params, o.surface);
@@ -495,6 +561,7 @@ void object_merge(MeshState& s, ObjectState& o) {
     o.boundary = boundary_merges(*o.mesh, *o.topo, o.surface.edges, o.labels, o.local_depth,
                                  reading, [&s] { check_cancel(s); });
   }
+  if (!o.stand_in.empty()) carry_back(s, o);
   o.counts.generations = log.generations;
   o.counts.splits_tried = log.splits_tried;
   o.counts.splits_kept = log.splits_kept;
@@ -585,6 +652,7 @@ Segmentation result(MeshState& s) {
   size_t largest = 0;
   for (size_t k = 0; k < s.objects.size(); ++k) {
     out.initial_parts += s.objects[k]->initial.num_parts;
+    out.rays += s.objects[k]->sdf.rays;
     if (s.objects[k]->surface.at_scale) ++out.objects_at_scale;
     if (s.objects[k]->faces.size() > s.objects[largest]->faces.size()) largest = k;
   }
@@ -626,6 +694,7 @@ SdfValues sdf_values(MeshState& s) {
   out.warnings = std::move(s.warnings);
   for (const auto& o : s.objects) {
     out.faces_without_hits += o->sdf.faces_without_hits;
+    out.rays += o->sdf.rays;
     for (const std::string& w : o->warnings) out.warnings.push_back(w);
   }
   return out;

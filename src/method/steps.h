@@ -61,7 +61,11 @@ struct ObjectState {
   ~ObjectState();
 
   std::vector<int32_t> faces;  // in the file's repaired mesh, ascending
-  // object_prepare
+  // object_prepare. For a finely meshed object (LodParams) `mesh` and `topo` are its coarse
+  // stand-in's, and `stand_in[i]` the stand-in's face for the object's face i; the steps run
+  // on the stand-in and object_merge carries its labels back to the object's faces, as
+  // file_sdf its SDF. Empty otherwise.
+  std::vector<int32_t> stand_in;
   const TriMesh* mesh = nullptr;
   const Topology* topo = nullptr;
   std::unique_ptr<TriMesh> own_mesh;
