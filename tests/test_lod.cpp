@@ -181,17 +181,30 @@ TEST(Lod, AFinelyMeshedShapeIsCutWhereItsPartsMeetOnItsStandIn) {
   for (double v : s.sdf_raw) ASSERT_GT(v, 0.0);
 }
 
+// A smaller collar with a stand-in asked for at a coarser scale (median edge 0.02 under
+// 0.05 sqrt(area)), to keep the tests below quick.
+TriMesh medium_collar() { return lathe(collar_profile(), 96, 0.02); }
+Params coarse_stand_in() {
+  Params p;
+  p.lod.fine_edge = 0.05;
+  p.lod.edge_length = 0.012;
+  p.sdf.max_casting_faces = 0;
+  return p;
+}
+
 TEST(Lod, TheStandInGivesTheSameLabelsForAnyThreadCount) {
-  const TriMesh mesh = fine_collar();
-  const Mesh m = detail::to_mesh(mesh, "fine collar");
+  const TriMesh mesh = medium_collar();
+  const Mesh m = detail::to_mesh(mesh, "collar");
   SegmentOptions one;
   one.threads = 1;
   SegmentOptions two;
   two.threads = 2;
-  const Segmentation a = segment(m, Params{}, one);
-  const Segmentation b = segment(m, Params{}, two);
+  const Segmentation a = segment(m, coarse_stand_in(), one);
+  const Segmentation b = segment(m, coarse_stand_in(), two);
+  EXPECT_LT(a.rays, 25 * static_cast<int64_t>(mesh.num_faces()) / 2);  // on the stand-in
   EXPECT_EQ(a.labels, b.labels);
   EXPECT_EQ(a.sdf_raw, b.sdf_raw);
+  EXPECT_EQ(a.num_parts, 3);
 }
 
 TEST(Lod, OffOrOnACoarseMeshTheMethodRunsOnTheMeshItself) {
@@ -207,14 +220,14 @@ TEST(Lod, OffOrOnACoarseMeshTheMethodRunsOnTheMeshItself) {
 }
 
 TEST(Lod, TheSdfAloneIsTheMeshsOwn) {
-  const TriMesh mesh = fine_collar();
-  const Mesh m = detail::to_mesh(mesh, "fine collar");
-  Params off;
+  const TriMesh mesh = medium_collar();
+  const Mesh m = detail::to_mesh(mesh, "collar");
+  Params off = coarse_stand_in();
   off.lod.enabled = false;
-  const SdfValues a = sdf(m);
+  const SdfValues a = sdf(m, coarse_stand_in());
   const SdfValues b = sdf(m, off);
   EXPECT_EQ(a.raw, b.raw);
-  EXPECT_EQ(a.rays, b.rays);
+  EXPECT_EQ(a.rays, 25 * static_cast<int64_t>(mesh.num_faces()));
 }
 
 }  // namespace
