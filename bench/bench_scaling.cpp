@@ -3,7 +3,8 @@
 // subdivided 1-to-4 up to three times (the same surface, 4x faces a level). Counters give the
 // time per face (ns_per_face) and each stage's time; n log n growth keeps ns_per_face at 1M
 // within a small factor of that at 10K. BM_SharedRays compares the SDF's shared ray sets with
-// every face casting on the same mesh, in one run.
+// every face casting on the same mesh, in one run; BM_StandIn the coarse stand-in for finely
+// meshed objects (LodParams) with the method on every face.
 //
 // With CEFM_BENCH_WRITE_OFF=path set, the binary also registers BM_WriteOff, which writes the
 // revolution shape with CEFM_BENCH_WRITE_FACES faces (default 1,000,000) to that path as OFF,
@@ -94,6 +95,21 @@ void BM_SharedRays(benchmark::State& state) {
 BENCHMARK(BM_SharedRays)
     ->ArgNames({"levels", "threads", "casting"})
     ->ArgsProduct({{2}, {1, 2}, {0, 10000, 40000}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The coarse stand-in (LodParams) against the method on every face, on PSB 224 subdivided
+// three times (647,552 faces) and the 1M-face revolution shape. Args: mesh (0 PSB, 1
+// revolution), threads, lod (0 off, 1 the default).
+void BM_StandIn(benchmark::State& state) {
+  Params params;
+  params.lod.enabled = state.range(2) != 0;
+  run_scaling(state, state.range(0) == 0 ? psb_subdivided(10000, 3) : revolution_mesh(1000000),
+              params);
+}
+BENCHMARK(BM_StandIn)
+    ->ArgNames({"mesh", "threads", "lod"})
+    ->ArgsProduct({{0, 1}, {2}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -4,7 +4,8 @@
 #      BM_CefmVsCgal) on PSB meshes of about 10K and 20K faces and a generated shape;
 #      BM_CefmVsCgalSubdivided: the same on PSB 224 subdivided once (40K faces); BM_SharedRays:
 #      the SDF's shared ray sets against every face casting, on PSB 224 subdivided twice;
-#      BM_SegmentRefine: the method with and without the boundary refinement;
+#      BM_SegmentRefine: the method with and without the boundary refinement; BM_StandIn: the
+#      coarse stand-in for finely meshed objects against the method on every face (647K, 1M);
 #   2. the scaling series (BM_Scaling: 10K, 100K, 1M faces; BM_ScalingPsb: 4x subdivisions);
 #   3. peak memory (/usr/bin/time -v) of `cefm segment` on the generated 1M-face mesh;
 #   4. `cefm batch --threads 2` over every mesh of the PSB folder (wall time, one run);
@@ -18,7 +19,7 @@
 # CEFM_BENCH_REPETITIONS (default 5), CEFM_BENCH_SCALING_REPETITIONS (default 3),
 # CEFM_BENCH_SKIP_PIPELINE=1, CEFM_BENCH_SKIP_SCALING=1, CEFM_BENCH_SKIP_MEMORY=1,
 # CEFM_BENCH_SKIP_BATCH=1, CEFM_BENCH_PIPELINE_FILTER (default
-# ^BM_(Segment|SegmentRefine|Cgal|CefmVsCgal|CefmVsCgalSubdivided|SharedRays)/),
+# ^BM_(Segment|SegmentRefine|Cgal|CefmVsCgal|CefmVsCgalSubdivided|SharedRays|StandIn)/),
 # CEFM_BENCH_SCALING_FILTER (default ^BM_Scaling(Psb)?/), CEFM_BENCH_PSB_DIR (the PSB .off folder, default
 # ../shared/data/psb/off: point it at all 380 meshes for the whole benchmark), CEFM_JOBS (build
 # jobs, default 2).
@@ -71,7 +72,7 @@ common=(--benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true
 
 if [ "${CEFM_BENCH_SKIP_PIPELINE:-0}" != 1 ]; then
   echo "== whole method vs CGAL ($reps repetitions, medians)"
-  "$bench" --benchmark_filter="${CEFM_BENCH_PIPELINE_FILTER:-^BM_(Segment|SegmentRefine|Cgal|CefmVsCgal|CefmVsCgalSubdivided|SharedRays)/}" \
+  "$bench" --benchmark_filter="${CEFM_BENCH_PIPELINE_FILTER:-^BM_(Segment|SegmentRefine|Cgal|CefmVsCgal|CefmVsCgalSubdivided|SharedRays|StandIn)/}" \
     "${common[@]}" --benchmark_out="$out/pipeline.json"
   check_errors "$out/pipeline.json"
 fi
@@ -87,7 +88,7 @@ fi
 
 if [ "${CEFM_BENCH_KERNELS:-0}" = 1 ]; then
   echo "== per-kernel benchmarks ($reps repetitions, medians)"
-  "$bench" --benchmark_filter='-^BM_(Segment|SegmentRefine|Cgal|CefmVsCgal|CefmVsCgalSubdivided|SharedRays|Scaling|ScalingPsb|WriteOff)/' \
+  "$bench" --benchmark_filter='-^BM_(Segment|SegmentRefine|Cgal|CefmVsCgal|CefmVsCgalSubdivided|SharedRays|StandIn|Scaling|ScalingPsb|WriteOff)/' \
     "${common[@]}" --benchmark_out="$out/kernels.json"
   check_errors "$out/kernels.json"
 fi
