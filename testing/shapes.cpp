@@ -261,4 +261,33 @@ int table_part(const Vec3& c) {
   return 2;
 }
 
+double misplaced_area(const TriMesh& m, const std::vector<int32_t>& labels,
+                      const std::function<int(const Vec3&)>& part) {
+  std::map<int, std::map<int32_t, double>> area;
+  double total = 0.0;
+  for (int32_t f = 0; f < m.num_faces(); ++f) {
+    const Tri& t = m.triangle(f);
+    const Vec3 &p0 = m.position(t[0]), &p1 = m.position(t[1]), &p2 = m.position(t[2]);
+    const double a = 0.5 * (p1 - p0).cross(p2 - p0).norm();
+    area[part((p0 + p1 + p2) / 3.0)][labels[static_cast<size_t>(f)]] += a;
+    total += a;
+  }
+  std::map<int32_t, int> owner;
+  double wrong = 0.0;
+  for (const auto& [p, by_label] : area) {
+    int32_t best = -1;
+    double most = -1.0, all = 0.0;
+    for (const auto& [label, a] : by_label) {
+      all += a;
+      if (a > most) {
+        most = a;
+        best = label;
+      }
+    }
+    if (!owner.emplace(best, p).second) return 1.0;
+    wrong += all - most;
+  }
+  return wrong / total;
+}
+
 }  // namespace cefm

@@ -5,6 +5,10 @@
 // icosphere's vertices lie on the sphere of the given radius.
 #pragma once
 
+#include <cstdint>
+#include <functional>
+#include <vector>
+
 #include "core/tri_mesh.h"
 
 namespace cefm {
@@ -33,6 +37,11 @@ std::vector<Eigen::Vector2d> table_profile();
 // surface lies on, and which of the table's (0 foot, 1 column, 2 top).
 int collar_part(const Vec3& p);
 int table_part(const Vec3& p);
+// How far `labels` (per face of `mesh`) are from a shape's parts, `part(p)` naming the part
+// a face's centroid p lies on: the area fraction of faces whose label is not their part's (a
+// part's label being the one covering most of its area), or 1 when two parts share a label.
+double misplaced_area(const TriMesh& mesh, const std::vector<int32_t>& labels,
+                      const std::function<int(const Vec3&)>& part);
 
 // Flat sheet [0,sx]x[0,sy] at z = 0 with n x m quads, normals +z (open).
 TriMesh grid(double sx, double sy, int n, int m);

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <map>
 #include <set>
 #include <utility>
 #include <vector>
@@ -115,36 +114,6 @@ TEST(Simplify, RefusesWhatIsNotAnOrientedManifold) {
 // need: median edge under LodParams::fine_edge x sqrt(area).
 TriMesh fine_collar() { return lathe(collar_profile(), 256, 0.008); }
 
-int collar_label_errors(const TriMesh& m, const std::vector<int32_t>& labels, double* wrong) {
-  std::map<int, std::map<int32_t, double>> area;
-  double total = 0.0;
-  for (int32_t f = 0; f < m.num_faces(); ++f) {
-    const Tri& t = m.triangle(f);
-    const double a = 0.5 * (m.position(t[1]) - m.position(t[0]))
-                               .cross(m.position(t[2]) - m.position(t[0]))
-                               .norm();
-    area[collar_part(centroid(m, f))][labels[static_cast<size_t>(f)]] += a;
-    total += a;
-  }
-  std::set<int32_t> owners;
-  double off = 0.0;
-  for (const auto& [part, by_label] : area) {
-    int32_t best = -1;
-    double most = -1.0, all = 0.0;
-    for (const auto& [label, a] : by_label) {
-      all += a;
-      if (a > most) {
-        most = a;
-        best = label;
-      }
-    }
-    owners.insert(best);
-    off += all - most;
-  }
-  *wrong = off / total;
-  return static_cast<int>(area.size() - owners.size());
-}
-
 TEST(Lod, AFinelyMeshedShapeIsCutWhereItsPartsMeetOnItsStandIn) {
   const TriMesh mesh = fine_collar();
   ASSERT_GT(mesh.num_faces(), 150000);
@@ -153,9 +122,7 @@ TEST(Lod, AFinelyMeshedShapeIsCutWhereItsPartsMeetOnItsStandIn) {
   const Segmentation s = segment(detail::to_mesh(mesh, "fine collar"), every_face_casts);
   ASSERT_EQ(s.labels.size(), static_cast<size_t>(mesh.num_faces()));
   EXPECT_EQ(s.num_parts, 3);
-  double wrong = 1.0;
-  EXPECT_EQ(collar_label_errors(mesh, s.labels, &wrong), 0);  // no two parts share a label
-  EXPECT_LT(wrong, 0.01);
+  EXPECT_LT(misplaced_area(mesh, s.labels, &collar_part), 0.01);
   // The rays were cast from the stand-in's faces (about 45K, edges 0.0055 sqrt(area)):
   // 25 per face of the stand-in, a quarter of 25 per face of the mesh at most.
   EXPECT_EQ(s.rays % 25, 0);

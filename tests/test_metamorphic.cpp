@@ -26,44 +26,6 @@
 namespace cefm {
 namespace {
 
-Vec3 centroid(const TriMesh& m, int32_t f) {
-  const Tri& t = m.triangle(f);
-  return (m.position(t[0]) + m.position(t[1]) + m.position(t[2])) / 3.0;
-}
-
-// How far `labels` are from the shape's parts: the area fraction of faces whose label is not
-// their part's (a part's label being the one covering most of its area), or 1 when two parts
-// share their label.
-double misplaced(const TriMesh& m, const std::vector<int32_t>& labels,
-                 const std::function<int(const Vec3&)>& part) {
-  std::map<int, std::map<int32_t, double>> area;
-  double total = 0.0;
-  for (int32_t f = 0; f < m.num_faces(); ++f) {
-    const Tri& t = m.triangle(f);
-    const double a =
-        0.5 *
-        (m.position(t[1]) - m.position(t[0])).cross(m.position(t[2]) - m.position(t[0])).norm();
-    area[part(centroid(m, f))][labels[static_cast<size_t>(f)]] += a;
-    total += a;
-  }
-  std::map<int32_t, int> owner;
-  double wrong = 0.0;
-  for (const auto& [p, by_label] : area) {
-    int32_t best = -1;
-    double most = -1.0, all = 0.0;
-    for (const auto& [label, a] : by_label) {
-      all += a;
-      if (a > most) {
-        most = a;
-        best = label;
-      }
-    }
-    if (!owner.emplace(best, p).second) return 1.0;
-    wrong += all - most;
-  }
-  return wrong / total;
-}
-
 struct Shape {
   const char* name;
   TriMesh mesh;
@@ -83,7 +45,7 @@ TEST(Metamorphic, AnalyticShapesAreCutWhereTheirPartsMeetWhateverTheChange) {
   for (const Shape& shape : shapes()) {
     const int32_t n = shape.mesh.num_faces();
     const Segmentation clean = segment_of(shape.mesh, shape.name);
-    ASSERT_LT(misplaced(shape.mesh, clean.labels, shape.part), 0.01) << shape.name;
+    ASSERT_LT(misplaced_area(shape.mesh, clean.labels, shape.part), 0.01) << shape.name;
     struct Change {
       const char* name;
       Variant v;
@@ -102,7 +64,7 @@ TEST(Metamorphic, AnalyticShapesAreCutWhereTheirPartsMeetWhateverTheChange) {
       const Segmentation s = segment_of(c.v.mesh, c.name);
       const std::vector<int32_t> back =
           labels_on_original(c.v, s.labels, n, /*first_only=*/std::string(c.name) == "copies");
-      EXPECT_LT(misplaced(shape.mesh, back, shape.part), 0.01);
+      EXPECT_LT(misplaced_area(shape.mesh, back, shape.part), 0.01);
       if (c.same) {
         EXPECT_EQ(back, clean.labels);
       }
