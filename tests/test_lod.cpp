@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <set>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -108,6 +110,16 @@ TEST(Simplify, RefusesWhatIsNotAnOrientedManifold) {
   const TriMesh fan({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}},
                     {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}});
   EXPECT_FALSE(simplify_to_edge_length(fan, 0.5).has_value());
+}
+
+TEST(Simplify, AnInterruptStopsTheCollapses) {
+  const TriMesh fine = icosphere(6);  // 81,920 faces: tens of thousands of collapses
+  int calls = 0;
+  const std::function<void()> interrupt = [&calls] {
+    if (++calls == 2) throw std::runtime_error("cancelled");
+  };
+  EXPECT_THROW(simplify_to_edge_length(fine, 0.15, interrupt), std::runtime_error);
+  EXPECT_EQ(calls, 2);  // asked until it threw, and not after
 }
 
 // The shaft with a collar (testing/shapes.h), meshed about 40 times finer than its parts

@@ -10,13 +10,15 @@
 // input face, the coarse face standing for it: the face itself where it survived the
 // collapses, else the coarse face around the vertices its corners collapsed into whose
 // centroid is nearest its own (ties: the lowest index). std::nullopt when the input is not
-// such a manifold or a face has no coarse face to stand for it. This translation unit and
-// convex_hull_cgal.cpp are the only ones that include CGAL.
+// such a manifold or a face has no coarse face to stand for it. `interrupt`, when given, is
+// called every few thousand collapses; what it throws stops the collapse and leaves here.
+// This translation unit and convex_hull_cgal.cpp are the only ones that include CGAL.
 #pragma once
 
 #include "core/tri_mesh.h"
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -27,6 +29,7 @@ struct Simplified {
   std::vector<int32_t> face_of;  // per input face: a face of `mesh`
 };
 
-std::optional<Simplified> simplify_to_edge_length(const TriMesh& mesh, double edge_length);
+std::optional<Simplified> simplify_to_edge_length(const TriMesh& mesh, double edge_length,
+                                                  const std::function<void()>& interrupt = {});
 
 }  // namespace cefm

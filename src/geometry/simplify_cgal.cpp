@@ -10,6 +10,8 @@
 #include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 
 #include <array>
+#include <exception>
+#include <functional>
 #include <limits>
 #include <numeric>
 
@@ -31,6 +33,34 @@ struct CollapseLog : sms::Edge_collapse_visitor_base<Mesh> {
   }
 };
 
+// Edge_length_stop_predicate that also stops, keeping what `interrupt` threw, when it throws
+// (asked every 4096 collapses).
+class StopOrInterrupt {
+ public:
+  StopOrInterrupt(double edge_length, const std::function<void()>& interrupt,
+                  std::exception_ptr& thrown)
+      : inner_(edge_length), interrupt_(&interrupt), thrown_(&thrown) {}
+  template <typename Profile>
+  bool operator()(const double& cost, const Profile& profile, std::size_t initial,
+                  std::size_t current) const {
+    if (*interrupt_ && ++calls_ % 4096 == 0) {
+      try {
+        (*interrupt_)();
+      } catch (...) {
+        *thrown_ = std::current_exception();
+        return true;
+      }
+    }
+    return inner_(cost, profile, initial, current);
+  }
+
+ private:
+  sms::Edge_length_stop_predicate<double> inner_;
+  const std::function<void()>* interrupt_;
+  std::exception_ptr* thrown_;
+  mutable std::size_t calls_ = 0;
+};
+
 // The vertex v finally collapsed into (path halving).
 uint32_t survivor(std::vector<uint32_t>& into, uint32_t v) {
   while (into[v] != v) {
@@ -42,7 +72,8 @@ uint32_t survivor(std::vector<uint32_t>& into, uint32_t v) {
 
 }  // namespace
 
-std::optional<Simplified> simplify_to_edge_length(const TriMesh& mesh, double edge_length) {
+std::optional<Simplified> simplify_to_edge_length(const TriMesh& mesh, double edge_length,
+                                                  const std::function<void()>& interrupt) {
   const size_t nv = static_cast<size_t>(mesh.num_vertices());
   const size_t nf = static_cast<size_t>(mesh.num_faces());
   Mesh sm;
@@ -58,12 +89,14 @@ std::optional<Simplified> simplify_to_edge_length(const TriMesh& mesh, double ed
   std::iota(into.begin(), into.end(), 0u);
   CollapseLog log;
   log.into = &into;
-  const sms::Edge_length_stop_predicate<double> stop(edge_length);
+  std::exception_ptr thrown;
+  const StopOrInterrupt stop(edge_length, interrupt, thrown);
   const sms::Bounded_normal_change_placement<sms::Midpoint_placement<Mesh>> placement;
   sms::edge_collapse(sm, stop,
                      CGAL::parameters::get_cost(sms::Edge_length_cost<Mesh>())
                          .get_placement(placement)
                          .visitor(log));
+  if (thrown) std::rethrow_exception(thrown);
 
   // The coarse mesh: the surviving faces in input order, their vertices renumbered.
   std::vector<int32_t> vertex_id(nv, -1);

@@ -246,12 +246,13 @@ std::pair<double, double> median_edge_and_area(const TriMesh& mesh) {
 
 // A coarse stand-in for `mesh` when LodParams asks for one (the object is finely meshed and
 // simplifies as a manifold), else std::nullopt.
-std::optional<Simplified> stand_in_for(const TriMesh& mesh, const LodParams& p) {
+std::optional<Simplified> stand_in_for(const TriMesh& mesh, const LodParams& p,
+                                       const std::function<void()>& interrupt) {
   if (!p.enabled || !(p.fine_edge > 0.0) || !(p.edge_length > 0.0)) return std::nullopt;
   const auto [edge, area] = median_edge_and_area(mesh);
   const double scale = std::sqrt(area);
   if (!(edge < p.fine_edge * scale)) return std::nullopt;
-  return simplify_to_edge_length(mesh, p.edge_length * scale);
+  return simplify_to_edge_length(mesh, p.edge_length * scale, interrupt);
 }
 
 // A per-repaired-face array carried to the input's triangles (0 where a triangle was dropped).
@@ -447,7 +448,8 @@ void object_prepare(MeshState& s, ObjectState& o) {
     o.mesh = o.own_mesh.get();
   }
   if (full(s)) {
-    std::optional<Simplified> coarse = stand_in_for(*o.mesh, s.params.lod);
+    std::optional<Simplified> coarse =
+        stand_in_for(*o.mesh, s.params.lod, [&s] { check_cancel(s); });
     if (coarse) {
       o.own_mesh = std::make_unique<TriMesh>(std::move(coarse->mesh));
       o.mesh = o.own_mesh.get();
