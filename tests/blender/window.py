@@ -10,7 +10,7 @@ with the environment of run.py. Checks, in order:
    palette colours as parts, up to the 6 largest parts), where before it showed none;
 2. clicking the sidebar's cefm tab opens the panel, which draws without error; the Parts
    slider at 2 leaves two part colours in the viewport;
-3. invoked on a sphere of 1.3M triangles (over a minute's work), Esc (a simulated key press)
+3. invoked on a sphere of 1.3M triangles (seconds of work), Esc (a simulated key press)
    stops it: the operator ends within five seconds and the sphere is as it was.
 Screenshots go to CEFM_BLENDER_OUT. Exits 0 when every check holds, else 1 with the reason."""
 
@@ -216,8 +216,9 @@ def steps():
     while running() and time.monotonic() - pressed < 30:
         yield 0.05
     stopped = time.monotonic() - pressed
-    # Uninterrupted, the sphere takes over a minute; Esc stops it in 1.5-3 s, the
-    # library's preparation of so large a mesh checking the cancel flag between its steps.
+    # Uninterrupted, the sphere takes 15-25 s (on its stand-in); Esc stops it in 1.5-3 s, the
+    # library's preparation and simplification of so large a mesh checking the cancel flag
+    # between their steps.
     check(not running() and stopped < 5.0, f"Esc stopped it in {stopped:.2f} s")
     check("cefm_part" not in sphere.data.attributes and "cefm_run" not in sphere.data
           and len(sphere.data.materials) == materials, "the sphere is unchanged")
