@@ -158,6 +158,11 @@ TEST(Lod, AFinelyMeshedShapeIsCutWhereItsPartsMeetOnItsStandIn) {
   EXPECT_NEAR(area, own, 1e-6 * own);
   // The SDF per face comes from the stand-in: defined everywhere, positive.
   for (double v : s.sdf_raw) ASSERT_GT(v, 0.0);
+  // The merge hierarchy carried over cuts the mesh into exactly k parts at every count.
+  for (int32_t k = s.premerge_parts; k >= 1; --k) {
+    const std::vector<int32_t> cut = labels_at(s, k);
+    EXPECT_EQ(std::set<int32_t>(cut.begin(), cut.end()).size(), static_cast<size_t>(k)) << k;
+  }
 }
 
 // A smaller collar with a stand-in asked for at a coarser scale (median edge 0.02 under

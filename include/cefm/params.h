@@ -197,7 +197,7 @@ struct ObjectParams {
 // 0.0055 make a stand-in of about 45K faces. With `at_scale` the stand-in's surface is read
 // at the scale of parts (ConcavityParams), its face rings not being the input's. By the
 // quality protocol on the subdivided dev models (five phases, A / B 1-RI): no stand-in
-// 0.1289 / 0.1250; 0.0055 at the scale 0.1299 / 0.1247; 0.008 at the scale 0.1366 / 0.1256;
+// 0.1289 / 0.1250; 0.0055 at the scale 0.1299 / 0.1252; 0.008 at the scale 0.1366 / 0.1256;
 // 0.0055 at its own edges 0.1326 / 0.1284.
 struct LodParams {
   bool enabled = true;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <utility>
 
@@ -340,23 +341,140 @@ Params reading_params(const Params& params, const SurfaceScale& surface) {
   return out;
 }
 
+// Makes every label of `labels` (per object face; the object's faces `faces` in the file's
+// topology `topo`) one piece over manifold edges, as the steps leave them on the stand-in:
+// a label's largest piece by area keeps it, and each other piece (a few faces that took it
+// along a boundary) takes the label its neighbours outside it hold along most of its rim
+// (ties: the lowest), in rounds until no piece changes.
+void join_islands(const Topology& topo, const std::vector<int32_t>& faces,
+                  std::vector<int32_t>& labels) {
+  const size_t n = faces.size();
+  std::vector<int32_t> local(static_cast<size_t>(topo.num_faces()), -1);
+  for (size_t i = 0; i < n; ++i) local[static_cast<size_t>(faces[i])] = static_cast<int32_t>(i);
+  auto each_neighbour = [&](size_t i, auto&& fn) {
+    for (int32_t g : topo.face_neighbors[static_cast<size_t>(faces[i])]) {
+      const int32_t j = g < 0 ? -1 : local[static_cast<size_t>(g)];
+      if (j >= 0) fn(static_cast<size_t>(j));
+    }
+  };
+  for (int round = 0; round < 64; ++round) {
+    // Pieces: faces of one label connected over manifold edges, in order of their first face.
+    std::vector<int32_t> piece(n, -1);
+    std::vector<double> piece_area;
+    std::vector<int32_t> piece_label;
+    std::vector<size_t> stack;
+    for (size_t i = 0; i < n; ++i) {
+      if (piece[i] >= 0) continue;
+      const int32_t id = static_cast<int32_t>(piece_area.size());
+      piece_area.push_back(0.0);
+      piece_label.push_back(labels[i]);
+      piece[i] = id;
+      stack.assign(1, i);
+      while (!stack.empty()) {
+        const size_t f = stack.back();
+        stack.pop_back();
+        piece_area[static_cast<size_t>(id)] += topo.face_areas[static_cast<size_t>(faces[f])];
+        each_neighbour(f, [&](size_t j) {
+          if (piece[j] < 0 && labels[j] == labels[i]) {
+            piece[j] = id;
+            stack.push_back(j);
+          }
+        });
+      }
+    }
+    // Each label's largest piece (ties: the first).
+    std::map<int32_t, int32_t> main_piece;
+    for (size_t p = 0; p < piece_area.size(); ++p) {
+      auto [it, inserted] = main_piece.emplace(piece_label[p], static_cast<int32_t>(p));
+      if (!inserted && piece_area[p] > piece_area[static_cast<size_t>(it->second)]) {
+        it->second = static_cast<int32_t>(p);
+      }
+    }
+    // Every other piece's rim: the labels of the faces across it, by count.
+    std::vector<std::map<int32_t, int>> rim(piece_area.size());
+    bool islands = false;
+    for (size_t i = 0; i < n; ++i) {
+      const size_t p = static_cast<size_t>(piece[i]);
+      if (main_piece[piece_label[p]] == static_cast<int32_t>(p)) continue;
+      islands = true;
+      each_neighbour(i, [&](size_t j) {
+        if (piece[j] != piece[i]) ++rim[p][labels[j]];
+      });
+    }
+    if (!islands) return;
+    std::vector<int32_t> to(piece_area.size(), -1);
+    for (size_t p = 0; p < rim.size(); ++p) {
+      int best = 0;
+      for (const auto& [label, count] : rim[p]) {
+        if (count > best) {
+          best = count;
+          to[p] = label;
+        }
+      }
+    }
+    bool changed = false;
+    for (size_t i = 0; i < n; ++i) {
+      const int32_t t = to[static_cast<size_t>(piece[i])];
+      if (t >= 0 && t != labels[i]) {
+        labels[i] = t;
+        changed = true;
+      }
+    }
+    if (!changed) return;
+  }
+}
+
 // The stand-in's labels and part records carried to the object's own faces: each face takes
 // the label of its stand-in face, so every part keeps at least the faces it continues (a face
-// that survived the collapses stands for itself), and the boundary merges keep their labels.
-// A part's area becomes its faces' own; its convexity stays the stand-in's.
+// that survived the collapses stands for itself); then each part is made one piece again
+// (join_islands) and the labels are renumbered in order of their first face, as the steps
+// number them, with the boundary merges' steps renamed to match (each names the groups it
+// joins by their smallest label). A part's area becomes its faces' own; its convexity stays
+// the stand-in's.
 void carry_back(const MeshState& s, ObjectState& o) {
   const size_t n = o.faces.size();
   std::vector<int32_t> labels(n);
   for (size_t i = 0; i < n; ++i) labels[i] = o.labels[static_cast<size_t>(o.stand_in[i])];
-  for (HeuristicPart& r : o.records) {
+  join_islands(s.topo, o.faces, labels);
+  const size_t m = o.records.size();
+  std::vector<int32_t> renamed(m, -1);
+  int32_t next = 0;
+  for (int32_t& l : labels) {
+    int32_t& r = renamed[static_cast<size_t>(l)];
+    if (r < 0) r = next++;
+    l = r;
+  }
+  for (int32_t& r : renamed) {
+    if (r < 0) r = next++;  // no face kept it (not expected): numbered after the others
+  }
+  std::vector<HeuristicPart> records(m);
+  for (size_t l = 0; l < m; ++l) {
+    records[static_cast<size_t>(renamed[l])] = std::move(o.records[l]);
+  }
+  for (HeuristicPart& r : records) {
     r.faces.clear();
     r.area = 0.0;
   }
   for (size_t i = 0; i < n; ++i) {
-    HeuristicPart& r = o.records[static_cast<size_t>(labels[i])];
+    HeuristicPart& r = records[static_cast<size_t>(labels[i])];
     r.faces.push_back(static_cast<int32_t>(i));
     r.area += s.topo.face_areas[static_cast<size_t>(o.faces[i])];
   }
+  // The steps again, each joining the groups of its two labels under the smaller name.
+  std::vector<int32_t> group(m);
+  std::iota(group.begin(), group.end(), 0);
+  auto find = [&group](int32_t x) {
+    while (group[static_cast<size_t>(x)] != x) x = group[static_cast<size_t>(x)] = group[static_cast<size_t>(group[static_cast<size_t>(x)])];
+    return x;
+  };
+  for (MergeStep& step : o.boundary.steps) {
+    const int32_t a = find(renamed[static_cast<size_t>(step.a)]);
+    const int32_t b = find(renamed[static_cast<size_t>(step.b)]);
+    step.a = std::min(a, b);
+    step.b = std::max(a, b);
+    group[static_cast<size_t>(step.b)] = step.a;
+  }
+  o.records = std::move(records);
   o.labels = std::move(labels);
 }
 
