@@ -30,9 +30,13 @@ tests=(test_sdf test_stage1 test_fast_marching test_stage2_geom test_mesh test_r
 # whole-method test is left out: there a graph-cut solver built on the main thread's stack is
 # reported against an atomic write oneTBB's uninstrumented wait made to the same stack slot
 # in an earlier parallel call (isolate_within_arena), one run in two; test_api covers
-# segment() itself.
+# segment() itself. test_api's ArraysOfEveryLayoutAndTypeGiveTheSameMesh meets the same report
+# every run: an object's mesh built on the main thread's stack (object_mesh, in the
+# object_prepare step) against the atomic write a oneTBB worker of the file's Embree build
+# (prepare) made to that slot, its stack not restorable; its other segment() tests run.
 declare -A filter=([test_flow]="Shard.*:FlowTest.CancelFlagStopsSegment"
-                   [test_mesh]="-Orient.InsideOutMeshSegmentsLikeTheOriginal")
+                   [test_mesh]="-Orient.InsideOutMeshSegmentsLikeTheOriginal"
+                   [test_api]="-Api.ArraysOfEveryLayoutAndTypeGiveTheSameMesh")
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCEFM_WERROR=ON \
   -DCEFM_BUILD_BENCH=OFF -DCEFM_TSAN=ON "$@"
 cmake --build "$build" -j "$jobs" --target tsan_canary "${tests[@]}"
