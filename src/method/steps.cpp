@@ -227,22 +227,20 @@ void scatter(const ObjectState& o, const std::vector<T>& values, std::vector<T>&
   }
 }
 
-// The median edge length of a mesh (each edge counted once per face side) and its area.
-std::pair<double, double> median_edge_and_area(const TriMesh& mesh) {
+// The median edge length of a mesh, each edge counted once per face side.
+double median_edge(const TriMesh& mesh) {
   std::vector<double> lengths;
   lengths.reserve(3 * static_cast<size_t>(mesh.num_faces()));
-  double area = 0.0;
   for (const Tri& t : mesh.triangles()) {
     const Vec3 &a = mesh.position(t[0]), &b = mesh.position(t[1]), &c = mesh.position(t[2]);
     lengths.push_back((b - a).norm());
     lengths.push_back((c - b).norm());
     lengths.push_back((a - c).norm());
-    area += 0.5 * (b - a).cross(c - a).norm();
   }
-  if (lengths.empty()) return {0.0, 0.0};
+  if (lengths.empty()) return 0.0;
   const auto mid = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
   std::nth_element(lengths.begin(), mid, lengths.end());
-  return {*mid, area};
+  return *mid;
 }
 
 // A coarse stand-in for `mesh` when LodParams asks for one (the object is finely meshed and
@@ -250,9 +248,8 @@ std::pair<double, double> median_edge_and_area(const TriMesh& mesh) {
 std::optional<Simplified> stand_in_for(const TriMesh& mesh, const LodParams& p,
                                        const std::function<void()>& interrupt) {
   if (!p.enabled || !(p.fine_edge > 0.0) || !(p.edge_length > 0.0)) return std::nullopt;
-  const auto [edge, area] = median_edge_and_area(mesh);
-  const double scale = std::sqrt(area);
-  if (!(edge < p.fine_edge * scale)) return std::nullopt;
+  const double scale = std::sqrt(mesh.check().surface_area);
+  if (!(median_edge(mesh) < p.fine_edge * scale)) return std::nullopt;
   return simplify_to_edge_length(mesh, p.edge_length * scale, interrupt);
 }
 
