@@ -55,16 +55,22 @@ HubInput hub_input(int cells) {
   return in;
 }
 
+// Args: cells, shape (1: merge.patch_exponent as it defaults, which re-values every pair of
+// a part that grew; 0: off).
 void BM_MergeHub(benchmark::State& state) {
   const HubInput in = hub_input(static_cast<int>(state.range(0)));
   Params params;
   params.merge.require_convex_union = false;  // the queue's cost, not the hull tests'
+  if (state.range(1) == 0) params.merge.patch_exponent = 0.0;
   for (auto _ : state) {
     MergeResult r = merge_parts(in.mesh, in.topo, in.angles, in.labels, in.depth, params);
     benchmark::DoNotOptimize(r.labels.data());
   }
   state.counters["cells"] = static_cast<double>(state.range(0));
 }
-BENCHMARK(BM_MergeHub)->Arg(100)->Arg(400)->Arg(1600)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MergeHub)
+    ->ArgNames({"cells", "shape"})
+    ->ArgsProduct({{100, 400, 1600}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

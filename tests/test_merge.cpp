@@ -19,6 +19,8 @@
 namespace cefm {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 Vec3 centroid(const TriMesh& m, int32_t f) {
   const Tri& t = m.triangle(f);
   return (m.position(t[0]) + m.position(t[1]) + m.position(t[2])) / 3.0;
@@ -223,6 +225,67 @@ TEST(Merge, AssembledPartsKeepTheirLogConsistent) {
   const HeuristicPart& wide = log.parts[static_cast<size_t>(merged[a_wide_face])];
   EXPECT_EQ(wide.depth, 2);
   EXPECT_GT(wide.convexity, 0.9);
+}
+
+// The granularity that follows the shape (MergeParams::patch_exponent): a boundary's value is
+// its concave fraction times (patch_reference / p)^patch_exponent, p = the boundary's length
+// over the square root of the smaller side's area. Two lathes whose parts meet along a whole
+// 90-degree concave ring (fraction 1): a knob of radius 0.5 and height 2 standing on a
+// cylinder of radius 1 (p = pi / sqrt(2 pi + pi / 4) = 1.18, a protrusion), and a recess of
+// radius 0.5 and depth 0.2 sunk into its top, whose floor disc is the smaller side (p =
+// pi / sqrt(pi / 4) = 2 sqrt(pi) = 3.54, a patch).
+struct Lathed {
+  TriMesh mesh;
+  std::vector<int32_t> labels;  // 1 on the knob or the recess floor, else 0
+  double p = 0.0;               // analytic length over sqrt(area)
+};
+
+Lathed knob(int segments) {
+  Lathed l;
+  l.mesh = lathe({{1.0, 0.0}, {1.0, 2.0}, {0.5, 2.0}, {0.5, 4.0}}, segments, 0.1);
+  l.labels = label_by(l.mesh, [](const Vec3& c) { return c.z() > 2.0 + 1e-9 ? 1 : 0; });
+  l.p = kPi * 0.5 * 2.0 / std::sqrt(2.0 * kPi * 0.5 * 2.0 + kPi * 0.25);
+  return l;
+}
+
+Lathed recess(int segments) {
+  Lathed l;
+  l.mesh = lathe({{1.0, 0.0}, {1.0, 2.0}, {0.5, 2.0}, {0.5, 1.8}}, segments, 0.1);
+  l.labels = label_by(l.mesh, [](const Vec3& c) {
+    return std::abs(c.z() - 1.8) < 1e-9 && std::hypot(c.x(), c.y()) < 0.5 ? 1 : 0;
+  });
+  l.p = 2.0 * std::sqrt(kPi);
+  return l;
+}
+
+Params patch_weighted(double exponent) {
+  Params p = merge_on(MergeParams::Criterion::kConcaveFraction);
+  p.merge.max_concave_fraction = 0.9;  // a full concave ring (1) stays apart unweighted
+  p.merge.patch_exponent = exponent;
+  p.merge.patch_reference = 2.0;
+  return p;
+}
+
+TEST(Merge, PatchesMergeWhereProtrusionsStay) {
+  for (int segments : {32, 96}) {
+    for (const Lathed& l : {knob(segments), recess(segments)}) {
+      const Fixture fx(l.mesh);
+      ASSERT_EQ(count(l.labels), 2);
+      // Unweighted, both boundaries are wholly concave and stay.
+      const MergeResult plain = fx.merge(l.labels, patch_weighted(0.0));
+      EXPECT_EQ(plain.merges, 0) << segments;
+      ASSERT_FALSE(plain.hierarchy.empty());
+      EXPECT_NEAR(plain.hierarchy[0].score, 1.0, 1e-12);
+      // Weighted: the score is the analytic factor, whatever the tessellation (the polygon's
+      // perimeter and area differ from the circle's by under 1% at 32 segments).
+      const MergeResult weighted = fx.merge(l.labels, patch_weighted(0.5));
+      ASSERT_FALSE(weighted.hierarchy.empty());
+      const double expected = std::sqrt(2.0 / l.p);
+      EXPECT_NEAR(weighted.hierarchy[0].score, expected, 0.01 * expected) << segments;
+      // The recess floor (a patch, 0.75) joins; the knob (a protrusion, 1.30) stays.
+      EXPECT_EQ(weighted.merges, l.p > 2.0 ? 1 : 0) << segments << " p " << l.p;
+    }
+  }
 }
 
 TEST(Merge, RejectsMismatchedInput) {

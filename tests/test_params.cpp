@@ -125,6 +125,8 @@ const std::vector<Bound>& bounds() {
       integer("merge.parts", 0, kIntMax),
       integer("merge.min_parts", 0, kIntMax),
       integer("merge.max_parts", 0, kIntMax),
+      real("merge.patch_exponent", 0, 8),
+      real("merge.patch_reference", 0, 1e3, true),
       real("repair.weld_tolerance", 0, 0.01),
       boolean("objects.enabled"),
       real("objects.touch_distance", 0, 0.01),

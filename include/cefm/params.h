@@ -370,6 +370,15 @@ struct MergeParams {
   int parts = 0;
   int min_parts = 0;
   int max_parts = 0;
+  // A granularity that follows the shape (cefm's own): each pair's value is its
+  // boundary_concavity times (patch_reference / p)^patch_exponent, where p is the boundary's
+  // length over the square root of the smaller side's area. A protrusion (a finger, a leg, a
+  // handle: a ring around a long part) has p near 1 to 1.5 and keeps its cut; a patch (a
+  // fold of cloth, a lock of hair, a dimple: a ring around a flat region) has p near
+  // 2 sqrt(pi) = 3.5 and merges sooner. p is the same however finely the surface is meshed.
+  // 0 turns it off.
+  double patch_exponent = 0.0;
+  double patch_reference = 2.0;
 };
 
 struct Params {

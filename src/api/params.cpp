@@ -151,6 +151,8 @@ void visit_params(Params& p, Visitor&& v) {
   v("merge", "parts", p.merge.parts, closed(0, kIntMax));
   v("merge", "min_parts", p.merge.min_parts, closed(0, kIntMax));
   v("merge", "max_parts", p.merge.max_parts, closed(0, kIntMax));
+  v("merge", "patch_exponent", p.merge.patch_exponent, closed(0.0, 8.0));
+  v("merge", "patch_reference", p.merge.patch_reference, above(0.0, 1e3));
   v("objects", "enabled", p.objects.enabled, kBool);
   v("objects", "touch_distance", p.objects.touch_distance, closed(0.0, 0.01));
   v("objects", "min_area_fraction", p.objects.min_area_fraction, closed(0.0, 1.0));

@@ -136,15 +136,14 @@ void greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<i
                   int& default_merges) {
   const MergeParams& mp = params.merge;
   const size_t un = static_cast<size_t>(graph.size());
-  // Faces and areas per part, for the convex-union test.
+  // Faces per part for the convex-union test; areas for it and for pair_value.
   std::vector<std::vector<int32_t>> faces(un);
   std::vector<double> area(un, 0.0);
-  if (mp.require_convex_union) {
-    for (size_t f = 0; f < labels.size(); ++f) {
-      const size_t l = static_cast<size_t>(labels[f]);
-      faces[l].push_back(static_cast<int32_t>(f));
-      area[l] += topo.face_areas[f];
-    }
+  const bool by_shape = mp.patch_exponent > 0.0;
+  for (size_t f = 0; f < labels.size(); ++f) {
+    const size_t l = static_cast<size_t>(labels[f]);
+    if (mp.require_convex_union) faces[l].push_back(static_cast<int32_t>(f));
+    area[l] += topo.face_areas[f];
   }
   const double threshold = threshold_of(mp);
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
@@ -154,7 +153,8 @@ void greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<i
     const auto& near = graph.neighbors(a);
     const auto it = near.find(b);
     if (it == near.end()) return false;
-    *v = boundary_concavity(it->second, mp);
+    *v = pair_value(it->second,
+                    std::min(area[static_cast<size_t>(a)], area[static_cast<size_t>(b)]), mp);
     if (std::isnan(*v)) *v = std::numeric_limits<double>::infinity();
     return true;
   };
@@ -213,11 +213,21 @@ void greedy_merge(const TriMesh& mesh, const Topology& topo, const std::vector<i
     if (mp.require_convex_union) {
       faces[ua].insert(faces[ua].end(), faces[ub].begin(), faces[ub].end());
       std::vector<int32_t>().swap(faces[ub]);
-      area[ua] += area[ub];
     }
+    const double area_before = area[ua];
+    area[ua] += area[ub];
     moved.clear();
     for (const auto& [other, boundary] : graph.neighbors(c.b)) {
       if (other != c.a) moved.push_back(other);
+    }
+    if (by_shape) {
+      // pair_value reads the smaller side's area: a's pairs with a part larger than a was
+      // have a new value; the others (a hub's many small neighbours) keep theirs.
+      for (const auto& [other, boundary] : graph.neighbors(c.a)) {
+        if (other != c.b && area[static_cast<size_t>(other)] > area_before) {
+          moved.push_back(other);
+        }
+      }
     }
     graph.contract(c.a, c.b);
     --parts;
@@ -373,6 +383,15 @@ double boundary_concavity(const MergeBoundary& b, const MergeParams& params) {
       return b.signed_angle / b.length * 180.0 / kPi;
   }
   return 0.0;
+}
+
+double pair_value(const MergeBoundary& b, double smaller_area, const MergeParams& params) {
+  const double concavity = boundary_concavity(b, params);
+  if (!(params.patch_exponent > 0.0) || !(smaller_area > 0.0) || !(b.length > 0.0)) {
+    return concavity;
+  }
+  const double p = b.length / std::sqrt(smaller_area);
+  return concavity * std::pow(params.patch_reference / p, params.patch_exponent);
 }
 
 int merge_cut(const MergeParams& p, int32_t input_parts, int default_merges,

@@ -42,8 +42,13 @@ struct MergeBoundary {
 // concave length fraction, mean LD / mean edge length, or mean signed angle in degrees.
 double boundary_concavity(const MergeBoundary& b, const MergeParams& params);
 
+// What the greedy merge orders and compares with its threshold: boundary_concavity times
+// (patch_reference / p)^patch_exponent, p = b.length / sqrt(smaller_area) (MergeParams), the
+// concavity alone when patch_exponent is 0 or p is not positive.
+double pair_value(const MergeBoundary& b, double smaller_area, const MergeParams& params);
+
 // One step of the hierarchy: the part named b joins the part named a (a < b). A part is named
-// by its smallest input label. `score` is boundary_concavity for kBoundary; for kProximity
+// by its smallest input label. `score` is pair_value for kBoundary; for kProximity
 // it is (gap + min(size_a, size_b)) / the mesh's bounding-box diagonal: gap the smallest
 // distance between a vertex of one part and a vertex of the other (exact below a grid cell,
 // see merge.cpp; else an upper bound), size a part's bounding-box diagonal; small, close
@@ -79,7 +84,7 @@ int merge_cut(const MergeParams& params, int32_t input_parts, int default_merges
 std::vector<int32_t> cut_groups(const std::vector<MergeStep>& hierarchy, int steps,
                                 int32_t num_labels);
 
-// Greedy merge: among adjacent pairs whose boundary_concavity is at most the threshold (and,
+// Greedy merge: among adjacent pairs whose pair_value is at most the threshold (and,
 // with require_convex_union, whose union has C >= ConvexityParams::threshold unless the
 // smaller side is below small_area_fraction of the mesh area), the pair with the smallest
 // value merges first (ties: smaller labels first); boundaries are summed and the choice is
