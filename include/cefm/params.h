@@ -376,8 +376,10 @@ struct MergeParams {
   // handle: a ring around a long part) has p near 1 to 1.5 and keeps its cut; a patch (a
   // fold of cloth, a lock of hair, a dimple: a ring around a flat region) has p near
   // 2 sqrt(pi) = 3.5 and merges sooner. p is the same however finely the surface is meshed.
-  // 0 turns it off.
-  double patch_exponent = 0.0;
+  // 0 turns it off. Five-phase 1-RI, halves A / B, clean: 0 0.1060 / 0.1244; 0.35 (the
+  // default) 0.1007 / 0.1171; 0.5 0.0978 / 0.1155, but from 0.4 up the phase-0 quality gate's
+  // Fish category fails (flat fins read as patches); docs/METHOD.md has every value tried.
+  double patch_exponent = 0.35;
   double patch_reference = 2.0;
 };
 
