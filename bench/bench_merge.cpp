@@ -55,8 +55,8 @@ HubInput hub_input(int cells) {
   return in;
 }
 
-// Args: cells, shape (1: merge.patch_exponent as it defaults, which re-values every pair of
-// a part that grew; 0: off).
+// Args: cells, shape (1: merge.patch_exponent as it defaults, which re-values a grown part's
+// pairs with parts larger than it was; 0: off).
 void BM_MergeHub(benchmark::State& state) {
   const HubInput in = hub_input(static_cast<int>(state.range(0)));
   Params params;
