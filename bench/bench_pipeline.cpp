@@ -4,7 +4,8 @@
 // run (ms) as cefm::segment measures it, and the part count. The mesh is read and repaired
 // outside the timed loop (segment() checks and repairs it again inside, as every caller's
 // run does); the result is checked once (bench_common.h) before timing. BM_SegmentRefine
-// times the method with and without the boundary refinement (RefineParams) in one process.
+// times the method with and without the boundary refinement (RefineParams) in one process, and
+// BM_SegmentNarrowing with and without the cuts at narrowings (NarrowingParams).
 #include "bench/bench_common.h"
 #include <cefm/params.h>
 #include <cefm/segment.h>
@@ -77,10 +78,11 @@ BENCHMARK(BM_Segment)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// The boundary refinement's cost: the whole method on one thread with the default parameters
-// and refine.enabled as the second argument says, both in one process. Args: mesh (as
-// BM_Segment), refine (0 or 1).
-void BM_SegmentRefine(benchmark::State& state) {
+// What one of cefm's own stages costs: the whole method on one thread with the default
+// parameters and the stage on or off as the second argument says (0 or 1), both in one
+// process. `enable` gives the stage's switch in a Params.
+template <typename Switch>
+void time_stage(benchmark::State& state, Switch enable) {
   const BenchMesh& m = mesh_for_arg(state.range(0));
   if (!m.error.empty()) {
     state.SkipWithError(m.error.c_str());
@@ -88,12 +90,27 @@ void BM_SegmentRefine(benchmark::State& state) {
   }
   auto control = thread_limit(1);
   Params params;
-  params.refine.enabled = state.range(1) != 0;
+  enable(params) = state.range(1) != 0;
   time_segment(state, m, params, Stage::kFull);
+}
+
+// The boundary refinement (RefineParams). Args: mesh (as BM_Segment), refine (0 or 1).
+void BM_SegmentRefine(benchmark::State& state) {
+  time_stage(state, [](Params& p) -> bool& { return p.refine.enabled; });
 }
 BENCHMARK(BM_SegmentRefine)
     ->ArgNames({"mesh", "refine"})
     ->ArgsProduct({{10000, 20000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The cuts at narrowings (NarrowingParams). Args: mesh (as BM_Segment), narrowing (0 or 1).
+void BM_SegmentNarrowing(benchmark::State& state) {
+  time_stage(state, [](Params& p) -> bool& { return p.narrowing.enabled; });
+}
+BENCHMARK(BM_SegmentNarrowing)
+    ->ArgNames({"mesh", "narrowing"})
+    ->ArgsProduct({{10000}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

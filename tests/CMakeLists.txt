@@ -57,6 +57,7 @@ cefm_add_test(test_odd_inputs SOURCES test_odd_inputs.cpp LABELS unit
               LIBS nlohmann_json::nlohmann_json)
 cefm_add_test(test_merge SOURCES test_merge.cpp LABELS unit)
 cefm_add_test(test_creases SOURCES test_creases.cpp LABELS unit)
+cefm_add_test(test_narrowing SOURCES test_narrowing.cpp LABELS unit)
 cefm_add_test(test_lod SOURCES test_lod.cpp LABELS unit)
 cefm_add_test(test_objects SOURCES test_objects.cpp LABELS unit)
 cefm_add_test(test_metamorphic SOURCES test_metamorphic.cpp LABELS psb-slow)

@@ -298,6 +298,34 @@ struct RefineParams {
   double min_piece_area_fraction = 0.01;  // smaller parts after the cut join a neighbour
 };
 
+// Cuts at narrowings (cefm's own; not in the paper): a part whose width drops sharply is cut
+// there, a finger's base, a handle, a neck, even where the surface has no concave crease
+// (src/method/narrowing.h). The width is read along the geodesic distance from one end of
+// the part: the length of each level set, its area between two levels over their distance
+// (the coarea formula), so it does not depend on the tessellation. Runs on the parts the
+// final merge's threshold gives; the merge's steps are replayed around the cuts, which a part
+// count asked for below the threshold's undoes first. Every value is a ratio or a fraction
+// of the part or object. Five-phase 1-RI, halves A / B: off 0.1007 / 0.1171; on, with these
+// values, 0.0985 / 0.1141; max_protrusion 2 0.1004 / 0.1148, and its phase-0 Rm fails the
+// quality gate (plates' corners cut); docs/METHOD.md has every value tried.
+struct NarrowingParams {
+  bool enabled = false;
+  // Band width, as a fraction of the part's geodesic extent (its farthest distance from the
+  // end the sweep starts at); never finer than twice the part's mean edge length.
+  double band_fraction = 0.025;
+  // A cut needs the width to grow at least this many times within `window` diameters
+  // (width / pi) of it, on one side at least.
+  double jump = 2.0;
+  double window = 1.0;
+  // A side that does not widen must be a protrusion: the cut's width over the square root of
+  // that side's area (the final merge's p) at most this. A cap (p = 2 sqrt(pi)) is none.
+  double max_protrusion = 1.5;
+  // Each side of a cut holds at least this fraction of the object's area.
+  double min_area_fraction = 0.02;
+  // At most this many cuts per part the threshold gives.
+  int max_cuts = 8;
+};
+
 // A final merge of adjacent parts whose shared boundary is not a concave crease (cefm's own;
 // not in the paper: the minima rule of Hoffman and Richards 1984, parts meet along concave
 // creases). Pairs merge greedily, the least concave boundary first (src/method/merge.h). Every
@@ -396,6 +424,7 @@ struct Params {
   CreaseParams crease;
   RefineParams refine;
   MergeParams merge;
+  NarrowingParams narrowing;
   RepairParams repair;
   ObjectParams objects;
   LodParams lod;

@@ -153,6 +153,13 @@ void visit_params(Params& p, Visitor&& v) {
   v("merge", "max_parts", p.merge.max_parts, closed(0, kIntMax));
   v("merge", "patch_exponent", p.merge.patch_exponent, closed(0.0, 8.0));
   v("merge", "patch_reference", p.merge.patch_reference, above(0.0, 1e3));
+  v("narrowing", "enabled", p.narrowing.enabled, kBool);
+  v("narrowing", "band_fraction", p.narrowing.band_fraction, above(0.0, 0.5));
+  v("narrowing", "jump", p.narrowing.jump, closed(1.0, 1e3));
+  v("narrowing", "window", p.narrowing.window, above(0.0, 100.0));
+  v("narrowing", "max_protrusion", p.narrowing.max_protrusion, above(0.0, 1e3));
+  v("narrowing", "min_area_fraction", p.narrowing.min_area_fraction, closed(0.0, 0.5));
+  v("narrowing", "max_cuts", p.narrowing.max_cuts, closed(0, 1000));
   v("objects", "enabled", p.objects.enabled, kBool);
   v("objects", "touch_distance", p.objects.touch_distance, closed(0.0, 0.01));
   v("objects", "min_area_fraction", p.objects.min_area_fraction, closed(0.0, 1.0));

@@ -460,6 +460,112 @@ BoundaryMerges boundary_merges(const TriMesh& mesh, const Topology& topo, const 
   return out;
 }
 
+BoundaryMerges replay_merges(const BoundaryMerges& before, const std::vector<int32_t>& old_of,
+                             const std::vector<int32_t>& piece_of,
+                             const std::vector<double>& piece_score,
+                             const std::vector<double>& piece_area) {
+  const int32_t n = static_cast<int32_t>(old_of.size());
+  const int32_t pieces = static_cast<int32_t>(piece_area.size());
+  if (piece_of.size() != old_of.size() || piece_score.size() != piece_area.size()) {
+    throw std::invalid_argument("replay_merges: one piece and one old label per label");
+  }
+  for (int32_t l = 0; l < n; ++l) {
+    if (old_of[static_cast<size_t>(l)] < 0 || old_of[static_cast<size_t>(l)] >= before.labels ||
+        piece_of[static_cast<size_t>(l)] < 0 || piece_of[static_cast<size_t>(l)] >= pieces) {
+      throw std::invalid_argument("replay_merges: an old label or a piece is out of range");
+    }
+  }
+  for (const MergeStep& s : before.steps) {
+    if (s.a < 0 || s.b <= s.a || s.b >= before.labels) {
+      throw std::invalid_argument("replay_merges: a step names a part that does not exist");
+    }
+  }
+  // Clusters of new labels, each named by its smallest label; old parts likewise.
+  std::vector<int32_t> up(static_cast<size_t>(n)), old_up(static_cast<size_t>(before.labels));
+  std::iota(up.begin(), up.end(), 0);
+  std::iota(old_up.begin(), old_up.end(), 0);
+  auto find = [](std::vector<int32_t>& parent, int32_t x) {
+    while (parent[static_cast<size_t>(x)] != x) {
+      parent[static_cast<size_t>(x)] = parent[static_cast<size_t>(parent[static_cast<size_t>(x)])];
+      x = parent[static_cast<size_t>(x)];
+    }
+    return x;
+  };
+  BoundaryMerges out;
+  out.labels = n;
+  out.input_parts = n;
+  int32_t parts = n;
+  auto join = [&](int32_t x, int32_t y, double score) {
+    x = find(up, x);
+    y = find(up, y);
+    if (x == y) return;
+    if (y < x) std::swap(x, y);
+    up[static_cast<size_t>(y)] = x;
+    out.steps.push_back({x, y, score, MergeStep::Kind::kBoundary, --parts});
+  };
+  // Per old part (by its name), a label of it in each piece it reaches.
+  std::vector<std::map<int32_t, int32_t>> reach(static_cast<size_t>(before.labels));
+  for (int32_t l = 0; l < n; ++l) {
+    reach[static_cast<size_t>(old_of[static_cast<size_t>(l)])].emplace(
+        piece_of[static_cast<size_t>(l)], l);
+  }
+  // Each default part's pieces rejoin its largest one, the least kept apart first.
+  auto rejoin = [&] {
+    out.default_merges = static_cast<int>(out.steps.size());
+    struct Rejoin {
+      int32_t piece, label, into;
+    };
+    std::vector<Rejoin> order;
+    for (const std::map<int32_t, int32_t>& r : reach) {
+      if (r.size() < 2) continue;
+      auto largest = r.begin();
+      for (auto it = r.begin(); it != r.end(); ++it) {
+        if (piece_area[static_cast<size_t>(it->first)] >
+            piece_area[static_cast<size_t>(largest->first)]) {
+          largest = it;
+        }
+      }
+      for (const auto& [piece, l] : r) {
+        if (piece != largest->first) order.push_back({piece, l, largest->second});
+      }
+    }
+    std::stable_sort(order.begin(), order.end(), [&](const Rejoin& x, const Rejoin& y) {
+      return piece_score[static_cast<size_t>(x.piece)] < piece_score[static_cast<size_t>(y.piece)];
+    });
+    for (const Rejoin& r : order) join(r.into, r.label, piece_score[static_cast<size_t>(r.piece)]);
+  };
+  const size_t defaults =
+      std::min(before.steps.size(), static_cast<size_t>(std::max(0, before.default_merges)));
+  for (size_t i = 0; i < before.steps.size(); ++i) {
+    if (i == defaults) rejoin();
+    const MergeStep& s = before.steps[i];
+    const int32_t a = find(old_up, s.a), b = find(old_up, s.b);
+    if (a == b) continue;
+    std::map<int32_t, int32_t>& ra = reach[static_cast<size_t>(std::min(a, b))];
+    std::map<int32_t, int32_t>& rb = reach[static_cast<size_t>(std::max(a, b))];
+    if (ra.empty() || rb.empty()) {
+      ra.insert(rb.begin(), rb.end());
+    } else if (i < defaults) {
+      for (const auto& [piece, l] : rb) {
+        const auto it = ra.find(piece);
+        if (it == ra.end()) {
+          ra.emplace(piece, l);
+        } else {
+          join(it->second, l, s.score);
+        }
+      }
+    } else {
+      // After the rejoins every old part is one cluster.
+      join(ra.begin()->second, rb.begin()->second, s.score);
+      for (const auto& [piece, l] : rb) ra.emplace(piece, l);
+    }
+    rb.clear();
+    old_up[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
+  }
+  if (defaults == before.steps.size()) rejoin();
+  return out;
+}
+
 MergeResult finish_merge(const TriMesh& mesh, const Topology& topo,
                          const std::vector<int32_t>& labels, const BoundaryMerges& boundary,
                          const Params& params, const std::function<void()>& interrupt) {

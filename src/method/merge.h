@@ -106,6 +106,18 @@ BoundaryMerges boundary_merges(const TriMesh& mesh, const Topology& topo, const 
                                const std::vector<int32_t>& labels,
                                const std::vector<double>& local_depth, const Params& params,
                                const std::function<void()>& interrupt = {});
+// The same steps after cuts through the parts of their default answer (NarrowingParams): new
+// label l (0..old_of.size()-1) holds faces of old label old_of[l] that lie in piece
+// piece_of[l], the pieces of different default parts being different. The default steps are
+// replayed piece by piece (a step that joined two old parts joins their labels in each piece
+// both reach), so the default answer is the old one with the cuts; then each default part's
+// pieces rejoin its largest piece, in order of piece_score (of pieces 0..piece_area.size()-1,
+// the smallest first), then the remaining steps follow, each joining the two parts it joined
+// before. Throws std::invalid_argument when a label, piece or step is out of range.
+BoundaryMerges replay_merges(const BoundaryMerges& before, const std::vector<int32_t>& old_of,
+                             const std::vector<int32_t>& piece_of,
+                             const std::vector<double>& piece_score,
+                             const std::vector<double>& piece_area);
 // ... and then, after those steps (which may come from several meshes' halves, renamed into
 // `labels`' numbering), the merges by proximity down to one part, the cut MergeParams asks
 // for, the numbering and the unions' convexity. Throws std::invalid_argument when the labels

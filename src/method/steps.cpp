@@ -17,6 +17,7 @@
 #include "method/cut_energy.h"
 #include "method/gmm.h"
 #include "method/local_depth.h"
+#include "method/narrowing.h"
 #include "method/objects.h"
 #include "method/parts.h"
 #include "method/refine.h"
@@ -644,6 +645,70 @@ void part_done(MeshState& s, ObjectState& o) {
   check_cancel(s);
 }
 
+namespace {
+
+constexpr double kRightAngle = 0.5 * 3.14159265358979323846;
+
+// NarrowingParams: the parts the threshold's merges give are cut where they narrow, the
+// labels before the merge with them (one per old label and piece), and the merge's steps are
+// replayed around the cuts (replay_merges): the threshold's answer is the old one with the
+// cuts, and a part count below it undoes the cuts first, the least held first.
+void cut_narrowings(MeshState& s, ObjectState& o, HeuristicLog& log) {
+  check_cancel(s);
+  const std::vector<int32_t> name =
+      cut_groups(o.boundary.steps, o.boundary.default_merges, o.boundary.labels);
+  std::vector<int32_t> merged(o.labels.size());
+  for (size_t f = 0; f < merged.size(); ++f) {
+    merged[f] = name[static_cast<size_t>(o.labels[f])];
+  }
+  const NarrowingCuts cuts = cut_at_narrowings(*o.mesh, *o.topo, merged, o.reading.narrowing,
+                                               o.topo->total_area, [&s] { check_cancel(s); });
+  if (cuts.cuts == 0) return;
+  // The labels before the merge, cut with the parts: one per old label and piece.
+  std::map<std::pair<int32_t, int32_t>, int32_t> number;
+  std::vector<int32_t> old_of, piece_of;
+  for (size_t f = 0; f < merged.size(); ++f) {
+    const auto key = std::make_pair(o.labels[f], cuts.labels[f]);
+    const auto [it, added] = number.emplace(key, static_cast<int32_t>(number.size()));
+    if (added) {
+      old_of.push_back(key.first);
+      piece_of.push_back(key.second);
+    }
+    o.labels[f] = it->second;
+  }
+  log.parts = cut_part_records(*o.topo, o.labels, log.parts);
+  // How strongly each piece is held apart from the rest of its part: the final merge's value
+  // of its cut as a boundary wholly concave, at a right angle.
+  const size_t pieces = static_cast<size_t>(cuts.num_labels);
+  std::vector<double> area(pieces, 0.0), part_area(name.size(), 0.0);
+  std::vector<int32_t> part_of(pieces, 0);
+  for (size_t f = 0; f < merged.size(); ++f) {
+    area[static_cast<size_t>(cuts.labels[f])] += o.topo->face_areas[f];
+    part_area[static_cast<size_t>(merged[f])] += o.topo->face_areas[f];
+    part_of[static_cast<size_t>(cuts.labels[f])] = merged[f];
+  }
+  std::vector<MergeBoundary> ring(pieces);
+  for (size_t e = 0; e < cuts.cut_edges.size(); ++e) {
+    if (!cuts.cut_edges[e]) continue;
+    const double len = o.topo->edge_lengths[e];
+    for (int32_t f : o.topo->edge_faces[e]) {
+      MergeBoundary& b = ring[static_cast<size_t>(cuts.labels[static_cast<size_t>(f)])];
+      b.length += len;
+      b.concave_length += len;
+      b.signed_angle += len * kRightAngle;
+      b.edges += 1;
+    }
+  }
+  std::vector<double> score(pieces, 0.0);
+  for (size_t k = 0; k < pieces; ++k) {
+    const double rest = part_area[static_cast<size_t>(part_of[k])] - area[k];
+    score[k] = pair_value(ring[k], std::min(area[k], rest), o.reading.merge);
+  }
+  o.boundary = replay_merges(o.boundary, old_of, piece_of, score, area);
+}
+
+}  // namespace
+
 void object_merge(MeshState& s, ObjectState& o) {
   check_cancel(s);
   if (!full(s)) {
@@ -670,14 +735,15 @@ void object_merge(MeshState& s, ObjectState& o) {
     o.labels = refine_boundaries(*o.mesh, *o.topo, o.surface.edges, o.labels, reading.refine);
     log.parts = cut_part_records(*o.topo, o.labels, log.parts);
   }
-  o.records = std::move(log.parts);
-  o.boundary.labels = static_cast<int32_t>(o.records.size());
+  o.boundary.labels = static_cast<int32_t>(log.parts.size());
   o.boundary.input_parts = o.boundary.labels;
   if (s.params.merge.enabled) {
     check_cancel(s);
     o.boundary = boundary_merges(*o.mesh, *o.topo, o.surface.edges, o.labels, o.local_depth,
                                  reading, [&s] { check_cancel(s); });
+    if (s.params.narrowing.enabled) cut_narrowings(s, o, log);
   }
+  o.records = std::move(log.parts);
   if (!o.stand_in.empty()) carry_back(s, o);
   o.counts.generations = log.generations;
   o.counts.splits_tried = log.splits_tried;
