@@ -307,9 +307,9 @@ struct RefineParams {
 // count asked for below the threshold's undoes first. Every value is a ratio or a fraction
 // of the part or object. Five-phase 1-RI, halves A / B: off 0.1007 / 0.1171; on, with these
 // values, 0.0985 / 0.1141; max_protrusion 2 0.1004 / 0.1148, and its phase-0 Rm fails the
-// quality gate (plates' corners cut); docs/METHOD.md has every value tried.
+// quality gate (stubby pieces cut); docs/METHOD.md has every value tried.
 struct NarrowingParams {
-  bool enabled = false;
+  bool enabled = true;
   // Band width, as a fraction of the part's geodesic extent (its farthest distance from the
   // end the sweep starts at); never finer than twice the part's mean edge length.
   double band_fraction = 0.025;
