@@ -1,4 +1,6 @@
 #include "core/tri_mesh.h"
+
+#include "core/disjoint_sets.h"
 #include "core/sort_sides.h"
 
 #include <algorithm>
@@ -18,20 +20,6 @@ uint64_t edge_key(int32_t a, int32_t b) {
 
 bool repeated_index(const Tri& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; }
 
-// Union-find over integers, path halving.
-struct DisjointSets {
-  std::vector<int32_t> parent;
-  explicit DisjointSets(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int32_t find(int32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int32_t a, int32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // One entry per (face, side): the undirected edge key and the corner index 3f + i of the
 // side's first vertex. Faces with a repeated index contribute nothing.

@@ -13,6 +13,7 @@
 #include <tuple>
 #include <utility>
 
+#include "core/disjoint_sets.h"
 #include "core/gaps.h"
 #include "core/parallel.h"
 #include "core/region_graph.h"
@@ -481,27 +482,17 @@ BoundaryMerges replay_merges(const BoundaryMerges& before, const std::vector<int
     }
   }
   // Clusters of new labels, each named by its smallest label; old parts likewise.
-  std::vector<int32_t> up(static_cast<size_t>(n)), old_up(static_cast<size_t>(before.labels));
-  std::iota(up.begin(), up.end(), 0);
-  std::iota(old_up.begin(), old_up.end(), 0);
-  auto find = [](std::vector<int32_t>& parent, int32_t x) {
-    while (parent[static_cast<size_t>(x)] != x) {
-      parent[static_cast<size_t>(x)] = parent[static_cast<size_t>(parent[static_cast<size_t>(x)])];
-      x = parent[static_cast<size_t>(x)];
-    }
-    return x;
-  };
+  DisjointSets up(static_cast<size_t>(n)), old_up(static_cast<size_t>(before.labels));
   BoundaryMerges out;
   out.labels = n;
   out.input_parts = n;
   int32_t parts = n;
   auto join = [&](int32_t x, int32_t y, double score) {
-    x = find(up, x);
-    y = find(up, y);
-    if (x == y) return;
-    if (y < x) std::swap(x, y);
-    up[static_cast<size_t>(y)] = x;
-    out.steps.push_back({x, y, score, MergeStep::Kind::kBoundary, --parts});
+    x = up.find(x);
+    y = up.find(y);
+    if (!up.unite(x, y)) return;
+    out.steps.push_back(
+        {std::min(x, y), std::max(x, y), score, MergeStep::Kind::kBoundary, --parts});
   };
   // Per old part (by its name), a label of it in each piece it reaches.
   std::vector<std::map<int32_t, int32_t>> reach(static_cast<size_t>(before.labels));
@@ -539,7 +530,7 @@ BoundaryMerges replay_merges(const BoundaryMerges& before, const std::vector<int
   for (size_t i = 0; i < before.steps.size(); ++i) {
     if (i == defaults) rejoin();
     const MergeStep& s = before.steps[i];
-    const int32_t a = find(old_up, s.a), b = find(old_up, s.b);
+    const int32_t a = old_up.find(s.a), b = old_up.find(s.b);
     if (a == b) continue;
     std::map<int32_t, int32_t>& ra = reach[static_cast<size_t>(std::min(a, b))];
     std::map<int32_t, int32_t>& rb = reach[static_cast<size_t>(std::max(a, b))];
@@ -560,7 +551,7 @@ BoundaryMerges replay_merges(const BoundaryMerges& before, const std::vector<int
       for (const auto& [piece, l] : rb) ra.emplace(piece, l);
     }
     rb.clear();
-    old_up[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
+    old_up.unite(a, b);
   }
   if (defaults == before.steps.size()) rejoin();
   return out;

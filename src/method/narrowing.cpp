@@ -9,20 +9,21 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "core/disjoint_sets.h"
 #include "geometry/fast_marching.h"
+#include "method/parts.h"
 
 namespace cefm {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// One connected piece of a band: its band, area and the pieces of the next bands it touches
-// (outwards) and of the previous ones (inwards).
+// One connected piece of a band: its band, area and the sections of other bands it touches.
 struct Section {
   int32_t band = 0;
-  double area = 0.0;    // of its faces
-  double length = 0.0;  // of the level sets through it: its width
-  std::vector<int32_t> out, in;
+  double area = 0.0;             // of its faces
+  double length = 0.0;           // of the level sets through it: its width
+  std::vector<int32_t> touches;  // ascending
 };
 
 struct Cut {
@@ -30,14 +31,6 @@ struct Cut {
   std::vector<int32_t> at;   // faces of the section cut at, ascending
   int32_t branch_tip = -1;   // with no cut: the end of a protrusion on the far side, if any
 };
-
-int32_t find_root(std::vector<int32_t>& parent, int32_t x) {
-  while (parent[static_cast<size_t>(x)] != x) {
-    parent[static_cast<size_t>(x)] = parent[static_cast<size_t>(parent[static_cast<size_t>(x)])];
-    x = parent[static_cast<size_t>(x)];
-  }
-  return x;
-}
 
 void sort_unique(std::vector<int32_t>& v) {
   std::sort(v.begin(), v.end());
@@ -89,13 +82,6 @@ class Reader {
     sections(faces, local);
     const std::vector<Section>& s = sections_;
     const size_t n = s.size();
-    // Sections next to each other, whichever way.
-    std::vector<std::vector<int32_t>> adj(n);
-    for (size_t i = 0; i < n; ++i) {
-      adj[i] = s[i].out;
-      adj[i].insert(adj[i].end(), s[i].in.begin(), s[i].in.end());
-      sort_unique(adj[i]);
-    }
     // The section the sweep starts in: the near side is the one that holds it.
     int32_t start = 0;
     for (size_t i = 1; i < faces.size(); ++i) {
@@ -112,7 +98,7 @@ class Reader {
       side[static_cast<size_t>(c)] = -2;
       int32_t sides = 0;
       side_area[0] = side_area[1] = 0.0;
-      for (int32_t x0 : adj[static_cast<size_t>(c)]) {
+      for (int32_t x0 : s[static_cast<size_t>(c)].touches) {
         if (side[static_cast<size_t>(x0)] != -1) continue;
         if (sides == 2) return {sides, false};
         side[static_cast<size_t>(x0)] = sides;
@@ -121,7 +107,7 @@ class Reader {
           const int32_t x = stack.back();
           stack.pop_back();
           side_area[sides] += s[static_cast<size_t>(x)].area;
-          for (int32_t y : adj[static_cast<size_t>(x)]) {
+          for (int32_t y : s[static_cast<size_t>(x)].touches) {
             if (side[static_cast<size_t>(y)] == -1) {
               side[static_cast<size_t>(y)] = sides;
               stack.push_back(y);
@@ -175,7 +161,7 @@ class Reader {
           if (sx.length >= wide) onset = std::min(onset, steps);
         }
         if (steps == reach) continue;
-        for (int32_t y : adj[static_cast<size_t>(x)]) {
+        for (int32_t y : s[static_cast<size_t>(x)].touches) {
           if (seen[static_cast<size_t>(y)] < 0) {
             seen[static_cast<size_t>(y)] = steps + 1;
             queue.push_back(y);
@@ -316,8 +302,7 @@ class Reader {
     for (size_t i = 0; i < n; ++i) {
       band[i] = std::min(bands_ - 1, static_cast<int32_t>(face_t_[i] / h_));
     }
-    std::vector<int32_t> parent(n);
-    std::iota(parent.begin(), parent.end(), 0);
+    DisjointSets same(n);
     // Faces of a band that share a vertex are one section (a level set crosses rows of faces
     // in a staircase, whose faces of one band may meet at corners only). Each vertex of the
     // piece is visited once, with its faces in the piece: linear in the piece's size even
@@ -351,18 +336,17 @@ class Reader {
           first.emplace_back(b, j);
           return;
         }
-        const int32_t r = find_root(parent, it->second), q = find_root(parent, j);
-        if (r != q) parent[static_cast<size_t>(std::max(r, q))] = std::min(r, q);
+        same.unite(it->second, j);
       });
     }
     sections_.clear();
     section_of_.assign(n, -1);
     std::vector<int32_t> id(n, -1);
     for (size_t i = 0; i < n; ++i) {
-      const int32_t r = find_root(parent, static_cast<int32_t>(i));
+      const int32_t r = same.find(static_cast<int32_t>(i));
       if (id[static_cast<size_t>(r)] < 0) {
         id[static_cast<size_t>(r)] = static_cast<int32_t>(sections_.size());
-        sections_.push_back({band[i], 0.0, 0.0, {}, {}});
+        sections_.push_back({band[i], 0.0, 0.0, {}});
       }
       section_of_[i] = id[static_cast<size_t>(r)];
     }
@@ -394,7 +378,7 @@ class Reader {
         if (to >= 0) sections_[static_cast<size_t>(to)].length += part / extent(b);
       }
     }
-    // Sections that meet at a vertex are linked, from the lower band to the higher.
+    // Sections of different bands that meet at a vertex touch.
     std::vector<int32_t> met;
     for (int32_t v : vertices_) {
       met.clear();
@@ -402,20 +386,15 @@ class Reader {
       sort_unique(met);
       for (size_t x = 0; x < met.size(); ++x) {
         for (size_t y = x + 1; y < met.size(); ++y) {
-          int32_t a = met[x], b = met[y];
-          if (sections_[static_cast<size_t>(a)].band == sections_[static_cast<size_t>(b)].band)
-            continue;
-          if (sections_[static_cast<size_t>(a)].band > sections_[static_cast<size_t>(b)].band)
-            std::swap(a, b);
-          sections_[static_cast<size_t>(a)].out.push_back(b);
-          sections_[static_cast<size_t>(b)].in.push_back(a);
+          Section& a = sections_[static_cast<size_t>(met[x])];
+          Section& b = sections_[static_cast<size_t>(met[y])];
+          if (a.band == b.band) continue;
+          a.touches.push_back(met[y]);
+          b.touches.push_back(met[x]);
         }
       }
     }
-    for (Section& s : sections_) {
-      sort_unique(s.out);
-      sort_unique(s.in);
-    }
+    for (Section& s : sections_) sort_unique(s.touches);
   }
 
   const TriMesh& mesh_;
@@ -459,29 +438,11 @@ NarrowingCuts cut_at_narrowings(const TriMesh& mesh, const Topology& topo,
   };
   std::deque<Piece> queue;
   {
-    std::vector<uint8_t> seen(nf, 0);
-    std::vector<int32_t> stack;
-    for (size_t f0 = 0; f0 < nf; ++f0) {
-      if (seen[f0]) continue;
-      Piece p;
-      p.origin = queue.size();
-      p.key = labels[f0];
-      seen[f0] = 1;
-      stack.assign(1, static_cast<int32_t>(f0));
-      while (!stack.empty()) {
-        const int32_t f = stack.back();
-        stack.pop_back();
-        p.faces.push_back(f);
-        for (int32_t g : topo.face_neighbors[static_cast<size_t>(f)]) {
-          if (g >= 0 && !seen[static_cast<size_t>(g)] &&
-              labels[static_cast<size_t>(g)] == labels[static_cast<size_t>(f)]) {
-            seen[static_cast<size_t>(g)] = 1;
-            stack.push_back(g);
-          }
-        }
-      }
-      std::sort(p.faces.begin(), p.faces.end());
-      queue.push_back(std::move(p));
+    const std::vector<int32_t> piece = connected_parts(topo, labels);  // by smallest face
+    for (size_t f = 0; f < nf; ++f) {
+      const size_t k = static_cast<size_t>(piece[f]);
+      if (k == queue.size()) queue.push_back({{}, k, labels[f]});
+      queue[k].faces.push_back(static_cast<int32_t>(f));
     }
   }
   std::vector<int> budget(queue.size(), params.enabled ? params.max_cuts : 0);

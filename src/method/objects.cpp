@@ -11,6 +11,7 @@
 #include <tuple>
 #include <utility>
 
+#include "core/disjoint_sets.h"
 #include "core/gaps.h"
 #include "core/parallel.h"
 
@@ -29,25 +30,6 @@ constexpr size_t kMaxCrossings = 1 << 16;
 // Faces of an open component whose rays vote on its side, and rays per side of each.
 constexpr size_t kVotingFaces = 64;
 constexpr int kRaysPerSide = 7;
-
-struct UnionFind {
-  std::vector<int32_t> parent;
-  explicit UnionFind(int32_t n) : parent(static_cast<size_t>(n)) {
-    std::iota(parent.begin(), parent.end(), 0);
-  }
-  int32_t find(int32_t x) {
-    while (parent[static_cast<size_t>(x)] != x) {
-      parent[static_cast<size_t>(x)] = parent[static_cast<size_t>(parent[static_cast<size_t>(x)])];
-      x = parent[static_cast<size_t>(x)];
-    }
-    return x;
-  }
-  void unite(int32_t a, int32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
-  }
-};
 
 // Whether every edge of the component's faces is shared by exactly two faces.
 bool is_closed(const Topology& topo, const std::vector<int32_t>& faces) {
@@ -176,7 +158,7 @@ double outward_vote(const TriMesh& mesh, const Topology& topo, const std::vector
 // Components that touch: sharing a vertex, or with vertices within `tolerance` of each other
 // (a grid of that cell size), or an edge of one passing through a face of another.
 void unite_touching(const TriMesh& mesh, const Topology& topo, const Components& c,
-                    const RayCaster& caster, double tolerance, UnionFind& groups) {
+                    const RayCaster& caster, double tolerance, DisjointSets& groups) {
   const size_t nv = static_cast<size_t>(mesh.num_vertices());
   std::vector<int32_t> owner(nv, -1);
   for (int32_t k = 0; k < c.count; ++k) {
@@ -406,7 +388,7 @@ Objects find_objects(const TriMesh& mesh, const Topology& topo, const Components
   }
   if (caster == nullptr)
     throw std::invalid_argument("find_objects: several components need a caster");
-  UnionFind groups(c.count);
+  DisjointSets groups(static_cast<size_t>(c.count));
   unite_touching(mesh, topo, c, *caster, params.touch_distance * mesh.check().bbox.diagonal(),
                  groups);
   for (int32_t k = 0; k < c.count; ++k) {
