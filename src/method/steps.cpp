@@ -9,6 +9,7 @@
 #include <numeric>
 #include <utility>
 
+#include "core/disjoint_sets.h"
 #include "core/labels.h"
 #include "core/parallel.h"
 #include "geometry/graph_cut.h"
@@ -459,18 +460,13 @@ void carry_back(const MeshState& s, ObjectState& o) {
     r.area += s.topo.face_areas[static_cast<size_t>(o.faces[i])];
   }
   // The steps again, each joining the groups of its two labels under the smaller name.
-  std::vector<int32_t> group(m);
-  std::iota(group.begin(), group.end(), 0);
-  auto find = [&group](int32_t x) {
-    while (group[static_cast<size_t>(x)] != x) x = group[static_cast<size_t>(x)] = group[static_cast<size_t>(group[static_cast<size_t>(x)])];
-    return x;
-  };
+  DisjointSets group(m);
   for (MergeStep& step : o.boundary.steps) {
-    const int32_t a = find(renamed[static_cast<size_t>(step.a)]);
-    const int32_t b = find(renamed[static_cast<size_t>(step.b)]);
+    const int32_t a = group.find(renamed[static_cast<size_t>(step.a)]);
+    const int32_t b = group.find(renamed[static_cast<size_t>(step.b)]);
     step.a = std::min(a, b);
     step.b = std::max(a, b);
-    group[static_cast<size_t>(step.b)] = step.a;
+    group.unite(a, b);
   }
   o.records = std::move(records);
   o.labels = std::move(labels);
