@@ -1,9 +1,11 @@
 // Cuts at narrowings (method/narrowing.h) on shapes whose parts are known from their
 // construction: a capsule with a thin neck (two halves), a dumbbell (two balls and the bar
 // between them), a hand of square fingers on a flat palm (palm, four fingers, thumb), each at
-// two resolutions; and shapes with no narrowing (a capsule, a sphere, a cone, a torus), which
-// stay whole. Which face belongs to which part comes from its position alone; faces within
-// a short distance of a junction may go either way and are not asked about.
+// two resolutions; a flat fin on a round body, cut by its bulk (width times thickness); and
+// shapes with no narrowing (a capsule, a sphere, a cone, a torus), which stay whole, with
+// and without their thickness. Which face belongs to which part comes from its position
+// alone; faces within a short distance of a junction may go either way and are not asked
+// about.
 #include <cefm/cefm.h>
 #include <gtest/gtest.h>
 
@@ -209,6 +211,77 @@ TEST_P(AtResolution, ShapesWithoutNarrowingStayWhole) {
     EXPECT_EQ(cuts.num_labels, 1) << "shape " << i;
     EXPECT_EQ(cuts.cuts, 0) << "shape " << i;
   }
+}
+
+// Given their thickness (the diameter of the cross-section at the face's height, which a
+// round part's SDF reads), the same shapes still stay whole: a round part's bulk grows as its
+// width squared, and the protrusion test keeps the poles and the cone's tip.
+TEST_P(AtResolution, RoundShapesStayWholeWithTheirThickness) {
+  const int k = GetParam();
+  auto clamp = [](double x) { return std::sqrt(std::max(0.0, x)); };
+  struct Shape {
+    TriMesh mesh;
+    std::function<double(const Vec3&)> radius;  // of the cross-section at the centroid
+  };
+  std::vector<P> cone{{1.0, 0.0}, {0.0, 4.0}};
+  const std::vector<Shape> shapes{
+      {lathe(capsule_profile(1.0), 32 * k, 0.12 / k),
+       [&](const Vec3& c) {
+         return c.z() < 1.0   ? clamp(1.0 - (1.0 - c.z()) * (1.0 - c.z()))
+                : c.z() > 5.0 ? clamp(1.0 - (c.z() - 5.0) * (c.z() - 5.0))
+                              : 1.0;
+       }},
+      {icosphere(2 + k), [&](const Vec3& c) { return clamp(1.0 - c.z() * c.z()); }},
+      {lathe(cone, 32 * k, 0.1 / k), [](const Vec3& c) { return 1.0 - c.z() / 4.0; }},
+      {torus(2.0, 0.5, 32 * k, 12 * k), [](const Vec3&) { return 0.5; }},
+  };
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    const TriMesh& m = shapes[i].mesh;
+    const Topology topo = build_topology(m);
+    std::vector<double> thickness(static_cast<size_t>(m.num_faces()));
+    for (int32_t f = 0; f < m.num_faces(); ++f) {
+      thickness[static_cast<size_t>(f)] = 2.0 * shapes[i].radius(topo.face_centroids[f]);
+    }
+    const NarrowingCuts cuts =
+        cut_at_narrowings(m, topo, std::vector<int32_t>(m.num_faces(), 0), on(), 0.0, thickness);
+    EXPECT_EQ(cuts.num_labels, 1) << "shape " << i;
+    EXPECT_EQ(cuts.cuts, 0) << "shape " << i;
+  }
+}
+
+// A body (x in [0, 12), a 4 x 4 cross-section, thickness 4) ending in a flat fin (x in
+// [12, 28), 6 wide across the body's 4, 1 thick). The fin's level sets are almost as long as
+// the body's (14 against 16): widths alone see no narrowing. Its bulk is 14 against the
+// body's 64: the fin is cut off near its root, and only with the thickness.
+TEST_P(AtResolution, FlatFinIsCutByItsBulk) {
+  std::set<std::array<int, 3>> cells;
+  for (int x = 0; x < 28; ++x) {
+    for (int y = -1; y < 5; ++y) {
+      for (int z = 0; z < 4; ++z) {
+        const bool body = x < 12 && y >= 0 && y < 4;
+        const bool fin = x >= 12 && z == 1;
+        if (body || fin) cells.insert({x, y, z});
+      }
+    }
+  }
+  const TriMesh mesh = voxels(cells, GetParam());
+  const Topology topo = build_topology(mesh);
+  std::vector<double> thickness(static_cast<size_t>(mesh.num_faces()));
+  for (int32_t f = 0; f < mesh.num_faces(); ++f) {
+    thickness[static_cast<size_t>(f)] = topo.face_centroids[f].x() <= 12.0 ? 4.0 : 1.0;
+  }
+  const std::vector<int32_t> one(static_cast<size_t>(mesh.num_faces()), 0);
+  const NarrowingCuts cuts = cut_at_narrowings(mesh, topo, one, on(), 0.0, thickness);
+  // The cut may sit within two fin thicknesses of the root.
+  expect_regions(mesh, cuts, 2, [](const Vec3& c) {
+    return c.x() < 11.0 ? 0 : c.x() > 14.0 ? 1 : -1;
+  });
+  EXPECT_EQ(cut_at_narrowings(mesh, topo, one, on()).cuts, 0);  // widths alone
+  NarrowingParams widths = on();
+  widths.thickness_jump = 0.0;
+  EXPECT_EQ(cut_at_narrowings(mesh, topo, one, widths, 0.0, thickness).cuts, 0);
+  EXPECT_THROW(cut_at_narrowings(mesh, topo, one, on(), 0.0, std::vector<double>(3, 1.0)),
+               std::invalid_argument);
 }
 
 // The cut edges are exactly the edges between faces the cut put in different parts, and a

@@ -131,6 +131,8 @@ const std::vector<Bound>& bounds() {
       real("narrowing.band_fraction", 0, 0.5, true),
       real("narrowing.jump", 1, 1e3),
       real("narrowing.window", 0, 100, true),
+      real("narrowing.thickness_jump", 0, 1e3),
+      real("narrowing.flat_section", 0, 1e3),
       real("narrowing.max_protrusion", 0, 1e3, true),
       real("narrowing.min_area_fraction", 0, 0.5),
       integer("narrowing.max_cuts", 0, 1000),

@@ -317,6 +317,16 @@ struct NarrowingParams {
   // (width / pi) of it, on one side at least.
   double jump = 2.0;
   double window = 1.0;
+  // ... or, where the section is flat (its thickness, the SDF, below flat_section times
+  // width / pi: 0.5 is an ellipse three times as wide as thick, 1 a round section), its bulk,
+  // width times thickness (a cross-section's area, up to a constant), grows at least
+  // thickness_jump times within the same reach (0: widths only). A flat fin's level sets are
+  // about as long as those of the round body it meets, but a third as bulky. A round
+  // section's bulk grows as its width squared; there the width alone decides (with the bulk
+  // at round sections too, a cone's tip is cut). cefm's own, by 1-RI on the dev halves A / B
+  // (five phases): 0 0.0985 / 0.1141; 2.5 0.0986 / 0.1102; 3 0.0985 / 0.1101; 3.5 and 4 as 0.
+  double thickness_jump = 3.0;
+  double flat_section = 0.5;
   // A side that does not widen must be a protrusion: the cut's width over the square root of
   // that side's area (the final merge's p) at most this. A cap (p = 2 sqrt(pi)) is none.
   double max_protrusion = 1.5;

@@ -157,6 +157,8 @@ void visit_params(Params& p, Visitor&& v) {
   v("narrowing", "band_fraction", p.narrowing.band_fraction, above(0.0, 0.5));
   v("narrowing", "jump", p.narrowing.jump, closed(1.0, 1e3));
   v("narrowing", "window", p.narrowing.window, above(0.0, 100.0));
+  v("narrowing", "thickness_jump", p.narrowing.thickness_jump, closed(0.0, 1e3));
+  v("narrowing", "flat_section", p.narrowing.flat_section, closed(0.0, 1e3));
   v("narrowing", "max_protrusion", p.narrowing.max_protrusion, above(0.0, 1e3));
   v("narrowing", "min_area_fraction", p.narrowing.min_area_fraction, closed(0.0, 0.5));
   v("narrowing", "max_cuts", p.narrowing.max_cuts, closed(0, 1000));

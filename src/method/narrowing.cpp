@@ -23,6 +23,7 @@ struct Section {
   int32_t band = 0;
   double area = 0.0;             // of its faces
   double length = 0.0;           // of the level sets through it: its width
+  double thickness = 0.0;        // its faces' mean thickness (area-weighted), 0 without one
   std::vector<int32_t> touches;  // ascending
 };
 
@@ -41,11 +42,13 @@ void sort_unique(std::vector<int32_t>& v) {
 // returns the best cut, or an empty one.
 class Reader {
  public:
-  Reader(const TriMesh& mesh, const Topology& topo, const NarrowingParams& params, double min_area)
+  Reader(const TriMesh& mesh, const Topology& topo, const NarrowingParams& params, double min_area,
+         const std::vector<double>& thickness)
       : mesh_(mesh),
         topo_(topo),
         params_(params),
         min_area_(min_area),
+        thickness_(thickness),
         fm_(mesh, topo, FastMarching::Update::kPlaneWave, FastMarching::Start::kEmptyRegion),
         vertex_seen_(static_cast<size_t>(mesh.num_vertices()), 0) {}
 
@@ -145,8 +148,16 @@ class Reader {
       // reaches jump * w.
       const int32_t reach =
           std::max<int32_t>(1, static_cast<int32_t>(std::ceil(params_.window * w / kPi / h_)));
+      // A side grows where a section within reach is wide (jump * w) or, where c is flat and
+      // a thickness is given, bulky (thickness_jump times c's width times thickness). A round
+      // section's bulk grows as its width squared: there the width alone decides.
       const double wide = params_.jump * w;
+      const bool flat = c.thickness > 0.0 && c.thickness * kPi < params_.flat_section * w;
+      const double bulky = params_.thickness_jump > 0.0 && flat
+                               ? params_.thickness_jump * w * c.thickness
+                               : std::numeric_limits<double>::infinity();
       double widest[2] = {0.0, 0.0};
+      bool grows[2] = {false, false};
       int32_t onset = std::numeric_limits<int32_t>::max();
       seen[ci] = 0;
       queue.clear();
@@ -156,9 +167,12 @@ class Reader {
         const int32_t steps = seen[static_cast<size_t>(x)];
         if (x != cc) {
           const Section& sx = s[static_cast<size_t>(x)];
-          double& m = widest[side[static_cast<size_t>(x)]];
-          m = std::max(m, sx.length);
-          if (sx.length >= wide) onset = std::min(onset, steps);
+          const int32_t k = side[static_cast<size_t>(x)];
+          widest[k] = std::max(widest[k], sx.length);
+          if (sx.length >= wide || sx.length * sx.thickness >= bulky) {
+            grows[k] = true;
+            onset = std::min(onset, steps);
+          }
         }
         if (steps == reach) continue;
         for (int32_t y : s[static_cast<size_t>(x)].touches) {
@@ -170,7 +184,7 @@ class Reader {
       }
       for (int32_t x : queue) seen[static_cast<size_t>(x)] = -1;
       const double grow_near = widest[near_side] / w, grow_far = widest[1 - near_side] / w;
-      const bool near_grows = grow_near >= params_.jump, far_grows = grow_far >= params_.jump;
+      const bool near_grows = grows[near_side], far_grows = grows[1 - near_side];
       if (!near_grows && !far_grows) continue;
       if (!near_grows && w / std::sqrt(near_area) > params_.max_protrusion) continue;
       if (!far_grows && w / std::sqrt(far_area) > params_.max_protrusion) continue;
@@ -346,7 +360,7 @@ class Reader {
       const int32_t r = same.find(static_cast<int32_t>(i));
       if (id[static_cast<size_t>(r)] < 0) {
         id[static_cast<size_t>(r)] = static_cast<int32_t>(sections_.size());
-        sections_.push_back({band[i], 0.0, 0.0, {}});
+        sections_.push_back({band[i], 0.0, 0.0, 0.0, {}});
       }
       section_of_[i] = id[static_cast<size_t>(r)];
     }
@@ -358,6 +372,10 @@ class Reader {
     for (size_t i = 0; i < n; ++i) {
       const double area = topo_.face_areas[static_cast<size_t>(faces[i])];
       sections_[static_cast<size_t>(section_of_[i])].area += area;
+      if (!thickness_.empty()) {
+        sections_[static_cast<size_t>(section_of_[i])].thickness +=
+            area * thickness_[static_cast<size_t>(faces[i])];
+      }
       std::array<double, 3> t = face_d_[i];
       std::sort(t.begin(), t.end());
       const int32_t lo = std::min(bands_ - 1, static_cast<int32_t>(t[0] / h_));
@@ -394,13 +412,17 @@ class Reader {
         }
       }
     }
-    for (Section& s : sections_) sort_unique(s.touches);
+    for (Section& s : sections_) {
+      sort_unique(s.touches);
+      if (s.area > 0.0) s.thickness /= s.area;
+    }
   }
 
   const TriMesh& mesh_;
   const Topology& topo_;
   const NarrowingParams& params_;
   double min_area_;
+  const std::vector<double>& thickness_;  // per mesh face, or empty
   FastMarching fm_;
   std::vector<double> face_t_;                 // the distance at each face's centroid
   std::vector<std::array<double, 3>> face_d_;  // ... and at its corners
@@ -416,10 +438,14 @@ class Reader {
 
 NarrowingCuts cut_at_narrowings(const TriMesh& mesh, const Topology& topo,
                                 const std::vector<int32_t>& labels, const NarrowingParams& params,
-                                double object_area, const std::function<void()>& interrupt) {
+                                double object_area, const std::vector<double>& thickness,
+                                const std::function<void()>& interrupt) {
   const size_t nf = static_cast<size_t>(mesh.num_faces());
   if (labels.size() != nf || topo.face_areas.size() != nf) {
     throw std::invalid_argument("cut_at_narrowings: labels or topology do not match the mesh");
+  }
+  if (!thickness.empty() && thickness.size() != nf) {
+    throw std::invalid_argument("cut_at_narrowings: thickness does not match the mesh");
   }
   for (int32_t l : labels) {
     if (l < 0) throw std::invalid_argument("cut_at_narrowings: negative label");
@@ -448,7 +474,7 @@ NarrowingCuts cut_at_narrowings(const TriMesh& mesh, const Topology& topo,
   std::vector<int> budget(queue.size(), params.enabled ? params.max_cuts : 0);
   std::vector<std::pair<int64_t, std::vector<int32_t>>> done;
   int64_t next_key = static_cast<int64_t>(*std::max_element(labels.begin(), labels.end())) + 1;
-  Reader reader(mesh, topo, params, params.min_area_fraction * object_area);
+  Reader reader(mesh, topo, params, params.min_area_fraction * object_area, thickness);
   std::vector<int32_t> local(nf, -1);
   while (!queue.empty()) {
     Piece p = std::move(queue.front());

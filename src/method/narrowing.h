@@ -16,7 +16,11 @@
 //  - taking c away leaves two connected sides: the near one, which holds e, and the far one;
 //  - each side holds at least min_area_fraction of the object's area;
 //  - within window * w / pi of c (a diameter, for a round cross-section; counted in steps
-//    from section to section), the width reaches jump * w on at least one side;
+//    from section to section), the width reaches jump * w on at least one side, or, where
+//    c is flat (given a thickness per face, the SDF: c's mean thickness below flat_section
+//    times w / pi), the bulk (width times mean thickness, a cross-section's area up to a
+//    constant) reaches thickness_jump times c's: a flat fin's level sets are about as long
+//    as those of the round body it meets, but far less bulky;
 //  - a side where it does not is a protrusion: w / sqrt(its area) <= max_protrusion (a
 //    finger's is about 1, a cap's 2 sqrt(pi), so a dome or the tip of a cone is no cut).
 // A neck widens on both sides, the end's own protrusion on the far side only. A protrusion
@@ -50,12 +54,13 @@ struct NarrowingCuts {
 
 // The cuts of every connected part of `labels` (per face, >= 0; a label's faces need not be
 // connected: each connected piece is read on its own). `object_area` is the area the
-// min_area_fraction is of (0: the mesh's). Throws std::invalid_argument when the labels do not
-// match the mesh or one is negative. `interrupt`, when given, is called before each sweep and
-// may throw to stop.
+// min_area_fraction is of (0: the mesh's); `thickness`, per face or empty, the one the bulk is
+// read with (empty: widths only). Throws std::invalid_argument when the labels or the
+// thickness do not match the mesh or a label is negative. `interrupt`, when given, is called
+// before each sweep and may throw to stop.
 NarrowingCuts cut_at_narrowings(const TriMesh& mesh, const Topology& topo,
                                 const std::vector<int32_t>& labels, const NarrowingParams& params,
-                                double object_area = 0.0,
+                                double object_area = 0.0, const std::vector<double>& thickness = {},
                                 const std::function<void()>& interrupt = {});
 
 }  // namespace cefm

@@ -658,7 +658,8 @@ void cut_narrowings(MeshState& s, ObjectState& o, HeuristicLog& log) {
     merged[f] = name[static_cast<size_t>(o.labels[f])];
   }
   const NarrowingCuts cuts = cut_at_narrowings(*o.mesh, *o.topo, merged, o.reading.narrowing,
-                                               o.topo->total_area, [&s] { check_cancel(s); });
+                                               o.topo->total_area, o.sdf.raw,
+                                               [&s] { check_cancel(s); });
   if (cuts.cuts == 0) return;
   // The labels before the merge, cut with the parts: one per old label and piece.
   std::map<std::pair<int32_t, int32_t>, int32_t> number;
