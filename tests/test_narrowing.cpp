@@ -218,7 +218,8 @@ TEST_P(AtResolution, ShapesWithoutNarrowingStayWhole) {
 // width squared, and the protrusion test keeps the poles and the cone's tip.
 TEST_P(AtResolution, RoundShapesStayWholeWithTheirThickness) {
   const int k = GetParam();
-  auto clamp = [](double x) { return std::sqrt(std::max(0.0, x)); };
+  // A unit circle's half-chord at height dz from its centre.
+  auto circle = [](double dz) { return std::sqrt(std::max(0.0, 1.0 - dz * dz)); };
   struct Shape {
     TriMesh mesh;
     std::function<double(const Vec3&)> radius;  // of the cross-section at the centroid
@@ -227,11 +228,9 @@ TEST_P(AtResolution, RoundShapesStayWholeWithTheirThickness) {
   const std::vector<Shape> shapes{
       {lathe(capsule_profile(1.0), 32 * k, 0.12 / k),
        [&](const Vec3& c) {
-         return c.z() < 1.0   ? clamp(1.0 - (1.0 - c.z()) * (1.0 - c.z()))
-                : c.z() > 5.0 ? clamp(1.0 - (c.z() - 5.0) * (c.z() - 5.0))
-                              : 1.0;
+         return c.z() < 1.0 ? circle(1.0 - c.z()) : c.z() > 5.0 ? circle(c.z() - 5.0) : 1.0;
        }},
-      {icosphere(2 + k), [&](const Vec3& c) { return clamp(1.0 - c.z() * c.z()); }},
+      {icosphere(2 + k), [&](const Vec3& c) { return circle(c.z()); }},
       {lathe(cone, 32 * k, 0.1 / k), [](const Vec3& c) { return 1.0 - c.z() / 4.0; }},
       {torus(2.0, 0.5, 32 * k, 12 * k), [](const Vec3&) { return 0.5; }},
   };
