@@ -21,6 +21,9 @@ class Segmentation:
     parts: int
     initial_parts: int
     clusters: int
+    objects: int
+    objects_at_scale: int
+    rays: int
     stage: Literal["full", "initial"]
     input: str
     faces: int

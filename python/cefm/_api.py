@@ -215,7 +215,11 @@ class Segmentation:
             of their triangles have. Equal to `labels` for meshes of triangles.
         parts: number of parts.
         initial_parts: parts after the initial stage (SDF, Gaussian mixture, graph cut).
-        clusters: Gaussian mixture components used.
+        clusters: Gaussian mixture components used (for the object of the most triangles).
+        objects: the mesh's objects, each segmented on its own (1 with objects.enabled False).
+        objects_at_scale: of those, the ones rough enough (scan noise) to be read at the scale
+            of parts (concavity.noise_angle_deg).
+        rays: SDF rays cast, over every object.
         stage: "full" or "initial".
         input: the mesh's name (its path for segment_file()).
         faces, triangles: the input's face and triangle counts.
@@ -253,9 +257,10 @@ class Segmentation:
     """
 
     __slots__ = ("_result", "labels", "face_labels", "parts", "initial_parts", "clusters",
-                 "stage", "input", "faces", "triangles", "part_info", "seconds", "heuristic",
-                 "sdf_raw", "sdf_normalized", "warnings", "params", "premerge_labels",
-                 "premerge_parts", "merges", "threshold_merges")
+                 "objects", "objects_at_scale", "rays", "stage", "input", "faces",
+                 "triangles", "part_info", "seconds", "heuristic", "sdf_raw", "sdf_normalized",
+                 "warnings", "params", "premerge_labels", "premerge_parts", "merges",
+                 "threshold_merges")
 
     def __init__(self, result):
         self._result = result
@@ -264,6 +269,9 @@ class Segmentation:
         self.parts = int(result.num_parts)
         self.initial_parts = int(result.initial_parts)
         self.clusters = int(result.clusters)
+        self.objects = int(result.objects)
+        self.objects_at_scale = int(result.objects_at_scale)
+        self.rays = int(result.rays)
         self.stage = result.stage
         self.input = result.input
         self.faces = int(result.faces)

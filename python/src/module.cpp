@@ -552,6 +552,10 @@ PYBIND11_MODULE(_cefm, m) {
       .def_property_readonly("initial_parts",
                              [](const Result& r) { return r.segmentation.initial_parts; })
       .def_property_readonly("clusters", [](const Result& r) { return r.segmentation.clusters; })
+      .def_property_readonly("objects", [](const Result& r) { return r.segmentation.objects; })
+      .def_property_readonly("objects_at_scale",
+                             [](const Result& r) { return r.segmentation.objects_at_scale; })
+      .def_property_readonly("rays", [](const Result& r) { return r.segmentation.rays; })
       .def_property_readonly("parts", [](const Result& r) { return part_list(r.segmentation); })
       .def_property_readonly("sdf_raw",
                              [](const Result& r) { return to_numpy(r.segmentation.sdf_raw); })

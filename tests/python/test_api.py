@@ -79,6 +79,22 @@ def test_options(dumbbell, dumbbell_segmentation):
     np.testing.assert_array_equal(defaults.labels, dumbbell_segmentation.labels)
 
 
+def test_objects_and_rays_are_counted(dumbbell):
+    """A mesh below sdf.max_casting_faces casts sdf.rays rays from every triangle; a file's
+    separate objects are counted, and of them the rough one (a scan's noise, here 2% of the
+    radius at edges of about 7.5%) is read at the scale of parts, the smooth one is not."""
+    V, F = dumbbell
+    one = cefm.segment(V, F, params={"sdf.rays": 8})
+    assert (one.objects, one.objects_at_scale, one.rays) == (1, 0, 8 * len(F))
+    rough, faces = shapes.icosphere(4)
+    rough = rough + np.random.default_rng(7).normal(0.0, 0.02, rough.shape)
+    V, F = shapes.concatenate((rough, faces), shapes.icosphere(4, 1.0, (3.0, 0.0, 0.0)))
+    two = cefm.segment(V, F, params={"sdf.rays": 8})
+    assert (two.objects, two.objects_at_scale, two.rays) == (2, 1, 8 * len(F))
+    record = json.loads(two.to_json())
+    assert (record["objects"], record["objects_at_scale"], record["rays"]) == (2, 1, two.rays)
+
+
 def test_progress_is_reported_on_the_calling_thread(dumbbell):
     import threading
     calls = []
