@@ -414,10 +414,13 @@ struct MergeParams {
   // handle: a ring around a long part) has p near 1 to 1.5 and keeps its cut; a patch (a
   // fold of cloth, a lock of hair, a dimple: a ring around a flat region) has p near
   // 2 sqrt(pi) = 3.5 and merges sooner. p is the same however finely the surface is meshed.
-  // 0 turns it off. Five-phase 1-RI, halves A / B, clean: 0 0.1060 / 0.1244; 0.35 (the
-  // default) 0.1007 / 0.1171; 0.5 0.0978 / 0.1155, but from 0.4 up the phase-0 quality gate's
-  // Fish category fails (flat fins read as patches); docs/METHOD.md has every value tried.
-  double patch_exponent = 0.35;
+  // 0 turns it off. Five-phase 1-RI, halves A / B, clean: 0 0.1060 / 0.1244; 0.35 0.1007 /
+  // 0.1171; 0.5 0.0978 / 0.1155, but from 0.4 up the phase-0 quality gate's Fish category
+  // failed (flat fins read as patches). Since a flat tail is cut at its root by the bulk
+  // (NarrowingParams::thickness_jump), 0.35 0.0985 / 0.1101; 0.4 (the default) 0.0968 /
+  // 0.1089; 0.45 0.0959 / 0.1091 and 0.5 0.0955 / 0.1093, but both with a cup in one part in
+  // one phase of five; docs/METHOD.md has every value tried.
+  double patch_exponent = 0.4;
   double patch_reference = 2.0;
 };
 
