@@ -246,10 +246,15 @@ struct ConcavityParams {
   double noise_angle_deg = 6.5;
   // A surface so finely meshed that its median disk holds at least this many faces is read at
   // the scale too: the own-edge settings count face rings, which shrink with its faces. The
-  // benchmark's densest dev mesh holds 78 (a bust of 49K faces), their subdivided versions
-  // 19-160: subdivided, the dev halves score 1-RI 0.1454 / 0.1493 read at their own edges
-  // and 0.1289 / 0.1250 with this (five phases; clean 0.1060 / 0.1244). 0 = by roughness alone.
-  int fine_disk_faces = 80;
+  // benchmark's dev meshes hold 2-50 (the bearings up to a cup of 30K faces), then 62-78
+  // (the four armadillos and three of the busts, 31K-51K faces); subdivided once, about four
+  // times as many. 60 lies in that gap and reads the armadillos and busts at the scale: at
+  // their own edges they are over-cut along every fold (34 parts an armadillo at 80, 19 at
+  // 60). Five-phase 1-RI, halves A / B, clean: 80 0.0968 / 0.1089; 50 and 60 0.0939 /
+  // 0.1080; 40 0.0921 / 0.1078, but nine dev meshes hold 37-41 and Cup, Vase and FourLeg
+  // lose; 30 0.0937 / 0.1073 (Hand and Mech lose 0.02 each). docs/METHOD.md has the changed
+  // versions. 0 = by roughness alone.
+  int fine_disk_faces = 60;
 };
 
 // Cuts along closed concave creases before the final merge (cefm's own; not in the paper):

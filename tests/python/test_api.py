@@ -95,6 +95,18 @@ def test_objects_and_rays_are_counted(dumbbell):
     assert (record["objects"], record["objects_at_scale"], record["rays"]) == (2, 1, two.rays)
 
 
+def test_a_finely_meshed_surface_is_read_at_the_scale():
+    """A smooth sphere is not rough, so only its fineness decides: a disk of radius 0.02 x the
+    square root of its area holds pi 0.02^2 4 pi / (4 pi / (20 x 4^L)) = 0.0251 x 4^L of the
+    icosphere's triangles at level L, 26 at level 5 and 103 at level 6, against
+    concavity.fine_disk_faces."""
+    coarse = shapes.icosphere(5)
+    assert cefm.segment(*coarse, params={"sdf.rays": 8}).objects_at_scale == 0
+    low = {"sdf.rays": 8, "concavity.fine_disk_faces": 20}
+    assert cefm.segment(*coarse, params=low).objects_at_scale == 1
+    assert cefm.segment(*shapes.icosphere(6), params={"sdf.rays": 8}).objects_at_scale == 1
+
+
 def test_progress_is_reported_on_the_calling_thread(dumbbell):
     import threading
     calls = []
